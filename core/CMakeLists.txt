@@ -1,0 +1,38 @@
+# burrow_core: the headless library. No Qt, no VTK (checked by tests/core/CMakeLists.txt).
+
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+
+configure_file(include/burrow/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/burrow/version.h
+               @ONLY)
+
+add_library(burrow_core SHARED
+  src/progress.cpp
+  src/model/volume.cpp
+  src/model/grain_table.cpp
+  src/model/avatar.cpp
+  src/model/project.cpp
+  src/params/parameters.cpp
+  src/params/parameters_io.cpp
+  src/io/atomic_file.cpp
+  src/io/hdf5_file.cpp
+  src/io/project_file.cpp
+  src/segment/label_statistics.cpp
+  src/synth/starter_sample.cpp
+)
+add_library(Burrow::core ALIAS burrow_core)
+set_target_properties(burrow_core PROPERTIES
+  OUTPUT_NAME burrow-core
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(burrow_core
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  PRIVATE src)
+target_link_libraries(burrow_core
+  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus)
+
+install(TARGETS burrow_core
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/burrow COMPONENT runtime NAMELINK_SKIP)

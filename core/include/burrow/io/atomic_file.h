@@ -1,0 +1,39 @@
+#pragma once
+// Writing files so that readers see either the old file or the complete new one.
+
+#include <filesystem>
+#include <string_view>
+
+namespace burrow::io {
+
+/// A temporary path beside `target` that becomes `target` on commit().
+///
+/// Write the file at `temporary()`, then call `commit()`: it flushes the file to disk and
+/// renames it over the target. If commit() is not reached (an exception, a full disk), the
+/// destructor deletes the temporary file and the target is untouched.
+class AtomicReplacement {
+ public:
+  explicit AtomicReplacement(std::filesystem::path target);
+  ~AtomicReplacement();
+  AtomicReplacement(const AtomicReplacement&) = delete;
+  AtomicReplacement& operator=(const AtomicReplacement&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& temporary() const { return temporary_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+  /// fsyncs the temporary file, renames it over the target and fsyncs the directory.
+  /// Throws FileError naming the target on failure.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temporary_;
+  bool committed_{false};
+};
+
+/// Writes `content` to `path` atomically. Throws FileError naming the path on failure.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+/// Reads a whole text file. Throws FileError naming the path when it cannot be read.
+[[nodiscard]] std::string read_text_file(const std::filesystem::path& path);
+
+}  // namespace burrow::io

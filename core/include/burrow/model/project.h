@@ -1,0 +1,59 @@
+#pragma once
+// The Project: everything Burrow knows about one experiment, as plain values.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "burrow/model/avatar.h"
+#include "burrow/model/excavation.h"
+#include "burrow/model/grain_table.h"
+#include "burrow/model/scan.h"
+#include "burrow/model/simulation_frame.h"
+#include "burrow/model/tunnel.h"
+#include "burrow/params/parameters.h"
+
+namespace burrow {
+
+/// The container the sand sits in: the paper's frustum (flat bottom, conical side).
+/// A cylinder has equal radii. Axis along z through `axis_center`.
+struct Container {
+  Vec3 axis_center{0, 0, 0};  ///< m, centre of the bottom disc
+  double bottom_radius{0};    ///< m
+  double top_radius{0};       ///< m
+  double height{0};           ///< m
+  [[nodiscard]] bool defined() const { return height > 0; }
+  friend bool operator==(const Container&, const Container&) = default;
+};
+
+/// Who made a stage's data, from what.
+struct Provenance {
+  std::string stage;             ///< "segment", "track", "tunnels", "simulate", ...
+  std::string software_version;  ///< Burrow version that ran it
+  std::string created_utc;       ///< ISO 8601
+  std::string parameters_toml;   ///< the parameters it ran with
+  std::vector<std::string> inputs;  ///< "path sha256:…" or "stage:NAME", one per input
+  friend bool operator==(const Provenance&, const Provenance&) = default;
+};
+
+struct Project {
+  std::string name;
+  Container container;
+  std::vector<Scan> scans;  ///< the reference scan first, then frames in time order
+  GrainTable grains;
+  AvatarSet avatars;
+  Excavation excavation;
+  std::vector<Tunnel> tunnels;
+  std::vector<SimulationFrame> simulation_frames;
+  Parameters parameters;
+  std::vector<Provenance> provenance;
+
+  /// The provenance record of `stage`, if that stage has run.
+  [[nodiscard]] const Provenance* provenance_of(const std::string& stage) const;
+  /// Replaces (or adds) the provenance record of `p.stage`.
+  void set_provenance(Provenance p);
+
+  friend bool operator==(const Project&, const Project&) = default;
+};
+
+}  // namespace burrow

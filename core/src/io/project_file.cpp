@@ -1,0 +1,651 @@
+#include "burrow/io/project_file.h"
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/params/parameters_io.h"
+#include "burrow/version.h"
+#include "hdf5_file.h"
+
+namespace burrow::io {
+
+namespace {
+
+using h5::Context;
+using h5::Handle;
+
+std::string numbered(std::size_t i) {
+  char text[24];
+  std::snprintf(text, sizeof text, "%04zu", i);
+  return text;
+}
+
+std::vector<double> to_vector(const Vec3& v) { return {v[0], v[1], v[2]}; }
+std::vector<double> to_vector(const Quat& q) { return {q[0], q[1], q[2], q[3]}; }
+Vec3 to_vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+Quat to_quat(const std::vector<double>& v) { return {v[0], v[1], v[2], v[3]}; }
+
+// ---------------------------------------------------------------------------- writing
+
+void write_container(const Context& ctx, hid_t file, const Container& c) {
+  Handle g = h5::create_group(ctx, file, "container");
+  h5::write_attribute(ctx, g.get(), "axis_center_m", to_vector(c.axis_center));
+  h5::write_attribute(ctx, g.get(), "bottom_radius_m", c.bottom_radius);
+  h5::write_attribute(ctx, g.get(), "top_radius_m", c.top_radius);
+  h5::write_attribute(ctx, g.get(), "height_m", c.height);
+}
+
+void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans) {
+  Handle group = h5::create_group(ctx, file, "scans");
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    const Scan& s = scans[i];
+    Handle g = h5::create_group(ctx, group.get(), numbered(i));
+    h5::write_attribute(ctx, g.get(), "name", s.name);
+    h5::write_attribute(ctx, g.get(), "role",
+                        std::string(s.role == ScanRole::reference ? "reference" : "frame"));
+    h5::write_attribute(ctx, g.get(), "frame_index", std::int64_t{s.frame_index});
+    h5::write_attribute(ctx, g.get(), "time_minutes", s.time_minutes);
+    const Volume& v = s.volume;
+    h5::write_attribute(ctx, g.get(), "dims",
+                        std::vector<double>{double(v.dims[0]), double(v.dims[1]), double(v.dims[2])});
+    h5::write_attribute(ctx, g.get(), "spacing_m", to_vector(v.spacing));
+    h5::write_attribute(ctx, g.get(), "origin_m", to_vector(v.origin));
+    h5::write_attribute(ctx, g.get(), "voxel_type", std::string(voxel_type_name(v.type)));
+    h5::write_attribute(ctx, g.get(), "source_path", v.source_path);
+    h5::write_attribute(ctx, g.get(), "source_checksum", v.source_checksum);
+    h5::write_attribute(ctx, g.get(), "to_reference_rotation", to_vector(s.to_reference.rotation));
+    h5::write_attribute(ctx, g.get(), "to_reference_translation_m",
+                        to_vector(s.to_reference.translation));
+    h5::write_attribute(ctx, g.get(), "registration_residual_voxels", s.registration_residual_voxels);
+    if (v.in_memory()) {
+      // Stored as raw bytes of the voxel type, x fastest; dims say the shape.
+      std::vector<std::uint8_t> bytes(v.voxels.size());
+      std::memcpy(bytes.data(), v.voxels.data(), bytes.size());
+      h5::write(ctx, g.get(), "voxels", bytes);
+    }
+  }
+}
+
+void write_grains(const Context& ctx, hid_t file, const GrainTable& t) {
+  Handle g = h5::create_group(ctx, file, "grains");
+  h5::write(ctx, g.get(), "id", t.id);
+  h5::write(ctx, g.get(), "voxel_count", t.voxel_count);
+  h5::write(ctx, g.get(), "volume_m3", t.volume);
+  h5::write(ctx, g.get(), "centroid_m", t.centroid);
+  h5::write(ctx, g.get(), "principal_inertia_kg_m2", t.principal_inertia);
+  h5::write(ctx, g.get(), "orientation", t.orientation);
+  h5::write(ctx, g.get(), "radius_m", t.radius);
+  h5::write(ctx, g.get(), "equivalent_radius_m", t.equivalent_radius);
+  h5::write(ctx, g.get(), "bounding_box_voxels", t.bounding_box);
+  h5::write(ctx, g.get(), "flags", t.flags);
+}
+
+void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
+  Handle g = h5::create_group(ctx, file, "avatars");
+  h5::write(ctx, g.get(), "grain_id", a.grain_id);
+  h5::write(ctx, g.get(), "grid_dims", a.grid_dims);
+  h5::write(ctx, g.get(), "grid_spacing_m", a.grid_spacing);
+  h5::write(ctx, g.get(), "grid_origin_m", a.grid_origin);
+  h5::write(ctx, g.get(), "phi_offset", a.phi_offset);
+  h5::write(ctx, g.get(), "phi_m", a.phi);
+  h5::write(ctx, g.get(), "node_offset", a.node_offset);
+  h5::write(ctx, g.get(), "nodes_m", a.nodes);
+  h5::write(ctx, g.get(), "mass_kg", a.mass);
+  h5::write(ctx, g.get(), "center_of_mass_m", a.center_of_mass);
+  h5::write(ctx, g.get(), "principal_inertia_kg_m2", a.principal_inertia);
+  h5::write(ctx, g.get(), "orientation", a.orientation);
+  h5::write(ctx, g.get(), "bounding_radius_m", a.bounding_radius);
+}
+
+void write_excavation(const Context& ctx, hid_t file, const Excavation& e) {
+  Handle g = h5::create_group(ctx, file, "excavation");
+  h5::write(ctx, g.get(), "frame_indices", e.frame_indices);
+  h5::write(ctx, g.get(), "frame_times_minutes", e.frame_times_minutes);
+  h5::write(ctx, g.get(), "removal_frame", e.removal_frame);
+  h5::write(ctx, g.get(), "moved", e.moved);
+}
+
+void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tunnels) {
+  Handle group = h5::create_group(ctx, file, "tunnels");
+  for (std::size_t i = 0; i < tunnels.size(); ++i) {
+    const Tunnel& t = tunnels[i];
+    Handle g = h5::create_group(ctx, group.get(), numbered(i));
+    h5::write_attribute(ctx, g.get(), "id", std::int64_t{t.id});
+    h5::write_attribute(ctx, g.get(), "locked", std::int64_t{t.locked ? 1 : 0});
+    h5::write(ctx, g.get(), "knots_m", t.knots);
+    std::vector<double> s(t.samples.size()), angle(s.size()), radius(s.size()), aspect(s.size());
+    std::vector<Vec3> position(s.size()), tangent(s.size());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      const TunnelSample& p = t.samples[k];
+      s[k] = p.arc_length;
+      position[k] = p.position;
+      tangent[k] = p.tangent;
+      angle[k] = p.digging_angle;
+      radius[k] = p.radius;
+      aspect[k] = p.aspect_ratio;
+    }
+    h5::write(ctx, g.get(), "arc_length_m", s);
+    h5::write(ctx, g.get(), "position_m", position);
+    h5::write(ctx, g.get(), "tangent", tangent);
+    h5::write(ctx, g.get(), "digging_angle_rad", angle);
+    h5::write(ctx, g.get(), "radius_m", radius);
+    h5::write(ctx, g.get(), "aspect_ratio", aspect);
+    h5::write(ctx, g.get(), "surface_grains", t.surface_grains);
+    h5::write(ctx, g.get(), "surface_offsets", t.surface_offsets);
+  }
+}
+
+void write_simulation(const Context& ctx, hid_t file, const std::vector<SimulationFrame>& frames) {
+  Handle sim = h5::create_group(ctx, file, "simulation");
+  Handle group = h5::create_group(ctx, sim.get(), "frames");
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const SimulationFrame& f = frames[i];
+    Handle g = h5::create_group(ctx, group.get(), numbered(i));
+    h5::write_attribute(ctx, g.get(), "frame_index", std::int64_t{f.frame_index});
+    h5::write_attribute(ctx, g.get(), "kinetic_energy_J", f.kinetic_energy);
+    h5::write_attribute(ctx, g.get(), "unbalanced_force_ratio", f.unbalanced_force_ratio);
+    h5::write_attribute(ctx, g.get(), "steps", f.steps);
+    h5::write_attribute(ctx, g.get(), "time_step_s", f.time_step);
+    h5::write(ctx, g.get(), "grain_rows", f.grain_rows);
+    h5::write(ctx, g.get(), "position_m", f.position);
+    h5::write(ctx, g.get(), "orientation", f.orientation);
+    h5::write(ctx, g.get(), "velocity_m_per_s", f.velocity);
+    h5::write(ctx, g.get(), "angular_velocity_rad_per_s", f.angular_velocity);
+    const std::size_t nc = f.contacts.size();
+    std::vector<std::array<std::uint32_t, 2>> pairs(nc);
+    std::vector<Vec3> force(nc), branch(nc), point(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      pairs[c] = {f.contacts[c].first, f.contacts[c].second};
+      force[c] = f.contacts[c].force;
+      branch[c] = f.contacts[c].branch;
+      point[c] = f.contacts[c].point;
+    }
+    h5::write(ctx, g.get(), "contact_pairs", pairs);
+    h5::write(ctx, g.get(), "contact_force_N", force);
+    h5::write(ctx, g.get(), "contact_branch_m", branch);
+    h5::write(ctx, g.get(), "contact_point_m", point);
+    const std::size_t nb = f.bonds.size();
+    std::vector<std::array<std::uint32_t, 2>> bond_pairs(nb);
+    std::vector<std::uint8_t> intact(nb);
+    std::vector<Vec3> fn(nb), fs(nb), moment(nb);
+    for (std::size_t b = 0; b < nb; ++b) {
+      bond_pairs[b] = {f.bonds[b].first, f.bonds[b].second};
+      intact[b] = f.bonds[b].intact ? 1 : 0;
+      fn[b] = f.bonds[b].normal_force;
+      fs[b] = f.bonds[b].shear_force;
+      moment[b] = f.bonds[b].moment;
+    }
+    h5::write(ctx, g.get(), "bond_pairs", bond_pairs);
+    h5::write(ctx, g.get(), "bond_intact", intact);
+    h5::write(ctx, g.get(), "bond_normal_force_N", fn);
+    h5::write(ctx, g.get(), "bond_shear_force_N", fs);
+    h5::write(ctx, g.get(), "bond_moment_N_m", moment);
+  }
+}
+
+void write_provenance(const Context& ctx, hid_t file, const std::vector<Provenance>& records) {
+  Handle group = h5::create_group(ctx, file, "provenance");
+  for (const Provenance& p : records) {
+    Handle g = h5::create_group(ctx, group.get(), p.stage);
+    h5::write_attribute(ctx, g.get(), "software_version", p.software_version);
+    h5::write_attribute(ctx, g.get(), "created_utc", p.created_utc);
+    h5::write_attribute(ctx, g.get(), "parameters_toml", p.parameters_toml);
+    std::string inputs;
+    for (const auto& input : p.inputs) {
+      inputs += input + "\n";
+    }
+    h5::write_attribute(ctx, g.get(), "inputs", inputs);
+  }
+}
+
+// ---------------------------------------------------------------------------- reading
+
+Handle open_project_file(const std::filesystem::path& path, const Context& ctx) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw FileError("'" + path.string() + "': no such file");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw FileError("'" + path.string() + "': is a directory, expected a .burrow project file");
+  }
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) {
+      throw FileError("'" + path.string() + "': cannot be opened for reading");
+    }
+  }
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw FileError("'" + path.string() +
+                    "': not a Burrow project (not an HDF5 file, or its header is damaged)");
+  }
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) {
+    ctx.fail("cannot open the project (truncated or damaged HDF5 file)");
+  }
+  if (!h5::has_attribute(file.get(), "format") ||
+      h5::read_string_attribute(ctx, file.get(), "format") != project_format_tag) {
+    throw FileError("'" + path.string() +
+                    "': an HDF5 file but not a Burrow project (no root attribute format = \"" +
+                    project_format_tag + "\")");
+  }
+  const std::int64_t version = h5::read_int_attribute(ctx, file.get(), "schema_version");
+  if (version > project_schema_version) {
+    const std::string writer = h5::has_attribute(file.get(), "software_version")
+                                   ? h5::read_string_attribute(ctx, file.get(), "software_version")
+                                   : "unknown";
+    throw FileError("'" + path.string() + "': written with project schema " +
+                    std::to_string(version) + " by Burrow " + writer + "; this Burrow (" +
+                    version_string + ") reads schema " + std::to_string(project_schema_version) +
+                    " or older: update Burrow");
+  }
+  if (version < 1) {
+    throw FileError("'" + path.string() + "': invalid project schema version " +
+                    std::to_string(version));
+  }
+  return file;
+}
+
+Container read_container(const Context& ctx, hid_t file) {
+  Container c;
+  if (auto g = h5::open_group(ctx, file, "container")) {
+    c.axis_center = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "axis_center_m", 3));
+    c.bottom_radius = h5::read_double_attribute(ctx, g->get(), "bottom_radius_m");
+    c.top_radius = h5::read_double_attribute(ctx, g->get(), "top_radius_m");
+    c.height = h5::read_double_attribute(ctx, g->get(), "height_m");
+  }
+  return c;
+}
+
+std::vector<Scan> read_scans(const Context& ctx, hid_t file) {
+  std::vector<Scan> scans;
+  auto group = h5::open_group(ctx, file, "scans");
+  if (!group) {
+    return scans;
+  }
+  for (const std::string& member : h5::member_names(ctx, group->get())) {
+    auto g = h5::open_group(ctx, group->get(), member);
+    Scan s;
+    s.name = h5::read_string_attribute(ctx, g->get(), "name");
+    const std::string role = h5::read_string_attribute(ctx, g->get(), "role");
+    if (role != "reference" && role != "frame") {
+      ctx.fail("scan '" + member + "' has role '" + role + "', expected reference or frame");
+    }
+    s.role = role == "reference" ? ScanRole::reference : ScanRole::frame;
+    s.frame_index = static_cast<int>(h5::read_int_attribute(ctx, g->get(), "frame_index"));
+    s.time_minutes = h5::read_double_attribute(ctx, g->get(), "time_minutes");
+    Volume& v = s.volume;
+    const auto dims = h5::read_doubles_attribute(ctx, g->get(), "dims", 3);
+    v.dims = {std::int64_t(dims[0]), std::int64_t(dims[1]), std::int64_t(dims[2])};
+    v.spacing = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "spacing_m", 3));
+    v.origin = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "origin_m", 3));
+    try {
+      v.type = voxel_type_from_name(h5::read_string_attribute(ctx, g->get(), "voxel_type"));
+    } catch (const ParameterError& e) {
+      ctx.fail("scan '" + member + "': " + e.what());
+    }
+    v.source_path = h5::read_string_attribute(ctx, g->get(), "source_path");
+    v.source_checksum = h5::read_string_attribute(ctx, g->get(), "source_checksum");
+    s.to_reference.rotation =
+        to_quat(h5::read_doubles_attribute(ctx, g->get(), "to_reference_rotation", 4));
+    s.to_reference.translation =
+        to_vec3(h5::read_doubles_attribute(ctx, g->get(), "to_reference_translation_m", 3));
+    s.registration_residual_voxels =
+        h5::read_double_attribute(ctx, g->get(), "registration_residual_voxels");
+    if (h5::exists(g->get(), "voxels")) {
+      const auto bytes = h5::read<std::uint8_t>(ctx, g->get(), "voxels");
+      const auto expected = static_cast<std::uint64_t>(v.voxel_count()) * voxel_bytes(v.type);
+      if (v.dims[0] <= 0 || v.dims[1] <= 0 || v.dims[2] <= 0 || bytes.size() != expected) {
+        ctx.fail("scan '" + member + "' has " + std::to_string(bytes.size()) +
+                 " voxel bytes, expected " + std::to_string(expected) + " for its dims");
+      }
+      v.voxels.resize(bytes.size());
+      std::memcpy(v.voxels.data(), bytes.data(), bytes.size());
+    }
+    scans.push_back(std::move(s));
+  }
+  return scans;
+}
+
+GrainTable read_grains(const Context& ctx, hid_t file) {
+  GrainTable t;
+  auto g = h5::open_group(ctx, file, "grains");
+  if (!g) {
+    return t;
+  }
+  t.id = h5::read<std::uint32_t>(ctx, g->get(), "id");
+  t.voxel_count = h5::read<std::int64_t>(ctx, g->get(), "voxel_count");
+  t.volume = h5::read<double>(ctx, g->get(), "volume_m3");
+  t.centroid = h5::read<Vec3>(ctx, g->get(), "centroid_m");
+  t.principal_inertia = h5::read<Vec3>(ctx, g->get(), "principal_inertia_kg_m2");
+  t.orientation = h5::read<Quat>(ctx, g->get(), "orientation");
+  t.radius = h5::read<double>(ctx, g->get(), "radius_m");
+  t.equivalent_radius = h5::read<double>(ctx, g->get(), "equivalent_radius_m");
+  t.bounding_box = h5::read<std::array<std::int64_t, 6>>(ctx, g->get(), "bounding_box_voxels");
+  t.flags = h5::read<std::uint32_t>(ctx, g->get(), "flags");
+  if (!t.consistent()) {
+    ctx.fail("/grains columns have different lengths");
+  }
+  return t;
+}
+
+AvatarSet read_avatars(const Context& ctx, hid_t file) {
+  AvatarSet a;
+  auto g = h5::open_group(ctx, file, "avatars");
+  if (!g) {
+    return a;
+  }
+  a.grain_id = h5::read<std::uint32_t>(ctx, g->get(), "grain_id");
+  a.grid_dims = h5::read<Index3>(ctx, g->get(), "grid_dims");
+  a.grid_spacing = h5::read<double>(ctx, g->get(), "grid_spacing_m");
+  a.grid_origin = h5::read<Vec3>(ctx, g->get(), "grid_origin_m");
+  a.phi_offset = h5::read<std::uint64_t>(ctx, g->get(), "phi_offset");
+  a.phi = h5::read<float>(ctx, g->get(), "phi_m");
+  a.node_offset = h5::read<std::uint64_t>(ctx, g->get(), "node_offset");
+  a.nodes = h5::read<std::array<float, 3>>(ctx, g->get(), "nodes_m");
+  a.mass = h5::read<double>(ctx, g->get(), "mass_kg");
+  a.center_of_mass = h5::read<Vec3>(ctx, g->get(), "center_of_mass_m");
+  a.principal_inertia = h5::read<Vec3>(ctx, g->get(), "principal_inertia_kg_m2");
+  a.orientation = h5::read<Quat>(ctx, g->get(), "orientation");
+  a.bounding_radius = h5::read<double>(ctx, g->get(), "bounding_radius_m");
+  if (!a.consistent()) {
+    ctx.fail("/avatars arrays or offsets disagree with each other");
+  }
+  return a;
+}
+
+Excavation read_excavation(const Context& ctx, hid_t file) {
+  Excavation e;
+  auto g = h5::open_group(ctx, file, "excavation");
+  if (!g) {
+    return e;
+  }
+  e.frame_indices = h5::read<std::int32_t>(ctx, g->get(), "frame_indices");
+  e.frame_times_minutes = h5::read<double>(ctx, g->get(), "frame_times_minutes");
+  e.removal_frame = h5::read<std::int32_t>(ctx, g->get(), "removal_frame");
+  e.moved = h5::read<std::uint8_t>(ctx, g->get(), "moved");
+  if (!e.consistent()) {
+    ctx.fail("/excavation arrays have inconsistent lengths");
+  }
+  return e;
+}
+
+template <typename T>
+void require_rows(const Context& ctx, const std::vector<T>& v, std::size_t rows,
+                  const std::string& what) {
+  if (v.size() != rows) {
+    ctx.fail(what + " has " + std::to_string(v.size()) + " rows, expected " +
+             std::to_string(rows));
+  }
+}
+
+std::vector<Tunnel> read_tunnels(const Context& ctx, hid_t file) {
+  std::vector<Tunnel> tunnels;
+  auto group = h5::open_group(ctx, file, "tunnels");
+  if (!group) {
+    return tunnels;
+  }
+  for (const std::string& member : h5::member_names(ctx, group->get())) {
+    auto g = h5::open_group(ctx, group->get(), member);
+    const std::string where = "/tunnels/" + member;
+    Tunnel t;
+    t.id = static_cast<std::int32_t>(h5::read_int_attribute(ctx, g->get(), "id"));
+    t.locked = h5::read_int_attribute(ctx, g->get(), "locked") != 0;
+    t.knots = h5::read<Vec3>(ctx, g->get(), "knots_m");
+    const auto s = h5::read<double>(ctx, g->get(), "arc_length_m");
+    const auto position = h5::read<Vec3>(ctx, g->get(), "position_m");
+    const auto tangent = h5::read<Vec3>(ctx, g->get(), "tangent");
+    const auto angle = h5::read<double>(ctx, g->get(), "digging_angle_rad");
+    const auto radius = h5::read<double>(ctx, g->get(), "radius_m");
+    const auto aspect = h5::read<double>(ctx, g->get(), "aspect_ratio");
+    require_rows(ctx, position, s.size(), where + "/position_m");
+    require_rows(ctx, tangent, s.size(), where + "/tangent");
+    require_rows(ctx, angle, s.size(), where + "/digging_angle_rad");
+    require_rows(ctx, radius, s.size(), where + "/radius_m");
+    require_rows(ctx, aspect, s.size(), where + "/aspect_ratio");
+    t.samples.resize(s.size());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      t.samples[k] = {s[k], position[k], tangent[k], angle[k], radius[k], aspect[k]};
+    }
+    t.surface_grains = h5::read<std::uint32_t>(ctx, g->get(), "surface_grains");
+    t.surface_offsets = h5::read<std::uint64_t>(ctx, g->get(), "surface_offsets");
+    if (t.surface_offsets.empty() || t.surface_offsets.back() != t.surface_grains.size()) {
+      ctx.fail(where + "/surface_offsets does not end at the number of surface grains");
+    }
+    tunnels.push_back(std::move(t));
+  }
+  return tunnels;
+}
+
+std::vector<SimulationFrame> read_simulation(const Context& ctx, hid_t file, Progress& progress) {
+  std::vector<SimulationFrame> frames;
+  auto sim = h5::open_group(ctx, file, "simulation");
+  if (!sim) {
+    return frames;
+  }
+  auto group = h5::open_group(ctx, sim->get(), "frames");
+  if (!group) {
+    return frames;
+  }
+  const auto members = h5::member_names(ctx, group->get());
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    progress.check_cancelled();
+    progress.update(double(m) / double(members.size()));
+    auto g = h5::open_group(ctx, group->get(), members[m]);
+    const std::string where = "/simulation/frames/" + members[m];
+    SimulationFrame f;
+    f.frame_index = static_cast<std::int32_t>(h5::read_int_attribute(ctx, g->get(), "frame_index"));
+    f.kinetic_energy = h5::read_double_attribute(ctx, g->get(), "kinetic_energy_J");
+    f.unbalanced_force_ratio = h5::read_double_attribute(ctx, g->get(), "unbalanced_force_ratio");
+    f.steps = h5::read_int_attribute(ctx, g->get(), "steps");
+    f.time_step = h5::read_double_attribute(ctx, g->get(), "time_step_s");
+    f.grain_rows = h5::read<std::uint32_t>(ctx, g->get(), "grain_rows");
+    const std::size_t n = f.grain_rows.size();
+    f.position = h5::read<Vec3>(ctx, g->get(), "position_m");
+    f.orientation = h5::read<Quat>(ctx, g->get(), "orientation");
+    f.velocity = h5::read<Vec3>(ctx, g->get(), "velocity_m_per_s");
+    f.angular_velocity = h5::read<Vec3>(ctx, g->get(), "angular_velocity_rad_per_s");
+    require_rows(ctx, f.position, n, where + "/position_m");
+    require_rows(ctx, f.orientation, n, where + "/orientation");
+    require_rows(ctx, f.velocity, n, where + "/velocity_m_per_s");
+    require_rows(ctx, f.angular_velocity, n, where + "/angular_velocity_rad_per_s");
+    const auto pairs = h5::read<std::array<std::uint32_t, 2>>(ctx, g->get(), "contact_pairs");
+    const auto force = h5::read<Vec3>(ctx, g->get(), "contact_force_N");
+    const auto branch = h5::read<Vec3>(ctx, g->get(), "contact_branch_m");
+    const auto point = h5::read<Vec3>(ctx, g->get(), "contact_point_m");
+    require_rows(ctx, force, pairs.size(), where + "/contact_force_N");
+    require_rows(ctx, branch, pairs.size(), where + "/contact_branch_m");
+    require_rows(ctx, point, pairs.size(), where + "/contact_point_m");
+    f.contacts.resize(pairs.size());
+    for (std::size_t c = 0; c < pairs.size(); ++c) {
+      f.contacts[c] = {pairs[c][0], pairs[c][1], force[c], branch[c], point[c]};
+    }
+    const auto bond_pairs = h5::read<std::array<std::uint32_t, 2>>(ctx, g->get(), "bond_pairs");
+    const auto intact = h5::read<std::uint8_t>(ctx, g->get(), "bond_intact");
+    const auto fn = h5::read<Vec3>(ctx, g->get(), "bond_normal_force_N");
+    const auto fs = h5::read<Vec3>(ctx, g->get(), "bond_shear_force_N");
+    const auto moment = h5::read<Vec3>(ctx, g->get(), "bond_moment_N_m");
+    require_rows(ctx, intact, bond_pairs.size(), where + "/bond_intact");
+    require_rows(ctx, fn, bond_pairs.size(), where + "/bond_normal_force_N");
+    require_rows(ctx, fs, bond_pairs.size(), where + "/bond_shear_force_N");
+    require_rows(ctx, moment, bond_pairs.size(), where + "/bond_moment_N_m");
+    f.bonds.resize(bond_pairs.size());
+    for (std::size_t b = 0; b < bond_pairs.size(); ++b) {
+      f.bonds[b] = {bond_pairs[b][0], bond_pairs[b][1], intact[b] != 0, fn[b], fs[b], moment[b]};
+    }
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+std::vector<Provenance> read_provenance(const Context& ctx, hid_t file) {
+  std::vector<Provenance> records;
+  auto group = h5::open_group(ctx, file, "provenance");
+  if (!group) {
+    return records;
+  }
+  for (const std::string& stage : h5::member_names(ctx, group->get())) {
+    auto g = h5::open_group(ctx, group->get(), stage);
+    Provenance p;
+    p.stage = stage;
+    p.software_version = h5::read_string_attribute(ctx, g->get(), "software_version");
+    p.created_utc = h5::read_string_attribute(ctx, g->get(), "created_utc");
+    p.parameters_toml = h5::read_string_attribute(ctx, g->get(), "parameters_toml");
+    const std::string inputs = h5::read_string_attribute(ctx, g->get(), "inputs");
+    std::size_t begin = 0;
+    while (begin < inputs.size()) {
+      const std::size_t end = inputs.find('\n', begin);
+      p.inputs.push_back(inputs.substr(begin, end - begin));
+      begin = end == std::string::npos ? inputs.size() : end + 1;
+    }
+    records.push_back(std::move(p));
+  }
+  return records;
+}
+
+std::uint64_t dataset_rows(const Context& ctx, hid_t file, const std::string& group,
+                           const std::string& name, std::size_t columns) {
+  auto g = h5::open_group(ctx, file, group);
+  if (!g || !h5::exists(g->get(), name)) {
+    return 0;
+  }
+  return h5::read_shape(ctx, g->get(), name, columns);
+}
+
+std::uint64_t group_members(const Context& ctx, hid_t parent, const std::string& name) {
+  auto g = h5::open_group(ctx, parent, name);
+  return g ? h5::member_names(ctx, g->get()).size() : 0;
+}
+
+}  // namespace
+
+void save_project(const Project& project, const std::filesystem::path& path, Progress progress) {
+  const Context ctx{path.string()};
+  // Refuse an invalid model before touching the disk.
+  if (!project.grains.consistent()) {
+    throw FileError("'" + path.string() + "': not saved: grain table columns differ in length");
+  }
+  if (!project.avatars.consistent()) {
+    throw FileError("'" + path.string() + "': not saved: avatar arrays are inconsistent");
+  }
+  validate(project.parameters);
+
+  h5::QuietErrors quiet;
+  AtomicReplacement replacement(path);
+  {
+    Handle file(H5Fcreate(replacement.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                H5Fclose);
+    if (!file.valid()) {
+      ctx.fail("cannot create '" + replacement.temporary().string() + "'");
+    }
+    const hid_t f = file.get();
+    h5::write_attribute(ctx, f, "format", std::string(project_format_tag));
+    h5::write_attribute(ctx, f, "schema_version", project_schema_version);
+    h5::write_attribute(ctx, f, "software_version", std::string(version_string));
+    h5::write_attribute(ctx, f, "name", project.name);
+    progress.begin_step("saving project");
+    write_container(ctx, f, project.container);
+    {
+      Handle g = h5::create_group(ctx, f, "parameters");
+      h5::write_attribute(ctx, g.get(), "toml", parameters_to_toml(project.parameters));
+    }
+    write_provenance(ctx, f, project.provenance);
+    write_scans(ctx, f, project.scans);
+    progress.update(0.1);
+    progress.check_cancelled();
+    write_grains(ctx, f, project.grains);
+    progress.update(0.2);
+    progress.check_cancelled();
+    write_avatars(ctx, f, project.avatars);
+    progress.update(0.6);
+    progress.check_cancelled();
+    write_excavation(ctx, f, project.excavation);
+    write_tunnels(ctx, f, project.tunnels);
+    progress.update(0.7);
+    progress.check_cancelled();
+    write_simulation(ctx, f, project.simulation_frames);
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 || !file.close()) {
+      ctx.fail("cannot finish writing the project (disk full?)");
+    }
+  }
+  replacement.commit();
+  progress.update(1.0);
+}
+
+Project load_project(const std::filesystem::path& path, Progress progress) {
+  const Context ctx{path.string()};
+  h5::QuietErrors quiet;
+  Handle file = open_project_file(path, ctx);
+  const hid_t f = file.get();
+  progress.begin_step("loading project");
+  Project p;
+  p.name = h5::read_string_attribute(ctx, f, "name");
+  p.container = read_container(ctx, f);
+  if (auto g = h5::open_group(ctx, f, "parameters")) {
+    try {
+      p.parameters = parameters_from_toml(h5::read_string_attribute(ctx, g->get(), "toml"),
+                                          path.string() + ":/parameters");
+    } catch (const ParameterError& e) {
+      throw FileError(e.what());
+    }
+  }
+  p.provenance = read_provenance(ctx, f);
+  p.scans = read_scans(ctx, f);
+  progress.update(0.1);
+  progress.check_cancelled();
+  p.grains = read_grains(ctx, f);
+  progress.update(0.2);
+  progress.check_cancelled();
+  p.avatars = read_avatars(ctx, f);
+  progress.update(0.6);
+  progress.check_cancelled();
+  p.excavation = read_excavation(ctx, f);
+  if (!p.excavation.removal_frame.empty() && p.excavation.removal_frame.size() != p.grains.size()) {
+    ctx.fail("/excavation/removal_frame has " + std::to_string(p.excavation.removal_frame.size()) +
+             " rows but /grains has " + std::to_string(p.grains.size()));
+  }
+  p.tunnels = read_tunnels(ctx, f);
+  progress.update(0.7);
+  Progress sim_progress = progress.sub_range(0.7, 1.0);
+  p.simulation_frames = read_simulation(ctx, f, sim_progress);
+  progress.update(1.0);
+  return p;
+}
+
+ProjectSummary summarize_project(const std::filesystem::path& path) {
+  const Context ctx{path.string()};
+  h5::QuietErrors quiet;
+  Handle file = open_project_file(path, ctx);
+  const hid_t f = file.get();
+  ProjectSummary s;
+  s.schema_version = h5::read_int_attribute(ctx, f, "schema_version");
+  s.software_version = h5::read_string_attribute(ctx, f, "software_version");
+  s.name = h5::read_string_attribute(ctx, f, "name");
+  s.scans = group_members(ctx, f, "scans");
+  s.grains = dataset_rows(ctx, f, "grains", "id", 1);
+  s.avatars = dataset_rows(ctx, f, "avatars", "grain_id", 1);
+  s.avatar_nodes = dataset_rows(ctx, f, "avatars", "nodes_m", 3);
+  s.tunnels = group_members(ctx, f, "tunnels");
+  if (auto g = h5::open_group(ctx, f, "excavation")) {
+    const auto removal = h5::read<std::int32_t>(ctx, g->get(), "removal_frame");
+    for (const auto r : removal) {
+      s.removed_grains += r != Excavation::never_removed ? 1 : 0;
+    }
+    s.frames = h5::read_shape(ctx, g->get(), "frame_indices", 1);
+  }
+  if (auto sim = h5::open_group(ctx, f, "simulation")) {
+    s.simulation_frames = group_members(ctx, sim->get(), "frames");
+  }
+  if (auto g = h5::open_group(ctx, f, "provenance")) {
+    s.stages = h5::member_names(ctx, g->get());
+  }
+  std::error_code ec;
+  s.file_bytes = std::filesystem::file_size(path, ec);
+  return s;
+}
+
+}  // namespace burrow::io
