@@ -21,6 +21,7 @@ option(BURROW_BUILD_BENCHMARKS "Build the benchmark executable" ON)
 
 include(GNUInstallDirs)
 include(cmake/BurrowCompilerSettings.cmake)
+include(cmake/BurrowDependencies.cmake)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

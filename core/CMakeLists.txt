@@ -1,8 +1,5 @@
 # burrow_core: the headless library. No Qt, no VTK (checked by tests/core/CMakeLists.txt).
 
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(tomlplusplus REQUIRED)
 
 configure_file(include/burrow/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/burrow/version.h
                @ONLY)

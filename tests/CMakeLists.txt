@@ -1,1 +1,10 @@
+include(GoogleTest)
 
+add_subdirectory(core)
+add_subdirectory(cli)
+if(BURROW_BUILD_UI)
+  add_subdirectory(ui)
+endif()
+if(BURROW_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,25 @@
+# Every third-party package, found once at the top so that all directories see the
+# imported targets. Debian 12 package names are in packaging/install-deps.sh.
+
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+if(BURROW_BUILD_UI)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
+  # List components explicitly: asking for none (or the Qt ones) makes VTK look for Qt5.
+  find_package(VTK 9.1 REQUIRED COMPONENTS
+    CommonCore CommonDataModel CommonExecutionModel CommonColor
+    FiltersCore FiltersSources FiltersGeneral FiltersGeometry
+    ImagingCore IOImage InteractionStyle InteractionWidgets
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation)
+endif()
+
+if(BURROW_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(BURROW_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,16 @@
+add_executable(burrow_core_tests
+  test_parameters.cpp
+  test_progress.cpp
+  test_project_file.cpp
+  test_label_statistics.cpp
+  test_starter_sample.cpp
+)
+target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
+                                                HDF5::HDF5 Eigen3::Eigen)
+gtest_discover_tests(burrow_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+
+# DESIGN.md: core knows nothing of Qt or VTK. Prove it on the built shared object.
+add_test(NAME core_links_no_qt_or_vtk
+  COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:burrow_core>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_links.cmake)
+set_tests_properties(core_links_no_qt_or_vtk PROPERTIES LABELS core)

@@ -1,0 +1,10 @@
+# Fails when the core shared object depends, directly or transitively, on Qt or VTK.
+execute_process(COMMAND ldd ${LIBRARY} OUTPUT_VARIABLE deps RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ldd failed on ${LIBRARY}")
+endif()
+string(REGEX MATCHALL "lib(Qt[0-9]|vtk)[^ \t\n]*" offending "${deps}")
+if(offending)
+  message(FATAL_ERROR "burrow_core links Qt or VTK: ${offending}")
+endif()
+message(STATUS "burrow_core links neither Qt nor VTK:\n${deps}")

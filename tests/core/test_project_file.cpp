@@ -1,0 +1,260 @@
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "burrow/error.h"
+#include "burrow/io/project_file.h"
+
+namespace burrow {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ProjectFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("burrow-project-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  [[nodiscard]] fs::path file(const std::string& name) const { return dir_ / name; }
+  [[nodiscard]] std::size_t entries() const {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+  }
+  fs::path dir_;
+};
+
+// A project in which every field of every type holds a distinct, non-default value.
+Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64_t grid) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto v3 = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
+  auto q4 = [&] { return Quat{u(rng), u(rng), u(rng), u(rng)}; };
+
+  Project p;
+  p.name = "round trip ü";
+  p.container = {{0.04, 0.05, 0.001}, 0.035, 0.049, 0.114};
+  p.parameters.dem.friction = 0.5;
+  p.parameters.seed = 99;
+
+  Scan ref;
+  ref.name = "hr";
+  ref.role = ScanRole::reference;
+  ref.volume = Volume::allocate({5, 4, 3}, {7e-5, 7e-5, 7e-5}, VoxelType::uint16);
+  for (auto& x : ref.volume.as<std::uint16_t>()) {
+    x = static_cast<std::uint16_t>(rng() & 0xFFFF);
+  }
+  ref.volume.origin = v3();
+  Scan frame;
+  frame.name = "frame-003";
+  frame.frame_index = 3;
+  frame.time_minutes = 30.5;
+  frame.volume.dims = {1000, 1000, 800};
+  frame.volume.spacing = {1.4e-4, 1.4e-4, 1.4e-4};
+  frame.volume.type = VoxelType::float32;
+  frame.volume.source_path = "/data/frames/frame-003.tif";
+  frame.volume.source_checksum = "sha256:abc";
+  frame.to_reference = {q4(), v3()};
+  frame.registration_residual_voxels = 0.2;
+  p.scans = {ref, frame};
+
+  GrainTable& t = p.grains;
+  t.resize(grains);
+  for (std::size_t r = 0; r < grains; ++r) {
+    t.id[r] = static_cast<std::uint32_t>(r + 1);
+    t.voxel_count[r] = static_cast<std::int64_t>(rng() % 100000);
+    t.volume[r] = u(rng);
+    t.centroid[r] = v3();
+    t.principal_inertia[r] = v3();
+    t.orientation[r] = q4();
+    t.radius[r] = u(rng);
+    t.equivalent_radius[r] = u(rng);
+    t.bounding_box[r] = {1, 2, 3, 4, 5, static_cast<std::int64_t>(r)};
+    t.flags[r] = static_cast<std::uint32_t>(r % 32);
+  }
+
+  std::vector<float> phi(static_cast<std::size_t>(grid * grid * grid));
+  std::vector<std::array<float, 3>> nodes(nodes_per_grain);
+  for (std::size_t r = 0; r < grains; ++r) {
+    for (auto& x : phi) {
+      x = static_cast<float>(u(rng));
+    }
+    for (auto& n : nodes) {
+      n = {float(u(rng)), float(u(rng)), float(u(rng))};
+    }
+    p.avatars.append(t.id[r], {grid, grid, grid}, 1e-4, v3(), phi, nodes, u(rng), v3(), v3(), q4());
+  }
+
+  p.excavation.frame_indices = {1, 2, 4};
+  p.excavation.frame_times_minutes = {10, 20, 40};
+  p.excavation.removal_frame.assign(grains, Excavation::never_removed);
+  p.excavation.moved.assign(grains, 0);
+  if (grains > 2) {
+    p.excavation.removal_frame[1] = 2;
+    p.excavation.moved[2] = 1;
+  }
+
+  Tunnel tunnel;
+  tunnel.id = 4;
+  tunnel.locked = true;
+  tunnel.knots = {v3(), v3(), v3()};
+  tunnel.samples = {{0, v3(), v3(), 0.5, 0.002, 1.5}, {0.01, v3(), v3(), 0.7, 0.003, 2.5}};
+  tunnel.surface_grains = {1, 2, 3};
+  tunnel.surface_offsets = {0, 1, 3};
+  p.tunnels = {tunnel, Tunnel{}};
+
+  SimulationFrame f;
+  f.frame_index = 2;
+  f.grain_rows = {0, 1};
+  f.position = {v3(), v3()};
+  f.orientation = {q4(), q4()};
+  f.velocity = {v3(), v3()};
+  f.angular_velocity = {v3(), v3()};
+  f.contacts = {{0, 1, v3(), v3(), v3()}, {1, ContactRecord::wall_contact, v3(), v3(), v3()}};
+  f.bonds = {{0, 1, false, v3(), v3(), v3()}};
+  f.kinetic_energy = 1e-9;
+  f.unbalanced_force_ratio = 0.003;
+  f.steps = 123456;
+  f.time_step = 2e-6;
+  p.simulation_frames = {f, SimulationFrame{}};
+
+  p.provenance = {{"segment", "0.1.0", "2026-12-13T00:00:00Z", "seed = 1\n", {"a.tif sha256:1", "b"}},
+                  {"track", "0.1.0", "2026-12-13T01:00:00Z", "", {}}};
+  return p;
+}
+
+TEST_F(ProjectFile, RoundTripPreservesEveryType) {
+  const Project original = full_project(50, 20, 4);
+  io::save_project(original, file("p.burrow"));
+  const Project loaded = io::load_project(file("p.burrow"));
+  EXPECT_EQ(loaded.name, original.name);
+  EXPECT_EQ(loaded.container, original.container);
+  EXPECT_EQ(loaded.scans, original.scans);
+  EXPECT_EQ(loaded.grains, original.grains);
+  EXPECT_EQ(loaded.avatars, original.avatars);
+  EXPECT_EQ(loaded.excavation, original.excavation);
+  EXPECT_EQ(loaded.tunnels, original.tunnels);
+  EXPECT_EQ(loaded.simulation_frames, original.simulation_frames);
+  EXPECT_EQ(loaded.parameters, original.parameters);
+  EXPECT_EQ(loaded.provenance, original.provenance);
+  EXPECT_EQ(loaded, original);
+  EXPECT_EQ(entries(), 1u) << "the temporary file must be gone after a save";
+}
+
+TEST_F(ProjectFile, EmptyProjectRoundTrips) {
+  io::save_project(Project{}, file("empty.burrow"));
+  EXPECT_EQ(io::load_project(file("empty.burrow")), Project{});
+}
+
+TEST_F(ProjectFile, SixtyThousandGrainsRoundTrip) {
+  const Project original = full_project(60000, 8, 2);
+  io::save_project(original, file("big.burrow"));
+  const Project loaded = io::load_project(file("big.burrow"));
+  EXPECT_EQ(loaded.grains, original.grains);
+  EXPECT_EQ(loaded.avatars, original.avatars);
+  const auto summary = io::summarize_project(file("big.burrow"));
+  EXPECT_EQ(summary.grains, 60000u);
+  EXPECT_EQ(summary.avatars, 60000u);
+  EXPECT_EQ(summary.avatar_nodes, 480000u);
+  EXPECT_EQ(summary.removed_grains, 1u);
+  EXPECT_EQ(summary.tunnels, 2u);
+  EXPECT_EQ(summary.simulation_frames, 2u);
+  EXPECT_EQ(summary.stages, (std::vector<std::string>{"segment", "track"}));
+}
+
+std::string load_error(const fs::path& path) {
+  try {
+    (void)io::load_project(path);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(ProjectFile, MissingFileIsNamed) {
+  const std::string message = load_error(file("nope.burrow"));
+  EXPECT_NE(message.find("nope.burrow"), std::string::npos) << message;
+  EXPECT_NE(message.find("no such file"), std::string::npos) << message;
+}
+
+TEST_F(ProjectFile, NonHdf5FileIsRefused) {
+  std::ofstream(file("text.burrow")) << "this is not HDF5\n";
+  const std::string message = load_error(file("text.burrow"));
+  EXPECT_NE(message.find("text.burrow"), std::string::npos) << message;
+  EXPECT_NE(message.find("not a Burrow project"), std::string::npos) << message;
+}
+
+TEST_F(ProjectFile, ForeignHdf5FileIsRefused) {
+  const hid_t f = H5Fcreate(file("foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hsize_t n = 3;
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t set = H5Dcreate2(f, "data", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dclose(set);
+  H5Sclose(space);
+  H5Fclose(f);
+  const std::string message = load_error(file("foreign.h5"));
+  EXPECT_NE(message.find("foreign.h5"), std::string::npos) << message;
+  EXPECT_NE(message.find("HDF5 file but not a Burrow project"), std::string::npos) << message;
+}
+
+TEST_F(ProjectFile, TruncatedFileIsRefused) {
+  io::save_project(full_project(2000, 10, 3), file("whole.burrow"));
+  const auto size = fs::file_size(file("whole.burrow"));
+  for (const double keep : {0.5, 0.9, 0.999}) {
+    fs::copy_file(file("whole.burrow"), file("cut.burrow"), fs::copy_options::overwrite_existing);
+    fs::resize_file(file("cut.burrow"), static_cast<std::uintmax_t>(double(size) * keep));
+    const std::string message = load_error(file("cut.burrow"));
+    EXPECT_NE(message.find("cut.burrow"), std::string::npos) << keep << ": " << message;
+    EXPECT_THROW((void)io::summarize_project(file("cut.burrow")), FileError);
+  }
+}
+
+TEST_F(ProjectFile, NewerSchemaIsRefusedWithTheReason) {
+  io::save_project(Project{}, file("new.burrow"));
+  const hid_t f = H5Fopen(file("new.burrow").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen(f, "schema_version", H5P_DEFAULT);
+  const std::int64_t future = io::project_schema_version + 1;
+  H5Awrite(attribute, H5T_NATIVE_INT64, &future);
+  H5Aclose(attribute);
+  H5Fclose(f);
+  const std::string message = load_error(file("new.burrow"));
+  EXPECT_NE(message.find("schema " + std::to_string(future)), std::string::npos) << message;
+  EXPECT_NE(message.find("update Burrow"), std::string::npos) << message;
+}
+
+TEST_F(ProjectFile, FailedSaveLeavesTheOldFileAndNoTemporary) {
+  const Project first = full_project(10, 4, 2);
+  io::save_project(first, file("p.burrow"));
+  Project broken = first;
+  broken.grains.volume.pop_back();  // inconsistent: refused before writing
+  EXPECT_THROW(io::save_project(broken, file("p.burrow")), FileError);
+  Project nan_parameters = first;
+  nan_parameters.parameters.dem.friction = std::nan("");
+  EXPECT_THROW(io::save_project(nan_parameters, file("p.burrow")), ParameterError);
+  EXPECT_EQ(io::load_project(file("p.burrow")), first);
+  EXPECT_EQ(entries(), 1u);
+}
+
+TEST_F(ProjectFile, SaveIntoMissingDirectoryFailsCleanly) {
+  EXPECT_THROW(io::save_project(Project{}, file("no/such/dir/p.burrow")), FileError);
+}
+
+TEST_F(ProjectFile, CancelledSaveLeavesTheTargetUntouched) {
+  const Project first = full_project(10, 4, 2);
+  io::save_project(first, file("p.burrow"));
+  CancelToken token;
+  token.request();
+  EXPECT_THROW(io::save_project(full_project(20, 4, 2), file("p.burrow"), Progress(nullptr, token)),
+               Cancelled);
+  EXPECT_EQ(io::load_project(file("p.burrow")), first);
+  EXPECT_EQ(entries(), 1u);
+}
+
+}  // namespace
+}  // namespace burrow
