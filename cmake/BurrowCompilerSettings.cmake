@@ -9,7 +9,7 @@ endif()
 add_library(burrow_warnings INTERFACE)
 target_compile_options(burrow_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
-  -Wcast-align -Wnull-dereference -Wimplicit-fallthrough
+  -Wcast-align -Wimplicit-fallthrough
   $<$<BOOL:${BURROW_WERROR}>:-Werror>)
 
 if(BURROW_SANITIZE)

@@ -1,1 +1,6 @@
-
+foreach(case_name version help demo_and_info info_truncated info_foreign params)
+  add_test(NAME cli_${case_name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> ${case_name}
+            ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
+  set_tests_properties(cli_${case_name} PROPERTIES LABELS cli TIMEOUT 120)
+endforeach()

@@ -20,16 +20,23 @@ std::string number_text(double v) {
   return s.str();
 }
 
+std::string unit_suffix(const ParameterSpec& spec, std::string_view before) {
+  if (spec.unit.empty() || spec.unit == "1") {
+    return "";
+  }
+  return std::string(before) + std::string(spec.unit);
+}
+
 void check_value(const ParameterSpec& spec, double value, std::string_view where) {
   const std::string prefix = std::string(where) + ": parameter '" + std::string(spec.key) + "'";
   if (!std::isfinite(value)) {
     throw ParameterError(prefix + " is " + number_text(value) + ", expected a finite number" +
-                         (spec.unit.empty() ? "" : " in " + std::string(spec.unit)));
+                         unit_suffix(spec, " in "));
   }
   if (value < spec.min || value > spec.max) {
     throw ParameterError(prefix + " is " + number_text(value) + ", expected a value in [" +
                          number_text(spec.min) + ", " + number_text(spec.max) + "]" +
-                         (spec.unit.empty() ? "" : " " + std::string(spec.unit)));
+                         unit_suffix(spec, " "));
   }
 }
 
@@ -93,8 +100,7 @@ Parameters parameters_from_toml(std::string_view toml_text, std::string_view sou
       } else if (const auto i = node.value_exact<std::int64_t>()) {
         field = static_cast<double>(*i);
       } else {
-        throw ParameterError(prefix + " must be a number" +
-                             (spec.unit.empty() ? "" : " in " + std::string(spec.unit)));
+        throw ParameterError(prefix + " must be a number" + unit_suffix(spec, " in "));
       }
       check_value(spec, field, where);
     } else {

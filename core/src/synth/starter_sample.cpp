@@ -115,6 +115,7 @@ std::string utc_now() {
 }  // namespace
 
 Project make_starter_project(const StarterOptions& o, Progress progress) {
+  progress.begin_step("generating the starter sample");
   Project project;
   project.name = "starter sample (seed " + std::to_string(o.seed) + ")";
   project.parameters.seed = o.seed;

@@ -1,0 +1,9 @@
+add_executable(burrow-cli
+  main.cpp
+  terminal_progress.cpp
+  command_basic.cpp
+  command_demo.cpp
+)
+target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
+                                         nlohmann_json::nlohmann_json)
+install(TARGETS burrow-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

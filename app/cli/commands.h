@@ -1,0 +1,35 @@
+#pragma once
+// The subcommands of burrow-cli. Each registers itself on the CLI11 app and runs later
+// through the callback it sets; results go to stdout, progress and errors to stderr.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "terminal_progress.h"
+
+namespace burrow::cli {
+
+/// Options every command shares, filled by the top-level parser.
+struct GlobalOptions {
+  bool quiet = false;
+  bool verbose = false;
+  [[nodiscard]] Verbosity verbosity() const {
+    return quiet ? Verbosity::quiet : (verbose ? Verbosity::verbose : Verbosity::normal);
+  }
+};
+
+/// A command's body; its return value is the process's exit code.
+using CommandBody = std::function<int()>;
+
+/// A registered subcommand and what runs when it was given.
+struct Command {
+  CLI::App* parser;
+  CommandBody body;
+};
+
+Command add_info_command(CLI::App& app, const GlobalOptions& global);
+Command add_version_command(CLI::App& app, const GlobalOptions& global);
+Command add_demo_command(CLI::App& app, const GlobalOptions& global);
+Command add_params_command(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace burrow::cli

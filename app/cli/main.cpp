@@ -1,0 +1,62 @@
+// burrow-cli: every stage of Burrow from the command line.
+//
+// Exit codes: 0 success, 1 user error (one line on stderr), 2 internal error,
+// 130 cancelled by Ctrl-C.
+
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "burrow/error.h"
+#include "burrow/version.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  using namespace burrow::cli;
+  CLI::App app{"burrow-cli: segment, track, measure and simulate ant-tunnelling XRCT experiments",
+               "burrow-cli"};
+  app.set_version_flag("--version", std::string("burrow-cli ") + burrow::version_string);
+  app.require_subcommand(1);
+  // Global flags may follow the subcommand: `burrow-cli demo --quiet`.
+  app.fallthrough();
+  GlobalOptions global;
+  app.add_flag("-q,--quiet", global.quiet, "print no progress")->configurable(false);
+  app.add_flag("-v,--verbose", global.verbose, "print every progress report");
+
+  const std::vector<Command> commands{
+      add_version_command(app, global), add_info_command(app, global),
+      add_params_command(app, global), add_demo_command(app, global)};
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version are "errors" with exit code 0 in CLI11.
+    if (e.get_exit_code() == 0) {
+      return app.exit(e);
+    }
+    std::fprintf(stderr, "burrow-cli: error: %s (see burrow-cli --help)\n", e.what());
+    return 1;
+  }
+
+  install_interrupt_handler();
+  try {
+    for (const Command& command : commands) {
+      if (command.parser->parsed()) {
+        return command.body();
+      }
+    }
+    return 2;
+  } catch (const burrow::Cancelled&) {
+    std::fprintf(stderr, "burrow-cli: cancelled; nothing was written\n");
+    return 130;
+  } catch (const burrow::Error& e) {
+    std::fprintf(stderr, "burrow-cli: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "burrow-cli: internal error: %s\n", e.what());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "burrow-cli: internal error of unknown type\n");
+    return 2;
+  }
+}

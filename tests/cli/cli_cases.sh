@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# End-to-end checks of burrow-cli, one case per CTest test: cli_cases.sh CLI CASE WORKDIR
+set -u
+cli=$1; case_name=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# expect_exit CODE STDERR_PATTERN -- command...: runs it, checks exit code and that stderr is
+# exactly one line matching the pattern.
+expect_error() {
+  local code=$1 pattern=$2; shift 2
+  "$@" >out.txt 2>err.txt; local rc=$?
+  [ "$rc" -eq "$code" ] || fail "exit code $rc, expected $code: $* ($(cat err.txt))"
+  [ "$(wc -l <err.txt)" -eq 1 ] || fail "stderr is not one line: $(cat err.txt)"
+  grep -qE "$pattern" err.txt || fail "stderr '$(cat err.txt)' does not match '$pattern'"
+  [ ! -s out.txt ] || fail "stdout should be empty on error: $(cat out.txt)"
+}
+
+case "$case_name" in
+  version)
+    "$cli" --version | grep -qE '^burrow-cli [0-9]+\.[0-9]+\.[0-9]+$' || fail "--version"
+    "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
+    ;;
+  help)
+    for sub in "" info version params demo; do
+      "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
+    done
+    expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
+    ;;
+  demo_and_info)
+    "$cli" demo --out d --no-gui --quiet || fail "demo"
+    [ -f d/demo.burrow ] || fail "no d/demo.burrow"
+    ls -a d | grep -q tmp && fail "temporary file left: $(ls -a d)"
+    "$cli" info d/demo.burrow --json > info.json || fail "info --json"
+    /usr/bin/python3 - <<'PY' || fail "info --json content"
+import json
+d = json.load(open("info.json"))
+assert d["grains"] > 20 and d["avatars"] == d["grains"], d
+assert d["scans"] == 1 and d["stages"] == ["synth"], d
+assert d["schema_version"] == 1
+PY
+    # The same numbers through an independent reader (h5py).
+    /usr/bin/python3 - <<'PY' || fail "h5py cross-check"
+import json, h5py
+d = json.load(open("info.json"))
+with h5py.File("d/demo.burrow", "r") as f:
+    assert f.attrs["format"] == "burrow-project"
+    assert len(f["grains/id"]) == d["grains"]
+    assert f["avatars/nodes_m"].shape == (d["avatar_nodes"], 3)
+PY
+    "$cli" info d/demo.burrow | grep -q "grains:" || fail "info text"
+    ;;
+  info_truncated)
+    "$cli" demo --out d --no-gui --quiet || fail "demo"
+    head -c 4000 d/demo.burrow > cut.burrow
+    expect_error 1 "cut.burrow.*truncated" "$cli" info cut.burrow
+    ;;
+  info_foreign)
+    /usr/bin/python3 -c 'import h5py; f = h5py.File("foreign.h5", "w"); f["x"] = [1, 2, 3]'
+    expect_error 1 "foreign.h5.*not a Burrow project" "$cli" info foreign.h5
+    echo "plain text" > text.burrow
+    expect_error 1 "text.burrow.*not a Burrow project" "$cli" info text.burrow
+    expect_error 1 "missing.burrow.*no such file" "$cli" info missing.burrow
+    ;;
+  params)
+    "$cli" params --out defaults.toml || fail "params --out"
+    "$cli" params --check defaults.toml | diff - defaults.toml || fail "defaults do not round-trip"
+    printf '[dem]\nnormal_stiffness = -1.0\n' > negative.toml
+    expect_error 1 "negative.toml.*dem.normal_stiffness.*-1" "$cli" params --check negative.toml
+    printf '[dem]\nfriction = nan\n' > nan.toml
+    expect_error 1 "dem.friction.*finite" "$cli" params --check nan.toml
+    expect_error 1 "dem.friction.*finite" "$cli" demo --out d --no-gui --quiet --params nan.toml
+    [ ! -e d/demo.burrow ] || fail "demo wrote a project despite bad parameters"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "ok: $case_name"
