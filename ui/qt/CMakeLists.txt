@@ -1,1 +1,21 @@
-
+# burrow_ui: the desktop application's widgets (Qt 6 + the VTK scene).
+set(CMAKE_AUTOMOC ON)
+add_library(burrow_ui SHARED
+  include/burrow/ui/vtk_view.h
+  include/burrow/ui/job_runner.h
+  include/burrow/ui/main_window.h
+  src/vtk_view.cpp
+  src/job_runner.cpp
+  src/main_window.cpp
+)
+set_target_properties(burrow_ui PROPERTIES OUTPUT_NAME burrow-ui VERSION ${PROJECT_VERSION}
+                                           SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(burrow_ui PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+# QT_NO_KEYWORDS: OpenVDB's headers use `foreach`, which Qt defines as a macro.
+target_compile_definitions(burrow_ui PUBLIC QT_NO_KEYWORDS)
+target_link_libraries(burrow_ui
+  PUBLIC burrow_core burrow_scene Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets ${VTK_LIBRARIES}
+  PRIVATE burrow_warnings)
+vtk_module_autoinit(TARGETS burrow_ui MODULES ${VTK_LIBRARIES})
+install(TARGETS burrow_ui
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/burrow COMPONENT runtime NAMELINK_SKIP)

@@ -1,0 +1,111 @@
+// burrow: the desktop application.
+//
+//   burrow [PROJECT.burrow]
+//   burrow --screenshot OUT.png [--size WxH] [PROJECT.burrow]   (renders the window, exits)
+//
+// Exit codes: 0 success, 1 user error (a bad project file; a dialog when interactive).
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QImage>
+#include <QSaveFile>
+#include <QTimer>
+#include <cstdio>
+#include <cstdlib>
+
+#include "burrow/ui/job_runner.h"
+#include "burrow/ui/main_window.h"
+#include "burrow/ui/vtk_view.h"
+#include "burrow/version.h"
+
+namespace {
+
+// Debian's VTK uses a GLX-only GLEW, which fails on native Wayland.
+void prefer_xcb_on_wayland() {
+  const char* platform = std::getenv("QT_QPA_PLATFORM");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  if ((platform == nullptr || *platform == '\0') && wayland != nullptr && *wayland != '\0') {
+    setenv("QT_QPA_PLATFORM", "xcb", 1);
+  }
+}
+
+// Renders the window into a PNG once the 3D view has drawn the current scene.
+int take_screenshot(burrow::ui::MainWindow& window, const QString& out) {
+  auto* view = window.view();
+  const int before = view->render_count();
+  view->request_render();
+  QElapsedTimer clock;
+  clock.start();
+  while (view->render_count() <= before && clock.elapsed() < 20000) {
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  }
+  if (!view->context_error().isEmpty()) {
+    std::fprintf(stderr, "burrow: warning: %s\n", view->context_error().toLocal8Bit().constData());
+  }
+  const QImage image = window.grab().toImage();
+  QSaveFile file(out);
+  if (!file.open(QIODevice::WriteOnly) || !image.save(&file, "PNG") || !file.commit()) {
+    std::fprintf(stderr, "burrow: error: cannot write screenshot '%s': %s\n",
+                 out.toLocal8Bit().constData(), file.errorString().toLocal8Bit().constData());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  prefer_xcb_on_wayland();
+  burrow::ui::VtkView::set_default_surface_format();
+  QApplication app(argc, argv);
+  QApplication::setApplicationName("Burrow");
+  QApplication::setOrganizationName("Burrow");
+  QApplication::setApplicationVersion(burrow::version_string);
+  QApplication::setDesktopFileName("org.burrow.Burrow");
+
+  QCommandLineParser parser;
+  parser.setApplicationDescription("Burrow: ant tunnelling mechanics from time-lapse X-ray CT");
+  parser.addHelpOption();
+  parser.addVersionOption();
+  const QCommandLineOption screenshot({"s", "screenshot"},
+                                      "Render the main window to FILE (PNG) and exit.", "FILE");
+  const QCommandLineOption size("size", "Window size for --screenshot (default 1280x800).", "WxH",
+                                "1280x800");
+  parser.addOption(screenshot);
+  parser.addOption(size);
+  parser.addPositionalArgument("project", "A .burrow project to open.", "[PROJECT]");
+  parser.process(app);
+
+  burrow::ui::MainWindow window;
+  const bool batch = parser.isSet(screenshot);
+  window.set_interactive(!batch);
+  if (batch) {
+    const QStringList wh = parser.value(size).split('x');
+    bool ok_w = false, ok_h = false;
+    const int w = wh.size() == 2 ? wh[0].toInt(&ok_w) : 0;
+    const int h = wh.size() == 2 ? wh[1].toInt(&ok_h) : 0;
+    if (!ok_w || !ok_h || w < 64 || h < 64 || w > 8192 || h > 8192) {
+      std::fprintf(stderr, "burrow: error: --size '%s' is not WxH with 64 ≤ W, H ≤ 8192\n",
+                   parser.value(size).toLocal8Bit().constData());
+      return 1;
+    }
+    window.resize(w, h);
+  }
+  bool failed = false;
+  QObject::connect(&window, &burrow::ui::MainWindow::error_reported, [&failed] { failed = true; });
+  window.show();
+
+  const QStringList args = parser.positionalArguments();
+  if (!args.isEmpty()) {
+    window.open_project(args.front());
+  }
+  if (!batch) {
+    return QApplication::exec();
+  }
+  window.jobs()->wait_for_idle();
+  if (failed) {
+    return 1;
+  }
+  return take_screenshot(window, parser.value(screenshot));
+}

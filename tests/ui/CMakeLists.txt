@@ -1,0 +1,22 @@
+# Widget tests need a real X server with GLX (QOpenGLWidget does not work on Qt's
+# offscreen platform): they run under xvfb-run with the xcb platform and Mesa llvmpipe.
+find_program(XVFB_RUN xvfb-run REQUIRED)
+set(CMAKE_AUTOMOC ON)
+
+add_executable(burrow_ui_tests test_ui.cpp)
+target_link_libraries(burrow_ui_tests PRIVATE burrow_ui burrow_warnings Qt6::Test)
+vtk_module_autoinit(TARGETS burrow_ui_tests MODULES ${VTK_LIBRARIES})
+
+set(BURROW_XVFB ${XVFB_RUN} -a -s "-screen 0 1920x1080x24")
+set(BURROW_GUI_ENV "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config")
+
+add_test(NAME ui_widgets COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests>)
+set_tests_properties(ui_widgets PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300)
+
+# The app's --screenshot on the demo project: a PNG whose 3D view is not empty.
+add_test(NAME app_screenshot
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:burrow-cli> -DAPP=$<TARGET_FILE:burrow>
+          "-DXVFB=${BURROW_XVFB}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/screenshot
+          -DPYTHON=/usr/bin/python3 -DCHECKER=${CMAKE_CURRENT_SOURCE_DIR}/check_screenshot.py
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/app_screenshot.cmake)
+set_tests_properties(app_screenshot PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300)

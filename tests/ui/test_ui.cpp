@@ -1,0 +1,247 @@
+// Widget tests under Xvfb (xcb platform): the 3D view really draws, a drag moves the
+// camera, and the main window runs jobs without blocking the GUI thread.
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QMouseEvent>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <QTreeWidget>
+#include <QUndoStack>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkSphereSource.h>
+
+#include "burrow/error.h"
+#include "burrow/io/project_file.h"
+#include "burrow/synth/starter_sample.h"
+#include "burrow/ui/job_runner.h"
+#include "burrow/ui/main_window.h"
+#include "burrow/ui/vtk_view.h"
+
+using burrow::ui::MainWindow;
+using burrow::ui::VtkView;
+
+namespace {
+
+bool wait_for_render(VtkView& view, int after, int timeout_ms = 15000) {
+  view.request_render();
+  QElapsedTimer clock;
+  clock.start();
+  while (view.render_count() <= after && clock.elapsed() < timeout_ms) {
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  }
+  return view.render_count() > after;
+}
+
+int differing_pixels(const QImage& image, QRgb background, int tolerance = 24) {
+  int count = 0;
+  for (int y = 0; y < image.height(); y += 2) {
+    for (int x = 0; x < image.width(); x += 2) {
+      const QRgb p = image.pixel(x, y);
+      if (std::abs(qRed(p) - qRed(background)) + std::abs(qGreen(p) - qGreen(background)) +
+              std::abs(qBlue(p) - qBlue(background)) >
+          tolerance) {
+        ++count;
+      }
+    }
+  }
+  return count;
+}
+
+void send_mouse(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button,
+                Qt::MouseButtons buttons) {
+  QMouseEvent event(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons,
+                    Qt::NoModifier);
+  QApplication::sendEvent(w, &event);
+}
+
+}  // namespace
+
+class UiTest : public QObject {
+  Q_OBJECT
+
+ private Q_SLOTS:
+  void view_draws_an_object() {
+    VtkView view;
+    view.resize(320, 240);
+    view.renderer()->GradientBackgroundOff();
+    view.renderer()->SetBackground(0, 0, 0);
+    vtkNew<vtkSphereSource> sphere;
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(sphere->GetOutputPort());
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(1, 0, 0);
+    view.renderer()->AddActor(actor);
+    view.renderer()->ResetCamera();
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY2(view.context_error().isEmpty(), qPrintable(view.context_error()));
+    QVERIFY(wait_for_render(view, 0));
+    const QImage frame = view.grabFramebuffer();
+    QCOMPARE(frame.width(), qRound(320 * view.devicePixelRatioF()));
+    const QRgb centre = frame.pixel(frame.width() / 2, frame.height() / 2);
+    const QRgb corner = frame.pixel(2, 2);
+    QVERIFY2(qRed(centre) > 100 && qGreen(centre) < 60 && qBlue(centre) < 60,
+             qPrintable(QString("centre pixel %1").arg(centre, 8, 16)));
+    QVERIFY2(qRed(corner) < 10 && qGreen(corner) < 10 && qBlue(corner) < 10,
+             qPrintable(QString("corner pixel %1").arg(corner, 8, 16)));
+    QCOMPARE(qAlpha(centre), 255);
+  }
+
+  void mouse_drag_rotates_the_camera() {
+    VtkView view;
+    view.resize(320, 240);
+    vtkNew<vtkSphereSource> sphere;
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(sphere->GetOutputPort());
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    view.renderer()->AddActor(actor);
+    view.renderer()->ResetCamera();
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    QVERIFY(wait_for_render(view, 0));
+    double before[3];
+    view.renderer()->GetActiveCamera()->GetPosition(before);
+    const QImage first = view.grabFramebuffer();
+
+    const int renders = view.render_count();
+    send_mouse(&view, QEvent::MouseButtonPress, {160, 120}, Qt::LeftButton, Qt::LeftButton);
+    for (int x = 160; x <= 240; x += 10) {
+      send_mouse(&view, QEvent::MouseMove, {x, 120}, Qt::NoButton, Qt::LeftButton);
+    }
+    send_mouse(&view, QEvent::MouseButtonRelease, {240, 120}, Qt::LeftButton, Qt::NoButton);
+    QVERIFY(wait_for_render(view, renders));
+    double after[3];
+    view.renderer()->GetActiveCamera()->GetPosition(after);
+    const double moved = std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
+    QVERIFY2(moved > 0.1, qPrintable(QString("camera moved by %1").arg(moved)));
+    // A horizontal drag rotates about the view-up axis: the elevation is unchanged.
+    QVERIFY(std::abs(after[1] - before[1]) < 1e-6);
+    Q_UNUSED(first);
+  }
+
+  void main_window_shows_a_project_and_undoes_edits() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(900, 600);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    burrow::synth::StarterOptions options;
+    options.grains = 30;
+    window.set_project(burrow::synth::make_starter_project(options), {});
+    QVERIFY(wait_for_render(*window.view(), window.view()->render_count()));
+    const QImage frame = window.view()->grabFramebuffer();
+    const QRgb corner = frame.pixel(1, 1);
+    QVERIFY(differing_pixels(frame, corner) > 200);
+
+    // The tree lists the grains.
+    const auto items = window.project_tree()->findItems("Grains", Qt::MatchRecursive);
+    QCOMPARE(items.size(), 1);
+    QCOMPARE(items.front()->text(1).toULongLong(), window.project()->grains.size());
+
+    const std::string original = window.project()->name;
+    window.rename_project("renamed");
+    QCOMPARE(window.project()->name, std::string("renamed"));
+    QVERIFY(window.isWindowModified());
+    window.undo_stack()->undo();
+    QCOMPARE(window.project()->name, original);
+    window.undo_stack()->redo();
+    QCOMPARE(window.project()->name, std::string("renamed"));
+  }
+
+  void jobs_run_off_the_gui_thread_and_cancel_cleanly() {
+    MainWindow window;
+    window.set_interactive(false);
+    const Qt::HANDLE gui_thread = QThread::currentThreadId();
+    std::atomic<bool> ran_elsewhere{false};
+    int ticks = 0;
+    QTimer ticker;
+    QObject::connect(&ticker, &QTimer::timeout, [&ticks] { ++ticks; });
+    ticker.start(10);
+    QSignalSpy finished(window.jobs(), &burrow::ui::JobRunner::finished);
+    bool applied = false;
+    QVERIFY(window.jobs()->start(
+        "long job",
+        [&ran_elsewhere, gui_thread](burrow::Progress progress) {
+          ran_elsewhere = QThread::currentThreadId() != gui_thread;
+          for (int i = 0; i < 400; ++i) {
+            progress.check_cancelled();
+            progress.update(i / 400.0);
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          }
+        },
+        [&applied] { applied = true; }));
+    QVERIFY(!window.jobs()->start("second", [](burrow::Progress) {}));  // one at a time
+    QTest::qWait(300);
+    window.jobs()->cancel();
+    window.jobs()->wait_for_idle();
+    QVERIFY(ran_elsewhere);
+    QVERIFY2(ticks >= 10, qPrintable(QString("GUI processed %1 timer events").arg(ticks)));
+    QCOMPARE(finished.count(), 1);
+    QCOMPARE(finished.front().at(2).toBool(), true);  // cancelled
+    QVERIFY(!applied);
+  }
+
+  void opening_a_bad_file_reports_and_keeps_the_project() {
+    QTemporaryDir dir;
+    const QString good = dir.filePath("good.burrow");
+    burrow::synth::StarterOptions options;
+    options.grains = 10;
+    burrow::io::save_project(burrow::synth::make_starter_project(options), good.toStdString());
+    MainWindow window;
+    window.set_interactive(false);
+    window.open_project(good);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(window.project_path(), good);
+    const auto grains = window.project()->grains.size();
+    QVERIFY(grains > 0);
+
+    const QString cut = dir.filePath("cut.burrow");
+    std::filesystem::copy_file(good.toStdString(), cut.toStdString());
+    std::filesystem::resize_file(cut.toStdString(), 2000);
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    window.open_project(cut);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 1);
+    QVERIFY(errors.front().at(0).toString().contains("cut.burrow"));
+    QCOMPARE(window.project_path(), good);
+    QCOMPARE(window.project()->grains.size(), grains);
+  }
+
+  void save_is_atomic_and_round_trips() {
+    QTemporaryDir dir;
+    MainWindow window;
+    window.set_interactive(false);
+    burrow::synth::StarterOptions options;
+    options.grains = 12;
+    window.set_project(burrow::synth::make_starter_project(options), {});
+    const QString path = dir.filePath("saved.burrow");
+    window.save_project(path);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(window.project_path(), path);
+    QVERIFY(!window.isWindowModified());
+    QCOMPARE(burrow::io::load_project(path.toStdString()), *window.project());
+    QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 1);
+  }
+};
+
+int main(int argc, char** argv) {
+  VtkView::set_default_surface_format();
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("BurrowTests");
+  UiTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "test_ui.moc"

@@ -1,0 +1,95 @@
+#pragma once
+// The desktop application's main window: menus, the project tree, the 3D view, the status
+// bar with job progress, and the project's open/save life cycle.
+
+#include <QMainWindow>
+#include <QString>
+#include <memory>
+
+#include "burrow/model/project.h"
+
+class QAction;
+class QLabel;
+class QMenu;
+class QProgressBar;
+class QToolButton;
+class QTreeWidget;
+class QUndoStack;
+
+namespace burrow::scene {
+class ProjectScene;
+}
+
+namespace burrow::ui {
+
+class JobRunner;
+class VtkView;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  /// Loads a project on the worker thread; the window shows it when loading finished.
+  void open_project(const QString& path);
+  /// Saves on the worker thread (atomically); `path` empty means the current file.
+  void save_project(const QString& path = {});
+  /// Shows `project` as an unsaved project (used by tests and by stages run in the app).
+  void set_project(Project project, const QString& path);
+
+  /// When false, errors go to stderr and the `error_reported` signal only, not a dialog
+  /// (for --screenshot and tests).
+  void set_interactive(bool interactive) { interactive_ = interactive; }
+
+  [[nodiscard]] const Project* project() const { return project_.get(); }
+  [[nodiscard]] const QString& project_path() const { return path_; }
+  [[nodiscard]] VtkView* view() const { return view_; }
+  [[nodiscard]] JobRunner* jobs() const { return jobs_; }
+  [[nodiscard]] QUndoStack* undo_stack() const { return undo_; }
+  [[nodiscard]] QTreeWidget* project_tree() const { return tree_; }
+
+  /// Renames the project as one undoable edit.
+  void rename_project(const QString& name);
+
+ Q_SIGNALS:
+  void project_changed();
+  void error_reported(const QString& message);
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  friend class RenameProjectCommand;
+  void build_menus();
+  void build_status_bar();
+  void refresh_views();
+  void refresh_title();
+  void refresh_recent_menu();
+  void remember_recent(const QString& path);
+  void report_error(const QString& message);
+  void on_job_finished(const QString& name, bool ok, bool cancelled, const QString& message);
+  void apply_name(const QString& name);
+
+  std::shared_ptr<Project> project_;
+  QString path_;
+  bool interactive_{true};
+
+  VtkView* view_{nullptr};
+  std::unique_ptr<scene::ProjectScene> scene_;
+  QTreeWidget* tree_{nullptr};
+  JobRunner* jobs_{nullptr};
+  QUndoStack* undo_{nullptr};
+  QLabel* status_text_{nullptr};
+  QProgressBar* progress_bar_{nullptr};
+  QToolButton* cancel_button_{nullptr};
+  QMenu* recent_menu_{nullptr};
+  QAction* save_action_{nullptr};
+  QAction* save_as_action_{nullptr};
+  QAction* container_action_{nullptr};
+};
+
+}  // namespace burrow::ui
