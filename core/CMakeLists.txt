@@ -10,6 +10,7 @@ add_library(burrow_core SHARED
   src/model/grain_table.cpp
   src/model/avatar.cpp
   src/model/project.cpp
+  src/model/large_array.cpp
   src/params/parameters.cpp
   src/params/parameters_io.cpp
   src/io/atomic_file.cpp

@@ -125,17 +125,17 @@ std::uint64_t read_shape(const Context& ctx, hid_t parent, const std::string& na
                          std::size_t columns);
 void read_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t type, void* data);
 
-template <typename E>
-void write(const Context& ctx, hid_t parent, const std::string& name, const std::vector<E>& v) {
+template <typename E, typename A>
+void write(const Context& ctx, hid_t parent, const std::string& name, const std::vector<E, A>& v) {
   using S = typename Element<E>::scalar;
   write_raw(ctx, parent, name, native_type<S>(), v.data(), v.size(), Element<E>::columns);
 }
 
-template <typename E>
-std::vector<E> read(const Context& ctx, hid_t parent, const std::string& name) {
+template <typename E, typename Vector = std::vector<E>>
+Vector read(const Context& ctx, hid_t parent, const std::string& name) {
   using S = typename Element<E>::scalar;
   const std::uint64_t rows = read_shape(ctx, parent, name, Element<E>::columns);
-  std::vector<E> v(rows);
+  Vector v(rows);
   if (rows > 0) {
     read_raw(ctx, parent, name, native_type<S>(), v.data());
   }

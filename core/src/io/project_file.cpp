@@ -62,9 +62,7 @@ void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans)
     h5::write_attribute(ctx, g.get(), "registration_residual_voxels", s.registration_residual_voxels);
     if (v.in_memory()) {
       // Stored as raw bytes of the voxel type, x fastest; dims say the shape.
-      std::vector<std::uint8_t> bytes(v.voxels.size());
-      std::memcpy(bytes.data(), v.voxels.data(), bytes.size());
-      h5::write(ctx, g.get(), "voxels", bytes);
+      h5::write_raw(ctx, g.get(), "voxels", H5T_NATIVE_UINT8, v.voxels.data(), v.voxels.size(), 1);
     }
   }
 }
@@ -297,14 +295,14 @@ std::vector<Scan> read_scans(const Context& ctx, hid_t file) {
     s.registration_residual_voxels =
         h5::read_double_attribute(ctx, g->get(), "registration_residual_voxels");
     if (h5::exists(g->get(), "voxels")) {
-      const auto bytes = h5::read<std::uint8_t>(ctx, g->get(), "voxels");
+      const std::uint64_t bytes = h5::read_shape(ctx, g->get(), "voxels", 1);
       const auto expected = static_cast<std::uint64_t>(v.voxel_count()) * voxel_bytes(v.type);
-      if (v.dims[0] <= 0 || v.dims[1] <= 0 || v.dims[2] <= 0 || bytes.size() != expected) {
-        ctx.fail("scan '" + member + "' has " + std::to_string(bytes.size()) +
+      if (v.dims[0] <= 0 || v.dims[1] <= 0 || v.dims[2] <= 0 || bytes != expected) {
+        ctx.fail("scan '" + member + "' has " + std::to_string(bytes) +
                  " voxel bytes, expected " + std::to_string(expected) + " for its dims");
       }
-      v.voxels.resize(bytes.size());
-      std::memcpy(v.voxels.data(), bytes.data(), bytes.size());
+      v.voxels.resize(bytes);
+      h5::read_raw(ctx, g->get(), "voxels", H5T_NATIVE_UINT8, v.voxels.data());
     }
     scans.push_back(std::move(s));
   }
@@ -344,9 +342,9 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
   a.grid_spacing = h5::read<double>(ctx, g->get(), "grid_spacing_m");
   a.grid_origin = h5::read<Vec3>(ctx, g->get(), "grid_origin_m");
   a.phi_offset = h5::read<std::uint64_t>(ctx, g->get(), "phi_offset");
-  a.phi = h5::read<float>(ctx, g->get(), "phi_m");
+  a.phi = h5::read<float, LargeVector<float>>(ctx, g->get(), "phi_m");
   a.node_offset = h5::read<std::uint64_t>(ctx, g->get(), "node_offset");
-  a.nodes = h5::read<std::array<float, 3>>(ctx, g->get(), "nodes_m");
+  a.nodes = h5::read<std::array<float, 3>, LargeVector<std::array<float, 3>>>(ctx, g->get(), "nodes_m");
   a.mass = h5::read<double>(ctx, g->get(), "mass_kg");
   a.center_of_mass = h5::read<Vec3>(ctx, g->get(), "center_of_mass_m");
   a.principal_inertia = h5::read<Vec3>(ctx, g->get(), "principal_inertia_kg_m2");

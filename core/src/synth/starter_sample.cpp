@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -24,22 +25,25 @@ double frustum_radius_at(const Container& c, double z) {
   return c.bottom_radius + (c.top_radius - c.bottom_radius) * (z - c.axis_center[2]) / c.height;
 }
 
-// Drops spheres one by one: each falls vertically at a random (x, y) until it touches the
-// floor or an earlier sphere. Deterministic for the seed.
+// Drops spheres one by one: each falls vertically until it touches the floor or an
+// earlier sphere. Of several random drop positions the lowest resting place is kept, which
+// packs the bed from the bottom up, as grains that roll into hollows would (without
+// simulating the rolling). Deterministic for the seed.
 std::vector<Sphere> deposit(const StarterOptions& o, const Container& c, std::mt19937_64& rng,
                             Progress& progress) {
   std::normal_distribution<double> radius_dist(o.grain_radius_mm * 1e-3,
                                                o.grain_radius_mm * 1e-3 * o.grain_radius_spread);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<Sphere> spheres;
-  const int attempts_per_grain = 200;
+  const int candidates_per_grain = 40;
   for (std::int64_t g = 0; g < o.grains; ++g) {
     progress.check_cancelled();
     progress.update(double(g) / double(o.grains));
     const double r = std::clamp(radius_dist(rng), 0.5 * o.grain_radius_mm * 1e-3,
                                 1.5 * o.grain_radius_mm * 1e-3);
     bool placed = false;
-    for (int attempt = 0; attempt < attempts_per_grain && !placed; ++attempt) {
+    Vec3 best{0, 0, std::numeric_limits<double>::infinity()};
+    for (int attempt = 0; attempt < candidates_per_grain; ++attempt) {
       // Uniform over the bottom disc shrunk by r; the wall check below handles the cone.
       const double rho = (c.bottom_radius - r) * std::sqrt(unit(rng));
       const double theta = 2 * std::numbers::pi * unit(rng);
@@ -57,12 +61,15 @@ std::vector<Sphere> deposit(const StarterOptions& o, const Container& c, std::mt
       if (z + r > c.axis_center[2] + c.height || rho + r > frustum_radius_at(c, z)) {
         continue;
       }
-      spheres.push_back({{x, y, z}, r});
-      placed = true;
+      if (z < best[2]) {
+        best = {x, y, z};
+        placed = true;
+      }
     }
     if (!placed) {
       break;  // the container is full
     }
+    spheres.push_back({best, r});
   }
   return spheres;
 }

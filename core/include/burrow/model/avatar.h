@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "burrow/model/large_array.h"
 #include "burrow/model/types.h"
 
 namespace burrow {
@@ -35,9 +36,9 @@ struct AvatarSet {
   std::vector<double> grid_spacing;   ///< m
   std::vector<Vec3> grid_origin;      ///< m, principal frame
   std::vector<std::uint64_t> phi_offset{0};   ///< size()+1 entries
-  std::vector<float> phi;                     ///< m
+  LargeVector<float> phi;                     ///< m
   std::vector<std::uint64_t> node_offset{0};  ///< size()+1 entries
-  std::vector<std::array<float, 3>> nodes;    ///< m, principal frame
+  LargeVector<std::array<float, 3>> nodes;    ///< m, principal frame
   std::vector<double> mass;                   ///< kg
   std::vector<Vec3> center_of_mass;           ///< m
   std::vector<Vec3> principal_inertia;        ///< kg·m²

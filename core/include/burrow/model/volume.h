@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "burrow/model/large_array.h"
 #include "burrow/model/types.h"
 
 namespace burrow {
@@ -30,7 +31,7 @@ struct Volume {
   Vec3 spacing{0, 0, 0};     ///< voxel edge lengths (m); all > 0 for a valid volume
   Vec3 origin{0, 0, 0};      ///< centre of voxel (0, 0, 0) (m)
   VoxelType type{VoxelType::uint8};
-  std::vector<std::byte> voxels;  ///< dims[0]*dims[1]*dims[2]*voxel_bytes(type) bytes, or empty
+  LargeVector<std::byte> voxels;  ///< dims[0]*dims[1]*dims[2]*voxel_bytes(type) bytes, or empty
   std::string source_path;        ///< file the voxels come from; empty for generated data
   std::string source_checksum;    ///< content checksum of source_path (see io/checksum.h)
 
