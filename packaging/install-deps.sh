@@ -18,6 +18,8 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   # tests and benchmarks
   libgtest-dev libbenchmark-dev
+  # desktop-integration checks
+  appstream desktop-file-utils libxml2-utils
   # display for GUI and render tests, movies
   xvfb xauth libgl1-mesa-dri ffmpeg
   # independent implementations for cross-checks

@@ -74,48 +74,49 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--params", o->params, "TOML file of parameters (see burrow-cli params)");
   cmd->add_flag("--json", o->json, "print the step timings as JSON");
-  return {cmd, [o, &global] {
-    using clock = std::chrono::steady_clock;
-    const auto dir = std::filesystem::path(o->out);
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) {
-      throw FileError("cannot create output directory '" + dir.string() + "': " + ec.message());
-    }
-    TerminalProgress sink(global.verbosity(), CancelToken{});
-    Progress progress = sink.progress();
-    nlohmann::json timings = nlohmann::json::object();
+  return {
+      cmd, [o, &global] {
+        using clock = std::chrono::steady_clock;
+        const auto dir = std::filesystem::path(o->out);
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        if (ec) {
+          throw FileError("cannot create output directory '" + dir.string() + "': " + ec.message());
+        }
+        TerminalProgress sink(global.verbosity(), CancelToken{});
+        Progress progress = sink.progress();
+        nlohmann::json timings = nlohmann::json::object();
 
-    auto t0 = clock::now();
-    Project project = synth::make_starter_project(o->starter, progress.sub_range(0, 0.8));
-    if (!o->params.empty()) {
-      project.parameters = load_parameters(o->params);
-    }
-    timings["synthesise_s"] = std::chrono::duration<double>(clock::now() - t0).count();
+        auto t0 = clock::now();
+        Project project = synth::make_starter_project(o->starter, progress.sub_range(0, 0.8));
+        if (!o->params.empty()) {
+          project.parameters = load_parameters(o->params);
+        }
+        timings["synthesise_s"] = std::chrono::duration<double>(clock::now() - t0).count();
 
-    t0 = clock::now();
-    const auto path = dir / "demo.burrow";
-    io::save_project(project, path, progress.sub_range(0.8, 1.0));
-    timings["save_s"] = std::chrono::duration<double>(clock::now() - t0).count();
-    sink.finish();
+        t0 = clock::now();
+        const auto path = dir / "demo.burrow";
+        io::save_project(project, path, progress.sub_range(0.8, 1.0));
+        timings["save_s"] = std::chrono::duration<double>(clock::now() - t0).count();
+        sink.finish();
 
-    if (o->json) {
-      std::cout << nlohmann::json{{"project", path.string()},
-                                  {"grains", project.grains.size()},
-                                  {"timings", timings}}
-                       .dump(2)
-                << "\n";
-    } else if (global.verbosity() != Verbosity::quiet) {
-      std::cout << "wrote " << path.string() << " (" << project.grains.size() << " grains)\n";
-      for (const auto& [step, seconds] : timings.items()) {
-        std::cout << "  " << step << ": " << seconds.get<double>() << "\n";
-      }
-    }
-    if (!o->no_gui && display_available()) {
-      return open_in_app(path);
-    }
-    return 0;
-  }};
+        if (o->json) {
+          std::cout << nlohmann::json{{"project", path.string()},
+                                      {"grains", project.grains.size()},
+                                      {"timings", timings}}
+                           .dump(2)
+                    << "\n";
+        } else if (global.verbosity() != Verbosity::quiet) {
+          std::cout << "wrote " << path.string() << " (" << project.grains.size() << " grains)\n";
+          for (const auto& [step, seconds] : timings.items()) {
+            std::cout << "  " << step << ": " << seconds.get<double>() << "\n";
+          }
+        }
+        if (!o->no_gui && display_available()) {
+          return open_in_app(path);
+        }
+        return 0;
+      }};
 }
 
 }  // namespace burrow::cli

@@ -2,8 +2,8 @@
 
 #include <unistd.h>
 
-#include <csignal>
 #include <cmath>
+#include <csignal>
 
 namespace burrow::cli {
 
@@ -11,7 +11,9 @@ namespace {
 // Written by the signal handler, read by the progress sink: the one place a signal can
 // reach the program, so it is a lock-free flag at file scope.
 volatile std::sig_atomic_t interrupted = 0;
-void on_signal(int) { interrupted = 1; }
+void on_signal(int) {
+  interrupted = 1;
+}
 }  // namespace
 
 void install_interrupt_handler() {
@@ -22,7 +24,9 @@ void install_interrupt_handler() {
 TerminalProgress::TerminalProgress(Verbosity verbosity, CancelToken token)
     : verbosity_(verbosity), token_(std::move(token)), terminal_(::isatty(STDERR_FILENO) == 1) {}
 
-TerminalProgress::~TerminalProgress() { finish(); }
+TerminalProgress::~TerminalProgress() {
+  finish();
+}
 
 void TerminalProgress::poll_interrupt() {
   if (interrupted != 0) {

@@ -45,9 +45,11 @@ burrow::Project make_project(std::size_t grains, std::size_t nodes, std::int64_t
   p.excavation.moved.assign(grains, 0);
   if (grid > 0) {
     std::vector<float> phi(static_cast<std::size_t>(grid * grid * grid));
-    for (auto& x : phi) x = static_cast<float>(u(rng) - 0.5) * 1e-3f;
+    for (auto& x : phi)
+      x = static_cast<float>(u(rng) - 0.5) * 1e-3f;
     std::vector<std::array<float, 3>> node_values(nodes);
-    for (auto& n : node_values) n = {float(u(rng)), float(u(rng)), float(u(rng))};
+    for (auto& n : node_values)
+      n = {float(u(rng)), float(u(rng)), float(u(rng))};
     for (std::size_t r = 0; r < grains; ++r) {
       p.avatars.append(t.id[r], {grid, grid, grid}, 1e-4, {0, 0, 0}, phi, node_values, 1.7e-5,
                        t.centroid[r], {1e-11, 1e-11, 1e-11}, {1, 0, 0, 0});
@@ -94,11 +96,13 @@ void BM_ProjectLoad(benchmark::State& state) {
 
 // {grains, nodes per grain, level-set grid edge}: table only; 500 nodes on 16³ grids;
 // 500 nodes on 24³ grids (≥ 10 cells per radius with margin, the avatar default).
-#define PROJECT_CASES                                                                  \
-  Args({60000, 0, 0})->Args({60000, 500, 16})->Args({60000, 500, 24})                  \
-      ->ArgNames({"grains", "nodes", "grid"})                                          \
-      ->Unit(benchmark::kMillisecond)                                                  \
-      ->Iterations(3)                                                                  \
+#define PROJECT_CASES                         \
+  Args({60000, 0, 0})                         \
+      ->Args({60000, 500, 16})                \
+      ->Args({60000, 500, 24})                \
+      ->ArgNames({"grains", "nodes", "grid"}) \
+      ->Unit(benchmark::kMillisecond)         \
+      ->Iterations(3)                         \
       ->UseRealTime()
 BENCHMARK(BM_ProjectSave)->PROJECT_CASES;
 BENCHMARK(BM_ProjectLoad)->PROJECT_CASES;

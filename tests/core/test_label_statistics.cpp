@@ -29,7 +29,8 @@ TEST(LabelStatistics, BoxIsMeasuredExactly) {
   Volume labels = empty_labels({20, 20, 20});
   for (std::int64_t k = 3; k < 7; ++k)
     for (std::int64_t j = 5; j < 11; ++j)
-      for (std::int64_t i = 2; i < 12; ++i) set(labels, i, j, k, 7);
+      for (std::int64_t i = 2; i < 12; ++i)
+        set(labels, i, j, k, 7);
   const GrainTable t = segment::measure_labels(labels, density);
   ASSERT_EQ(t.size(), 1u);
   EXPECT_EQ(t.id[0], 7u);
@@ -59,16 +60,19 @@ TEST(LabelStatistics, VoxelisedSphereMatchesTheSphereWithinGridError) {
     for (std::int64_t j = 0; j < 32; ++j)
       for (std::int64_t i = 0; i < 32; ++i) {
         const double d = std::hypot(i - c, j - c, k - c);
-        if (d < r_vox) set(labels, i, j, k, 3);
+        if (d < r_vox)
+          set(labels, i, j, k, 3);
       }
   const GrainTable t = segment::measure_labels(labels, density);
   ASSERT_EQ(t.size(), 1u);
   const double r = r_vox * h;
   const double exact_volume = 4.0 / 3.0 * std::numbers::pi * r * r * r;
   EXPECT_NEAR(t.volume[0] / exact_volume, 1.0, 0.01);
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(t.centroid[0][d], c * h, 1e-12);
+  for (int d = 0; d < 3; ++d)
+    EXPECT_NEAR(t.centroid[0][d], c * h, 1e-12);
   const double m = density * exact_volume;
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(t.principal_inertia[0][d] / (0.4 * m * r * r), 1.0, 0.02);
+  for (int d = 0; d < 3; ++d)
+    EXPECT_NEAR(t.principal_inertia[0][d] / (0.4 * m * r * r), 1.0, 0.02);
   EXPECT_NEAR(t.radius[0], r, 0.5 * h);
   EXPECT_NEAR(t.equivalent_radius[0], r, 0.01 * r);
 }

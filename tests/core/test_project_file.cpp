@@ -17,15 +17,17 @@ class ProjectFile : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("burrow-project-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("burrow-project-test-" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
   [[nodiscard]] fs::path file(const std::string& name) const { return dir_ / name; }
   [[nodiscard]] std::size_t entries() const {
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+    return static_cast<std::size_t>(
+        std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
   }
   fs::path dir_;
 };
@@ -124,8 +126,9 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   f.time_step = 2e-6;
   p.simulation_frames = {f, SimulationFrame{}};
 
-  p.provenance = {{"segment", "0.1.0", "2026-12-13T00:00:00Z", "seed = 1\n", {"a.tif sha256:1", "b"}},
-                  {"track", "0.1.0", "2026-12-13T01:00:00Z", "", {}}};
+  p.provenance = {
+      {"segment", "0.1.0", "2026-12-13T00:00:00Z", "seed = 1\n", {"a.tif sha256:1", "b"}},
+      {"track", "0.1.0", "2026-12-13T01:00:00Z", "", {}}};
   return p;
 }
 
@@ -194,7 +197,8 @@ TEST_F(ProjectFile, ForeignHdf5FileIsRefused) {
   const hid_t f = H5Fcreate(file("foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   const hsize_t n = 3;
   const hid_t space = H5Screate_simple(1, &n, nullptr);
-  const hid_t set = H5Dcreate2(f, "data", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t set =
+      H5Dcreate2(f, "data", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   H5Dclose(set);
   H5Sclose(space);
   H5Fclose(f);

@@ -48,7 +48,8 @@ TEST(StarterSample, AvatarLevelSetIsZeroAtTheNodesAndNegativeInside) {
   const auto centre = static_cast<std::size_t>(((n / 2) * n + n / 2) * n + n / 2);
   EXPECT_NEAR(v.phi[centre], -v.bounding_radius, 1e-7);
   for (const auto& node : v.nodes) {
-    EXPECT_NEAR(std::sqrt(node[0] * node[0] + node[1] * node[1] + node[2] * node[2]), v.bounding_radius, 1e-7);
+    EXPECT_NEAR(std::sqrt(node[0] * node[0] + node[1] * node[1] + node[2] * node[2]),
+                v.bounding_radius, 1e-7);
   }
   EXPECT_LE(v.grid_spacing, v.bounding_radius / p.parameters.avatar.min_cells_per_radius + 1e-12);
 }
@@ -56,11 +57,13 @@ TEST(StarterSample, AvatarLevelSetIsZeroAtTheNodesAndNegativeInside) {
 TEST(StarterSample, ScanGreyLevelsSitEitherSideOf128) {
   const Project p = synth::make_starter_project({});
   std::array<std::int64_t, 256> histogram{};
-  for (auto g : p.scans[0].volume.as<std::uint8_t>()) ++histogram[g];
+  for (auto g : p.scans[0].volume.as<std::uint8_t>())
+    ++histogram[g];
   EXPECT_GT(histogram[64], 0);
   EXPECT_GT(histogram[191], 0);
   std::int64_t below = 0, above = 0;
-  for (int g = 0; g < 256; ++g) (g < 128 ? below : above) += histogram[g];
+  for (int g = 0; g < 256; ++g)
+    (g < 128 ? below : above) += histogram[g];
   EXPECT_GT(below, 0);
   EXPECT_GT(above, 0);
   EXPECT_EQ(histogram[0], 0);

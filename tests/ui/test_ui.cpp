@@ -1,6 +1,11 @@
 // Widget tests under Xvfb (xcb platform): the 3D view really draws, a drag moves the
 // camera, and the main window runs jobs without blocking the GUI thread.
 
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkSphereSource.h>
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QMouseEvent>
@@ -14,11 +19,6 @@
 #include <chrono>
 #include <filesystem>
 #include <thread>
-#include <vtkActor.h>
-#include <vtkCamera.h>
-#include <vtkPolyDataMapper.h>
-#include <vtkProperty.h>
-#include <vtkSphereSource.h>
 
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
@@ -124,7 +124,8 @@ class UiTest : public QObject {
     QVERIFY(wait_for_render(view, renders));
     double after[3];
     view.renderer()->GetActiveCamera()->GetPosition(after);
-    const double moved = std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
+    const double moved =
+        std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
     QVERIFY2(moved > 0.1, qPrintable(QString("camera moved by %1").arg(moved)));
     // A horizontal drag rotates about the view-up axis: the elevation is unchanged.
     QVERIFY(std::abs(after[1] - before[1]) < 1e-6);

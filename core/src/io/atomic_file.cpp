@@ -16,7 +16,9 @@ namespace burrow::io {
 
 namespace {
 
-std::string errno_text() { return std::strerror(errno); }
+std::string errno_text() {
+  return std::strerror(errno);
+}
 
 void fsync_path(const std::filesystem::path& path, bool directory) {
   const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
@@ -62,8 +64,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   {
     std::ofstream out(replacement.temporary(), std::ios::binary | std::ios::trunc);
     if (!out) {
-      throw FileError("cannot create '" + replacement.temporary().string() +
-                      "': " + errno_text());
+      throw FileError("cannot create '" + replacement.temporary().string() + "': " + errno_text());
     }
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();

@@ -9,7 +9,9 @@ QuietErrors::QuietErrors() {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
-QuietErrors::~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, saved_function_, saved_data_); }
+QuietErrors::~QuietErrors() {
+  H5Eset_auto2(H5E_DEFAULT, saved_function_, saved_data_);
+}
 
 namespace {
 
@@ -68,9 +70,9 @@ void write_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t 
                const void* data, std::uint64_t rows, std::size_t columns) {
   const std::array<hsize_t, 2> dims{rows, columns};
   Handle space(H5Screate_simple(columns == 1 ? 1 : 2, dims.data(), nullptr), H5Sclose);
-  Handle set(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                        H5P_DEFAULT),
-             H5Dclose);
+  Handle set(
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
   if (!set.valid()) {
     ctx.fail("cannot create dataset '" + name + "'");
   }
@@ -100,8 +102,8 @@ std::uint64_t read_shape(const Context& ctx, hid_t parent, const std::string& na
   }
   const std::size_t found_columns = rank == 1 ? 1 : dims[1];
   if ((columns == 1 && rank != 1) || (columns > 1 && (rank != 2 || found_columns != columns))) {
-    ctx.fail("dataset '" + name + "' has " + std::to_string(found_columns) +
-             " columns, expected " + std::to_string(columns));
+    ctx.fail("dataset '" + name + "' has " + std::to_string(found_columns) + " columns, expected " +
+             std::to_string(columns));
   }
   return dims[0];
 }

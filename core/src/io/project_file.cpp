@@ -23,10 +23,18 @@ std::string numbered(std::size_t i) {
   return text;
 }
 
-std::vector<double> to_vector(const Vec3& v) { return {v[0], v[1], v[2]}; }
-std::vector<double> to_vector(const Quat& q) { return {q[0], q[1], q[2], q[3]}; }
-Vec3 to_vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
-Quat to_quat(const std::vector<double>& v) { return {v[0], v[1], v[2], v[3]}; }
+std::vector<double> to_vector(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+std::vector<double> to_vector(const Quat& q) {
+  return {q[0], q[1], q[2], q[3]};
+}
+Vec3 to_vec3(const std::vector<double>& v) {
+  return {v[0], v[1], v[2]};
+}
+Quat to_quat(const std::vector<double>& v) {
+  return {v[0], v[1], v[2], v[3]};
+}
 
 // ---------------------------------------------------------------------------- writing
 
@@ -49,8 +57,9 @@ void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans)
     h5::write_attribute(ctx, g.get(), "frame_index", std::int64_t{s.frame_index});
     h5::write_attribute(ctx, g.get(), "time_minutes", s.time_minutes);
     const Volume& v = s.volume;
-    h5::write_attribute(ctx, g.get(), "dims",
-                        std::vector<double>{double(v.dims[0]), double(v.dims[1]), double(v.dims[2])});
+    h5::write_attribute(
+        ctx, g.get(), "dims",
+        std::vector<double>{double(v.dims[0]), double(v.dims[1]), double(v.dims[2])});
     h5::write_attribute(ctx, g.get(), "spacing_m", to_vector(v.spacing));
     h5::write_attribute(ctx, g.get(), "origin_m", to_vector(v.origin));
     h5::write_attribute(ctx, g.get(), "voxel_type", std::string(voxel_type_name(v.type)));
@@ -59,7 +68,8 @@ void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans)
     h5::write_attribute(ctx, g.get(), "to_reference_rotation", to_vector(s.to_reference.rotation));
     h5::write_attribute(ctx, g.get(), "to_reference_translation_m",
                         to_vector(s.to_reference.translation));
-    h5::write_attribute(ctx, g.get(), "registration_residual_voxels", s.registration_residual_voxels);
+    h5::write_attribute(ctx, g.get(), "registration_residual_voxels",
+                        s.registration_residual_voxels);
     if (v.in_memory()) {
       // Stored as raw bytes of the voxel type, x fastest; dims say the shape.
       h5::write_raw(ctx, g.get(), "voxels", H5T_NATIVE_UINT8, v.voxels.data(), v.voxels.size(), 1);
@@ -298,8 +308,8 @@ std::vector<Scan> read_scans(const Context& ctx, hid_t file) {
       const std::uint64_t bytes = h5::read_shape(ctx, g->get(), "voxels", 1);
       const auto expected = static_cast<std::uint64_t>(v.voxel_count()) * voxel_bytes(v.type);
       if (v.dims[0] <= 0 || v.dims[1] <= 0 || v.dims[2] <= 0 || bytes != expected) {
-        ctx.fail("scan '" + member + "' has " + std::to_string(bytes) +
-                 " voxel bytes, expected " + std::to_string(expected) + " for its dims");
+        ctx.fail("scan '" + member + "' has " + std::to_string(bytes) + " voxel bytes, expected " +
+                 std::to_string(expected) + " for its dims");
       }
       v.voxels.resize(bytes);
       h5::read_raw(ctx, g->get(), "voxels", H5T_NATIVE_UINT8, v.voxels.data());
@@ -344,7 +354,8 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
   a.phi_offset = h5::read<std::uint64_t>(ctx, g->get(), "phi_offset");
   a.phi = h5::read<float, LargeVector<float>>(ctx, g->get(), "phi_m");
   a.node_offset = h5::read<std::uint64_t>(ctx, g->get(), "node_offset");
-  a.nodes = h5::read<std::array<float, 3>, LargeVector<std::array<float, 3>>>(ctx, g->get(), "nodes_m");
+  a.nodes =
+      h5::read<std::array<float, 3>, LargeVector<std::array<float, 3>>>(ctx, g->get(), "nodes_m");
   a.mass = h5::read<double>(ctx, g->get(), "mass_kg");
   a.center_of_mass = h5::read<Vec3>(ctx, g->get(), "center_of_mass_m");
   a.principal_inertia = h5::read<Vec3>(ctx, g->get(), "principal_inertia_kg_m2");
@@ -376,8 +387,7 @@ template <typename T>
 void require_rows(const Context& ctx, const std::vector<T>& v, std::size_t rows,
                   const std::string& what) {
   if (v.size() != rows) {
-    ctx.fail(what + " has " + std::to_string(v.size()) + " rows, expected " +
-             std::to_string(rows));
+    ctx.fail(what + " has " + std::to_string(v.size()) + " rows, expected " + std::to_string(rows));
   }
 }
 

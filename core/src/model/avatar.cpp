@@ -11,18 +11,18 @@ AvatarView AvatarSet::view(std::size_t a) const {
   const auto phi_end = static_cast<std::size_t>(phi_offset[a + 1]);
   const auto node_begin = static_cast<std::size_t>(node_offset[a]);
   const auto node_end = static_cast<std::size_t>(node_offset[a + 1]);
-  return AvatarView{grain_id[a],
-                    grid_dims[a],
-                    grid_spacing[a],
-                    grid_origin[a],
-                    std::span<const float>(phi).subspan(phi_begin, phi_end - phi_begin),
-                    std::span<const std::array<float, 3>>(nodes).subspan(node_begin,
-                                                                         node_end - node_begin),
-                    mass[a],
-                    center_of_mass[a],
-                    principal_inertia[a],
-                    orientation[a],
-                    bounding_radius[a]};
+  return AvatarView{
+      grain_id[a],
+      grid_dims[a],
+      grid_spacing[a],
+      grid_origin[a],
+      std::span<const float>(phi).subspan(phi_begin, phi_end - phi_begin),
+      std::span<const std::array<float, 3>>(nodes).subspan(node_begin, node_end - node_begin),
+      mass[a],
+      center_of_mass[a],
+      principal_inertia[a],
+      orientation[a],
+      bounding_radius[a]};
 }
 
 void AvatarSet::append(std::uint32_t id, Index3 dims, double spacing, Vec3 origin,
@@ -44,8 +44,8 @@ void AvatarSet::append(std::uint32_t id, Index3 dims, double spacing, Vec3 origi
   orientation.push_back(rotation);
   double r_max = 0;
   for (const auto& n : node_values) {
-    r_max = std::max(r_max, std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] +
-                                      double(n[2]) * n[2]));
+    r_max =
+        std::max(r_max, std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]));
   }
   bounding_radius.push_back(r_max);
 }

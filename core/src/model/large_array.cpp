@@ -6,7 +6,9 @@ namespace burrow::detail {
 
 namespace {
 constexpr std::size_t huge_page = std::size_t{2} << 20;
-std::size_t mapped_size(std::size_t bytes) { return (bytes + huge_page - 1) / huge_page * huge_page; }
+std::size_t mapped_size(std::size_t bytes) {
+  return (bytes + huge_page - 1) / huge_page * huge_page;
+}
 }  // namespace
 
 void* allocate_large_block(std::size_t bytes) {

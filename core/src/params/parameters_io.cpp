@@ -1,9 +1,9 @@
 #include "burrow/params/parameters_io.h"
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 #include <type_traits>
 
 #include "burrow/error.h"
@@ -42,7 +42,8 @@ void check_value(const ParameterSpec& spec, double value, std::string_view where
 
 void collect_keys(const toml::table& table, const std::string& prefix, std::set<std::string>& out) {
   for (const auto& [key, node] : table) {
-    const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    const std::string full =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     if (const auto* sub = node.as_table()) {
       collect_keys(*sub, full, out);
     } else {
@@ -62,7 +63,9 @@ void validate_at(const Parameters& parameters, std::string_view where) {
 
 }  // namespace
 
-void validate(const Parameters& parameters) { validate_at(parameters, "parameters"); }
+void validate(const Parameters& parameters) {
+  validate_at(parameters, "parameters");
+}
 
 Parameters parameters_from_toml(std::string_view toml_text, std::string_view source_name) {
   const std::string where(source_name);

@@ -62,7 +62,8 @@ GrainTable measure_labels(const Volume& labels, double density, Progress progres
           ids.push_back(label);
         }
         Accumulator& a = acc[it->second];
-        const Eigen::Vector3d x = origin + Eigen::Vector3d(double(i), double(j), double(k)).cwiseProduct(spacing);
+        const Eigen::Vector3d x =
+            origin + Eigen::Vector3d(double(i), double(j), double(k)).cwiseProduct(spacing);
         ++a.count;
         a.sum += x;
         a.second += x * x.transpose();
@@ -80,7 +81,8 @@ GrainTable measure_labels(const Volume& labels, double density, Progress progres
   for (std::size_t r = 0; r < order.size(); ++r) {
     order[r] = r;
   }
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
 
   const double voxel_volume = spacing.prod();
   GrainTable t;
@@ -94,9 +96,13 @@ GrainTable measure_labels(const Volume& labels, double density, Progress progres
     const Eigen::Matrix3d covariance = a.second / n - c * c.transpose();  // m²
     // Inertia of point masses about the centroid, plus each voxel cube's own inertia.
     const double mass = density * voxel_volume * n;
-    Eigen::Matrix3d inertia = mass * (covariance.trace() * Eigen::Matrix3d::Identity() - covariance);
+    Eigen::Matrix3d inertia =
+        mass * (covariance.trace() * Eigen::Matrix3d::Identity() - covariance);
     const Eigen::Vector3d s2 = spacing.cwiseProduct(spacing);
-    inertia += mass / 12.0 * Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()).asDiagonal().toDenseMatrix();
+    inertia += mass / 12.0 *
+               Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y())
+                   .asDiagonal()
+                   .toDenseMatrix();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(inertia);
     Eigen::Matrix3d axes = eigen.eigenvectors();
     if (axes.determinant() < 0) {
@@ -106,12 +112,13 @@ GrainTable measure_labels(const Volume& labels, double density, Progress progres
     t.voxel_count[r] = a.count;
     t.volume[r] = voxel_volume * n;
     t.centroid[r] = {c.x(), c.y(), c.z()};
-    t.principal_inertia[r] = {eigen.eigenvalues()[0], eigen.eigenvalues()[1], eigen.eigenvalues()[2]};
+    t.principal_inertia[r] = {eigen.eigenvalues()[0], eigen.eigenvalues()[1],
+                              eigen.eigenvalues()[2]};
     t.orientation[r] = quaternion_of(axes);
     t.equivalent_radius[r] = std::cbrt(3.0 * t.volume[r] / (4.0 * std::numbers::pi));
     t.bounding_box[r] = a.box;
-    t.flags[r] = (a.box[2] == 0 ? grain_cut_by_bottom : 0u) |
-                 (a.box[5] == nz - 1 ? grain_cut_by_top : 0u);
+    t.flags[r] =
+        (a.box[2] == 0 ? grain_cut_by_bottom : 0u) | (a.box[5] == nz - 1 ? grain_cut_by_top : 0u);
   }
 
   // Pass 2: largest centroid distance per grain.
@@ -126,7 +133,8 @@ GrainTable measure_labels(const Volume& labels, double density, Progress progres
           continue;
         }
         const std::size_t a = row_of[label];
-        const Eigen::Vector3d x = origin + Eigen::Vector3d(double(i), double(j), double(k)).cwiseProduct(spacing);
+        const Eigen::Vector3d x =
+            origin + Eigen::Vector3d(double(i), double(j), double(k)).cwiseProduct(spacing);
         max_distance[a] = std::max(max_distance[a], (x - centroids[a]).norm());
       }
     }

@@ -158,7 +158,8 @@ Project make_starter_project(const StarterOptions& o, Progress progress) {
     Index3 lo{}, hi{};
     for (int d = 0; d < 3; ++d) {
       lo[d] = std::max<std::int64_t>(0, std::int64_t(std::floor((s.center[d] - s.radius - h) / h)));
-      hi[d] = std::min<std::int64_t>(dims[d] - 1, std::int64_t(std::ceil((s.center[d] + s.radius + h) / h)));
+      hi[d] = std::min<std::int64_t>(dims[d] - 1,
+                                     std::int64_t(std::ceil((s.center[d] + s.radius + h) / h)));
     }
     for (std::int64_t k = lo[2]; k <= hi[2]; ++k) {
       for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
@@ -189,7 +190,8 @@ Project make_starter_project(const StarterOptions& o, Progress progress) {
   project.scans.push_back(std::move(reference));
 
   Progress measure_progress = progress.sub_range(0.7, 0.9);
-  project.grains = segment::measure_labels(labels, project.parameters.dem.density, measure_progress);
+  project.grains =
+      segment::measure_labels(labels, project.parameters.dem.density, measure_progress);
 
   progress.sub_range(0.9, 1.0).begin_step("building avatars");
   for (std::size_t r = 0; r < project.grains.size(); ++r) {

@@ -17,7 +17,8 @@ class JobRunner::Sink : public ProgressSink {
     const QString detail = QString::fromStdString(e.detail);
     const double fraction = e.fraction;
     QMetaObject::invokeMethod(
-        runner_, [r = runner_, fraction, step, detail] { Q_EMIT r->progressed(fraction, step, detail); },
+        runner_,
+        [r = runner_, fraction, step, detail] { Q_EMIT r->progressed(fraction, step, detail); },
         Qt::QueuedConnection);
   }
 
@@ -59,7 +60,8 @@ bool JobRunner::start(const QString& name, Work work, Apply apply) {
       message = QStringLiteral("internal error: %1").arg(QString::fromStdString(e.what()));
     }
     QMetaObject::invokeMethod(
-        this, [this, name, ok, cancelled, message, apply = std::move(apply)]() mutable {
+        this,
+        [this, name, ok, cancelled, message, apply = std::move(apply)]() mutable {
           deliver(name, ok, cancelled, message, std::move(apply));
         },
         Qt::QueuedConnection);

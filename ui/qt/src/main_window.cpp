@@ -1,5 +1,6 @@
 #include "burrow/ui/main_window.h"
 
+#include <vtkActor.h>
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
@@ -20,7 +21,6 @@
 #include <QUndoCommand>
 #include <QUndoStack>
 #include <cstdio>
-#include <vtkActor.h>
 
 #include "burrow/io/project_file.h"
 #include "burrow/scene/project_scene.h"
@@ -92,8 +92,8 @@ MainWindow::~MainWindow() {
 void MainWindow::build_menus() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
   QAction* open = file->addAction(tr("&Open…"), this, [this] {
-    const QString path = QFileDialog::getOpenFileName(this, tr("Open project"), {},
-                                                      tr("Burrow projects (*.burrow);;All files (*)"));
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Open project"), {}, tr("Burrow projects (*.burrow);;All files (*)"));
     if (!path.isEmpty()) {
       open_project(path);
     }
@@ -124,9 +124,9 @@ void MainWindow::build_menus() {
   edit->addSeparator();
   edit->addAction(tr("Re&name Project…"), this, [this] {
     bool ok = false;
-    const QString name = QInputDialog::getText(this, tr("Rename project"), tr("Name:"),
-                                               QLineEdit::Normal,
-                                               QString::fromStdString(project_->name), &ok);
+    const QString name =
+        QInputDialog::getText(this, tr("Rename project"), tr("Name:"), QLineEdit::Normal,
+                              QString::fromStdString(project_->name), &ok);
     if (ok && !name.isEmpty()) {
       rename_project(name);
     }
@@ -279,8 +279,9 @@ void MainWindow::apply_name(const QString& name) {
 void MainWindow::refresh_views() {
   tree_->clear();
   const Project& p = *project_;
-  auto* root = new QTreeWidgetItem(tree_, {QString::fromStdString(p.name.empty() ? "(unnamed)" : p.name),
-                                           QFileInfo(path_).fileName()});
+  auto* root = new QTreeWidgetItem(
+      tree_,
+      {QString::fromStdString(p.name.empty() ? "(unnamed)" : p.name), QFileInfo(path_).fileName()});
   auto add = [](QTreeWidgetItem* parent, const QString& key, const QString& value) {
     return new QTreeWidgetItem(parent, {key, value});
   };
@@ -288,11 +289,14 @@ void MainWindow::refresh_views() {
   for (const Scan& s : p.scans) {
     const auto& d = s.volume.dims;
     add(scans, QString::fromStdString(s.name),
-        QStringLiteral("%1×%2×%3, %4 mm").arg(d[0]).arg(d[1]).arg(d[2]).arg(s.volume.spacing[0] * 1e3));
+        QStringLiteral("%1×%2×%3, %4 mm")
+            .arg(d[0])
+            .arg(d[1])
+            .arg(d[2])
+            .arg(s.volume.spacing[0] * 1e3));
   }
   add(root, tr("Grains"), QString::number(p.grains.size()));
-  add(root, tr("Avatars"),
-      tr("%1 (%2 nodes)").arg(p.avatars.size()).arg(p.avatars.nodes.size()));
+  add(root, tr("Avatars"), tr("%1 (%2 nodes)").arg(p.avatars.size()).arg(p.avatars.nodes.size()));
   std::size_t removed = 0;
   for (auto r : p.excavation.removal_frame) {
     removed += r != Excavation::never_removed ? 1 : 0;
@@ -311,8 +315,9 @@ void MainWindow::refresh_views() {
   auto* stages = add(root, tr("Stages run"), QString::number(p.provenance.size()));
   for (const Provenance& s : p.provenance) {
     add(stages, QString::fromStdString(s.stage),
-        QStringLiteral("Burrow %1, %2").arg(QString::fromStdString(s.software_version),
-                                            QString::fromStdString(s.created_utc)));
+        QStringLiteral("Burrow %1, %2")
+            .arg(QString::fromStdString(s.software_version),
+                 QString::fromStdString(s.created_utc)));
   }
   tree_->expandItem(root);
 }

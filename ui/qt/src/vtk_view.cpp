@@ -1,5 +1,11 @@
 #include "burrow/ui/vtk_view.h"
 
+#include <vtkCamera.h>
+#include <vtkCommand.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkOpenGLFramebufferObject.h>
+#include <vtkOpenGLState.h>
+#include <vtkRendererCollection.h>
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
@@ -7,12 +13,6 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QWheelEvent>
-#include <vtkCamera.h>
-#include <vtkCommand.h>
-#include <vtkInteractorStyleTrackballCamera.h>
-#include <vtkOpenGLFramebufferObject.h>
-#include <vtkOpenGLState.h>
-#include <vtkRendererCollection.h>
 
 namespace burrow::ui {
 
@@ -21,28 +21,49 @@ namespace {
 // VTK compares X11 keysym names.
 const char* keysym_of(int key) {
   switch (key) {
-    case Qt::Key_Backspace: return "BackSpace";
-    case Qt::Key_Tab: return "Tab";
+    case Qt::Key_Backspace:
+      return "BackSpace";
+    case Qt::Key_Tab:
+      return "Tab";
     case Qt::Key_Return:
-    case Qt::Key_Enter: return "Return";
-    case Qt::Key_Escape: return "Escape";
-    case Qt::Key_Space: return "space";
-    case Qt::Key_Delete: return "Delete";
-    case Qt::Key_Left: return "Left";
-    case Qt::Key_Up: return "Up";
-    case Qt::Key_Right: return "Right";
-    case Qt::Key_Down: return "Down";
-    case Qt::Key_PageUp: return "Prior";
-    case Qt::Key_PageDown: return "Next";
-    case Qt::Key_Home: return "Home";
-    case Qt::Key_End: return "End";
-    case Qt::Key_Insert: return "Insert";
-    case Qt::Key_Shift: return "Shift_L";
-    case Qt::Key_Control: return "Control_L";
-    case Qt::Key_Alt: return "Alt_L";
-    case Qt::Key_Plus: return "plus";
-    case Qt::Key_Minus: return "minus";
-    default: return nullptr;
+    case Qt::Key_Enter:
+      return "Return";
+    case Qt::Key_Escape:
+      return "Escape";
+    case Qt::Key_Space:
+      return "space";
+    case Qt::Key_Delete:
+      return "Delete";
+    case Qt::Key_Left:
+      return "Left";
+    case Qt::Key_Up:
+      return "Up";
+    case Qt::Key_Right:
+      return "Right";
+    case Qt::Key_Down:
+      return "Down";
+    case Qt::Key_PageUp:
+      return "Prior";
+    case Qt::Key_PageDown:
+      return "Next";
+    case Qt::Key_Home:
+      return "Home";
+    case Qt::Key_End:
+      return "End";
+    case Qt::Key_Insert:
+      return "Insert";
+    case Qt::Key_Shift:
+      return "Shift_L";
+    case Qt::Key_Control:
+      return "Control_L";
+    case Qt::Key_Alt:
+      return "Alt_L";
+    case Qt::Key_Plus:
+      return "plus";
+    case Qt::Key_Minus:
+      return "minus";
+    default:
+      return nullptr;
   }
 }
 
@@ -103,11 +124,19 @@ void VtkView::set_default_surface_format() {
   QSurfaceFormat::setDefaultFormat(format);
 }
 
-vtkRenderer* VtkView::renderer() const { return renderer_.Get(); }
-vtkGenericOpenGLRenderWindow* VtkView::render_window() const { return window_.Get(); }
-vtkGenericRenderWindowInteractor* VtkView::interactor() const { return interactor_.Get(); }
+vtkRenderer* VtkView::renderer() const {
+  return renderer_.Get();
+}
+vtkGenericOpenGLRenderWindow* VtkView::render_window() const {
+  return window_.Get();
+}
+vtkGenericRenderWindowInteractor* VtkView::interactor() const {
+  return interactor_.Get();
+}
 
-void VtkView::request_render() { update(); }
+void VtkView::request_render() {
+  update();
+}
 
 void VtkView::reset_camera() {
   renderer_->ResetCamera();
@@ -175,12 +204,13 @@ void VtkView::initializeGL() {
     return;
   }
   // Qt recreates the context when the widget is re-parented to another window.
-  connect(context(), &QOpenGLContext::aboutToBeDestroyed, this,
-          [this] {
-            makeCurrent();
-            release_graphics();
-          },
-          Qt::DirectConnection);
+  connect(
+      context(), &QOpenGLContext::aboutToBeDestroyed, this,
+      [this] {
+        makeCurrent();
+        release_graphics();
+      },
+      Qt::DirectConnection);
   vtkOpenGLState* state = window_->GetState();
   state->Reset();
   state->vtkglDepthFunc(GL_LEQUAL);
@@ -237,8 +267,8 @@ void VtkView::paintGL() {
     gl->glDisable(GL_SCISSOR_TEST);
   }
   int* source_size = window_->GetRenderFramebuffer()->GetLastSize();
-  window_->BlitDisplayFramebuffer(0, 0, 0, source_size[0], source_size[1], 0, 0, target_w,
-                                  target_h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+  window_->BlitDisplayFramebuffer(0, 0, 0, source_size[0], source_size[1], 0, 0, target_w, target_h,
+                                  GL_COLOR_BUFFER_BIT, GL_LINEAR);
   // VTK leaves alpha at 0; Qt would then treat the frame as transparent.
   GLboolean mask[4];
   gl->glGetBooleanv(GL_COLOR_WRITEMASK, mask);
@@ -266,50 +296,75 @@ void VtkView::forward_mouse(QMouseEvent* event, unsigned long vtk_event) {
   const double ratio = devicePixelRatioF();
   const QPointF p = event->position() * ratio;
   const auto modifiers = event->modifiers();
-  interactor_->SetEventInformationFlipY(static_cast<int>(p.x() + 1e-5), static_cast<int>(p.y() + 1e-5),
-                                        (modifiers & Qt::ControlModifier) ? 1 : 0,
-                                        (modifiers & Qt::ShiftModifier) ? 1 : 0, 0,
-                                        event->type() == QEvent::MouseButtonDblClick ? 1 : 0);
+  interactor_->SetEventInformationFlipY(
+      static_cast<int>(p.x() + 1e-5), static_cast<int>(p.y() + 1e-5),
+      (modifiers & Qt::ControlModifier) ? 1 : 0, (modifiers & Qt::ShiftModifier) ? 1 : 0, 0,
+      event->type() == QEvent::MouseButtonDblClick ? 1 : 0);
   interactor_->SetAltKey((modifiers & Qt::AltModifier) ? 1 : 0);
   interactor_->InvokeEvent(vtk_event, event);
 }
 
 void VtkView::mousePressEvent(QMouseEvent* event) {
   switch (event->button()) {
-    case Qt::LeftButton: forward_mouse(event, vtkCommand::LeftButtonPressEvent); break;
-    case Qt::MiddleButton: forward_mouse(event, vtkCommand::MiddleButtonPressEvent); break;
-    case Qt::RightButton: forward_mouse(event, vtkCommand::RightButtonPressEvent); break;
-    default: break;
+    case Qt::LeftButton:
+      forward_mouse(event, vtkCommand::LeftButtonPressEvent);
+      break;
+    case Qt::MiddleButton:
+      forward_mouse(event, vtkCommand::MiddleButtonPressEvent);
+      break;
+    case Qt::RightButton:
+      forward_mouse(event, vtkCommand::RightButtonPressEvent);
+      break;
+    default:
+      break;
   }
 }
 
 void VtkView::mouseReleaseEvent(QMouseEvent* event) {
   switch (event->button()) {
-    case Qt::LeftButton: forward_mouse(event, vtkCommand::LeftButtonReleaseEvent); break;
-    case Qt::MiddleButton: forward_mouse(event, vtkCommand::MiddleButtonReleaseEvent); break;
-    case Qt::RightButton: forward_mouse(event, vtkCommand::RightButtonReleaseEvent); break;
-    default: break;
+    case Qt::LeftButton:
+      forward_mouse(event, vtkCommand::LeftButtonReleaseEvent);
+      break;
+    case Qt::MiddleButton:
+      forward_mouse(event, vtkCommand::MiddleButtonReleaseEvent);
+      break;
+    case Qt::RightButton:
+      forward_mouse(event, vtkCommand::RightButtonReleaseEvent);
+      break;
+    default:
+      break;
   }
 }
 
 void VtkView::mouseDoubleClickEvent(QMouseEvent* event) {
   switch (event->button()) {
-    case Qt::LeftButton: forward_mouse(event, vtkCommand::LeftButtonDoubleClickEvent); break;
-    case Qt::MiddleButton: forward_mouse(event, vtkCommand::MiddleButtonDoubleClickEvent); break;
-    case Qt::RightButton: forward_mouse(event, vtkCommand::RightButtonDoubleClickEvent); break;
-    default: break;
+    case Qt::LeftButton:
+      forward_mouse(event, vtkCommand::LeftButtonDoubleClickEvent);
+      break;
+    case Qt::MiddleButton:
+      forward_mouse(event, vtkCommand::MiddleButtonDoubleClickEvent);
+      break;
+    case Qt::RightButton:
+      forward_mouse(event, vtkCommand::RightButtonDoubleClickEvent);
+      break;
+    default:
+      break;
   }
 }
 
-void VtkView::mouseMoveEvent(QMouseEvent* event) { forward_mouse(event, vtkCommand::MouseMoveEvent); }
+void VtkView::mouseMoveEvent(QMouseEvent* event) {
+  forward_mouse(event, vtkCommand::MouseMoveEvent);
+}
 
 void VtkView::wheelEvent(QWheelEvent* event) {
   const double ratio = devicePixelRatioF();
   const QPointF p = event->position() * ratio;
-  interactor_->SetEventInformationFlipY(static_cast<int>(p.x() + 1e-5), static_cast<int>(p.y() + 1e-5),
+  interactor_->SetEventInformationFlipY(static_cast<int>(p.x() + 1e-5),
+                                        static_cast<int>(p.y() + 1e-5),
                                         (event->modifiers() & Qt::ControlModifier) ? 1 : 0,
                                         (event->modifiers() & Qt::ShiftModifier) ? 1 : 0);
-  const int delta = event->angleDelta().y() != 0 ? event->angleDelta().y() : event->angleDelta().x();
+  const int delta =
+      event->angleDelta().y() != 0 ? event->angleDelta().y() : event->angleDelta().x();
   if (delta > 0) {
     interactor_->InvokeEvent(vtkCommand::MouseWheelForwardEvent, event);
   } else if (delta < 0) {
@@ -328,10 +383,9 @@ void VtkView::forward_key(QKeyEvent* event, bool press) {
     keysym = keysym_text.c_str();
   }
   const auto modifiers = event->modifiers();
-  interactor_->SetKeyEventInformation((modifiers & Qt::ControlModifier) ? 1 : 0,
-                                      (modifiers & Qt::ShiftModifier) ? 1 : 0, ascii,
-                                      event->isAutoRepeat() ? 1 : 0,
-                                      keysym != nullptr ? keysym : "None");
+  interactor_->SetKeyEventInformation(
+      (modifiers & Qt::ControlModifier) ? 1 : 0, (modifiers & Qt::ShiftModifier) ? 1 : 0, ascii,
+      event->isAutoRepeat() ? 1 : 0, keysym != nullptr ? keysym : "None");
   interactor_->SetAltKey((modifiers & Qt::AltModifier) ? 1 : 0);
   if (press) {
     interactor_->InvokeEvent(vtkCommand::KeyPressEvent, event);
@@ -343,8 +397,12 @@ void VtkView::forward_key(QKeyEvent* event, bool press) {
   }
 }
 
-void VtkView::keyPressEvent(QKeyEvent* event) { forward_key(event, true); }
-void VtkView::keyReleaseEvent(QKeyEvent* event) { forward_key(event, false); }
+void VtkView::keyPressEvent(QKeyEvent* event) {
+  forward_key(event, true);
+}
+void VtkView::keyReleaseEvent(QKeyEvent* event) {
+  forward_key(event, false);
+}
 
 void VtkView::enterEvent(QEnterEvent* event) {
   interactor_->InvokeEvent(vtkCommand::EnterEvent, event);

@@ -1,13 +1,11 @@
 #include "burrow/scene/project_scene.h"
 
-#include <cmath>
-#include <numbers>
 #include <vtkActor.h>
 #include <vtkAppendPolyData.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
-#include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
+#include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
 #include <vtkLookupTable.h>
 #include <vtkPointData.h>
@@ -20,6 +18,8 @@
 #include <vtkTransform.h>
 #include <vtkTransformPolyDataFilter.h>
 #include <vtkUnsignedIntArray.h>
+#include <cmath>
+#include <numbers>
 
 namespace burrow::scene {
 
@@ -76,7 +76,8 @@ vtkSmartPointer<vtkPolyData> container_outline(const Container& c, int segments)
     const vtkIdType first = points->GetNumberOfPoints();
     for (int k = 0; k < segments; ++k) {
       const double t = 2 * std::numbers::pi * k / segments;
-      points->InsertNextPoint(c.axis_center[0] + r * std::cos(t), c.axis_center[1] + r * std::sin(t), z);
+      points->InsertNextPoint(c.axis_center[0] + r * std::cos(t),
+                              c.axis_center[1] + r * std::sin(t), z);
     }
     lines->InsertNextCell(segments + 1);
     for (int k = 0; k <= segments; ++k) {
@@ -96,10 +97,16 @@ vtkSmartPointer<vtkPolyData> container_outline(const Container& c, int segments)
 
 ProjectScene::ProjectScene(vtkRenderer* renderer) : renderer_(renderer) {}
 
-ProjectScene::~ProjectScene() { clear(); }
+ProjectScene::~ProjectScene() {
+  clear();
+}
 
-vtkActor* ProjectScene::grains_actor() const { return grains_.Get(); }
-vtkActor* ProjectScene::container_actor() const { return container_.Get(); }
+vtkActor* ProjectScene::grains_actor() const {
+  return grains_.Get();
+}
+vtkActor* ProjectScene::container_actor() const {
+  return container_.Get();
+}
 
 void ProjectScene::clear() {
   if (grains_ != nullptr) {

@@ -20,11 +20,11 @@ struct AvatarView {
   Vec3 grid_origin;            ///< position of sample (0,0,0) in the principal frame (m)
   std::span<const float> phi;  ///< signed distance (m), negative inside, x fastest
   std::span<const std::array<float, 3>> nodes;  ///< surface nodes in the principal frame (m)
-  double mass;                 ///< kg
-  Vec3 center_of_mass;         ///< m, world
-  Vec3 principal_inertia;      ///< kg·m²
-  Quat orientation;            ///< principal frame → world
-  double bounding_radius;      ///< largest node distance from the centre of mass (m)
+  double mass;                                  ///< kg
+  Vec3 center_of_mass;                          ///< m, world
+  Vec3 principal_inertia;                       ///< kg·m²
+  Quat orientation;                             ///< principal frame → world
+  double bounding_radius;  ///< largest node distance from the centre of mass (m)
 };
 
 /// Avatars of many grains. Per-grain arrays have `size()` entries; `phi` and `nodes` are
@@ -33,8 +33,8 @@ struct AvatarView {
 struct AvatarSet {
   std::vector<std::uint32_t> grain_id;
   std::vector<Index3> grid_dims;
-  std::vector<double> grid_spacing;   ///< m
-  std::vector<Vec3> grid_origin;      ///< m, principal frame
+  std::vector<double> grid_spacing;           ///< m
+  std::vector<Vec3> grid_origin;              ///< m, principal frame
   std::vector<std::uint64_t> phi_offset{0};   ///< size()+1 entries
   LargeVector<float> phi;                     ///< m
   std::vector<std::uint64_t> node_offset{0};  ///< size()+1 entries
@@ -43,7 +43,7 @@ struct AvatarSet {
   std::vector<Vec3> center_of_mass;           ///< m
   std::vector<Vec3> principal_inertia;        ///< kg·m²
   std::vector<Quat> orientation;
-  std::vector<double> bounding_radius;        ///< m
+  std::vector<double> bounding_radius;  ///< m
 
   [[nodiscard]] std::size_t size() const { return grain_id.size(); }
   [[nodiscard]] AvatarView view(std::size_t a) const;

@@ -19,7 +19,8 @@ struct Excavation {
   std::vector<std::uint8_t> moved;
 
   [[nodiscard]] bool consistent() const {
-    return frame_indices.size() == frame_times_minutes.size() && moved.size() == removal_frame.size();
+    return frame_indices.size() == frame_times_minutes.size() &&
+           moved.size() == removal_frame.size();
   }
 
   friend bool operator==(const Excavation&, const Excavation&) = default;

@@ -32,14 +32,14 @@ struct LargeArrayAllocator {
     if (bytes >= detail::large_block_bytes) {
       return static_cast<T*>(detail::allocate_large_block(bytes));
     }
-    return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
+    return static_cast<T*>(::operator new (bytes, std::align_val_t{alignof(T)}));
   }
   void deallocate(T* p, std::size_t n) noexcept {
     const std::size_t bytes = n * sizeof(T);
     if (bytes >= detail::large_block_bytes) {
       detail::free_large_block(p, bytes);
     } else {
-      ::operator delete(p, std::align_val_t{alignof(T)});
+      ::operator delete (p, std::align_val_t{alignof(T)});
     }
   }
   friend constexpr bool operator==(const LargeArrayAllocator&, const LargeArrayAllocator&) {

@@ -28,10 +28,10 @@ struct Container {
 
 /// Who made a stage's data, from what.
 struct Provenance {
-  std::string stage;             ///< "segment", "track", "tunnels", "simulate", ...
-  std::string software_version;  ///< Burrow version that ran it
-  std::string created_utc;       ///< ISO 8601
-  std::string parameters_toml;   ///< the parameters it ran with
+  std::string stage;                ///< "segment", "track", "tunnels", "simulate", ...
+  std::string software_version;     ///< Burrow version that ran it
+  std::string created_utc;          ///< ISO 8601
+  std::string parameters_toml;      ///< the parameters it ran with
   std::vector<std::string> inputs;  ///< "path sha256:…" or "stage:NAME", one per input
   friend bool operator==(const Provenance&, const Provenance&) = default;
 };

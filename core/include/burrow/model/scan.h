@@ -14,11 +14,11 @@ enum class ScanRole : std::uint8_t {
 };
 
 struct Scan {
-  std::string name;           ///< user-facing label, e.g. "frame-012"
+  std::string name;  ///< user-facing label, e.g. "frame-012"
   ScanRole role{ScanRole::frame};
-  int frame_index{0};         ///< 0 for the reference scan, 1.. for frames
-  double time_minutes{0};     ///< minutes since the reference scan
-  Volume volume;              ///< geometry always; voxels only for small scans
+  int frame_index{0};      ///< 0 for the reference scan, 1.. for frames
+  double time_minutes{0};  ///< minutes since the reference scan
+  Volume volume;           ///< geometry always; voxels only for small scans
   /// Maps this scan's world coordinates onto the reference scan's (identity until the
   /// tracking stage has registered the scan).
   RigidTransform to_reference;

@@ -10,12 +10,12 @@ namespace burrow {
 
 /// Everything derived at one sample point along the spline.
 struct TunnelSample {
-  double arc_length{0};        ///< m from the tunnel's start
-  Vec3 position{0, 0, 0};      ///< m
-  Vec3 tangent{0, 0, 1};       ///< unit
-  double digging_angle{0};     ///< rad; 90° − angle(tangent, z): vertical π/2, horizontal 0
-  double radius{0};            ///< m, cross-section radius (see docs/algorithms.md)
-  double aspect_ratio{1};      ///< largest / smallest PCA eigenvalue of the cross section
+  double arc_length{0};     ///< m from the tunnel's start
+  Vec3 position{0, 0, 0};   ///< m
+  Vec3 tangent{0, 0, 1};    ///< unit
+  double digging_angle{0};  ///< rad; 90° − angle(tangent, z): vertical π/2, horizontal 0
+  double radius{0};         ///< m, cross-section radius (see docs/algorithms.md)
+  double aspect_ratio{1};   ///< largest / smallest PCA eigenvalue of the cross section
   friend bool operator==(const TunnelSample&, const TunnelSample&) = default;
 };
 

@@ -27,9 +27,9 @@ enum class VoxelType : std::uint8_t { uint8, uint16, float32, uint32 };
 /// `source_checksum` say where the data is. Voxel (i, j, k) has its centre at
 /// origin + (i, j, k) * spacing.
 struct Volume {
-  Index3 dims{0, 0, 0};      ///< voxel counts along x, y, z
-  Vec3 spacing{0, 0, 0};     ///< voxel edge lengths (m); all > 0 for a valid volume
-  Vec3 origin{0, 0, 0};      ///< centre of voxel (0, 0, 0) (m)
+  Index3 dims{0, 0, 0};   ///< voxel counts along x, y, z
+  Vec3 spacing{0, 0, 0};  ///< voxel edge lengths (m); all > 0 for a valid volume
+  Vec3 origin{0, 0, 0};   ///< centre of voxel (0, 0, 0) (m)
   VoxelType type{VoxelType::uint8};
   LargeVector<std::byte> voxels;  ///< dims[0]*dims[1]*dims[2]*voxel_bytes(type) bytes, or empty
   std::string source_path;        ///< file the voxels come from; empty for generated data

@@ -20,44 +20,44 @@ struct NormalisationParameters {
 };
 
 struct SegmentationParameters {
-  double h_maxima_voxels = 1.5;        ///< h of the h-maxima markers on the distance map
-  std::int64_t min_grain_voxels = 200; ///< smaller labels are specks and are removed
+  double h_maxima_voxels = 1.5;         ///< h of the h-maxima markers on the distance map
+  std::int64_t min_grain_voxels = 200;  ///< smaller labels are specks and are removed
   std::int64_t denoise_patch_radius_voxels = 1;
   std::int64_t denoise_search_radius_voxels = 3;
   friend bool operator==(const SegmentationParameters&, const SegmentationParameters&) = default;
 };
 
 struct AvatarParameters {
-  double min_cells_per_radius = 10;     ///< grid spacing ≤ grain radius / this
-  std::int64_t surface_nodes = 500;     ///< nodes per grain, spread evenly over the surface
-  double heaviside_width_voxels = 1.0;  ///< smoothing of the mass integration
+  double min_cells_per_radius = 10;            ///< grid spacing ≤ grain radius / this
+  std::int64_t surface_nodes = 500;            ///< nodes per grain, spread evenly over the surface
+  double heaviside_width_voxels = 1.0;         ///< smoothing of the mass integration
   double max_initial_overlap_fraction = 0.05;  ///< of the radius; more is contracted away
   friend bool operator==(const AvatarParameters&, const AvatarParameters&) = default;
 };
 
 struct RemovalParameters {
-  double grey_threshold = 128;        ///< removed when the mean core grey falls below
+  double grey_threshold = 128;           ///< removed when the mean core grey falls below
   std::int64_t core_erosion_voxels = 1;  ///< erosion of the grain before averaging
-  bool confirm_next_frame = false;    ///< require the next frame to agree
+  bool confirm_next_frame = false;       ///< require the next frame to agree
   friend bool operator==(const RemovalParameters&, const RemovalParameters&) = default;
 };
 
 struct TunnelParameters {
-  std::int64_t samples = 300;              ///< spline points, uniform in arc length
+  std::int64_t samples = 300;                ///< spline points, uniform in arc length
   double cross_section_half_width_mm = 2.3;  ///< centroids this close to the plane count
-  double surface_distance_mm = 2.8;        ///< kept grains this close are surface grains
+  double surface_distance_mm = 2.8;          ///< kept grains this close are surface grains
   friend bool operator==(const TunnelParameters&, const TunnelParameters&) = default;
 };
 
 struct DemParameters {
-  double density = 2650;              ///< kg/m³
-  double normal_stiffness = 3e4;      ///< kn, N/m per node
+  double density = 2650;                   ///< kg/m³
+  double normal_stiffness = 3e4;           ///< kn, N/m per node
   double shear_to_normal_stiffness = 0.8;  ///< ks / kn
-  double friction = 0.45;             ///< Coulomb coefficient μ
-  double global_damping = 100;        ///< α, 1/s
-  double restitution = 0.4;           ///< e of the per-node normal damping
-  double time_step_factor = 0.15;     ///< dt = f √(m_min / kn)
-  double gravity = 9.81;              ///< m/s², along −z
+  double friction = 0.45;                  ///< Coulomb coefficient μ
+  double global_damping = 100;             ///< α, 1/s
+  double restitution = 0.4;                ///< e of the per-node normal damping
+  double time_step_factor = 0.15;          ///< dt = f √(m_min / kn)
+  double gravity = 9.81;                   ///< m/s², along −z
   /// Equilibrium when the kinetic energy is below this, in the paper's kg·voxel²/s²
   /// (converted to J with the avatars' voxel size).
   double kinetic_energy_threshold_kg_vox2_per_s2 = 5;
@@ -69,14 +69,14 @@ struct DemParameters {
 
 struct BondParameters {
   bool enabled = true;
-  double surface_tension = 0.073;     ///< σ, N/m (water)
-  double water_content = 0.03;        ///< ω, mass fraction
-  double specific_gravity = 2.65;     ///< Gs of the grains
-  double grain_diameter_mm = 2.3;     ///< d in the capillary formula
-  double normal_strength_factor = 2;  ///< Cn = factor · C
+  double surface_tension = 0.073;         ///< σ, N/m (water)
+  double water_content = 0.03;            ///< ω, mass fraction
+  double specific_gravity = 2.65;         ///< Gs of the grains
+  double grain_diameter_mm = 2.3;         ///< d in the capillary formula
+  double normal_strength_factor = 2;      ///< Cn = factor · C
   double shear_to_normal_strength = 0.8;  ///< Cs / Cn
-  double area_mm2 = 1;                ///< bond cross-section A
-  double gap_mm = 0.28;               ///< bonds form between grains closer than this
+  double area_mm2 = 1;                    ///< bond cross-section A
+  double gap_mm = 0.28;                   ///< bonds form between grains closer than this
   std::int64_t creation_interval_steps = 10;
   friend bool operator==(const BondParameters&, const BondParameters&) = default;
 };
@@ -95,8 +95,8 @@ struct Parameters {
 
 /// What a parameter is, for files, forms and messages.
 struct ParameterSpec {
-  std::string_view key;          ///< "dem.friction"
-  std::string_view unit;         ///< "N/m", "mm", "1" for dimensionless
+  std::string_view key;   ///< "dem.friction"
+  std::string_view unit;  ///< "N/m", "mm", "1" for dimensionless
   std::string_view description;
   double min = -std::numeric_limits<double>::infinity();  ///< inclusive bounds
   double max = std::numeric_limits<double>::infinity();
@@ -110,50 +110,109 @@ void visit_parameters(P& p, Visitor&& visit) {
   // Top-level keys first: in TOML they must precede the first table.
   visit(ParameterSpec{"seed", "1", "random seed of every stochastic step", 0, inf}, p.seed);
   auto& n = p.normalisation;
-  visit(ParameterSpec{"normalisation.pore_grey", "grey", "grey value of the pore peak after normalisation", 0, 255}, n.pore_grey);
-  visit(ParameterSpec{"normalisation.solid_grey", "grey", "grey value of the solid peak after normalisation", 0, 255}, n.solid_grey);
+  visit(ParameterSpec{"normalisation.pore_grey", "grey",
+                      "grey value of the pore peak after normalisation", 0, 255},
+        n.pore_grey);
+  visit(ParameterSpec{"normalisation.solid_grey", "grey",
+                      "grey value of the solid peak after normalisation", 0, 255},
+        n.solid_grey);
   auto& s = p.segmentation;
-  visit(ParameterSpec{"segmentation.h_maxima_voxels", "voxel", "h of the h-maxima markers on the distance map", 0, 100}, s.h_maxima_voxels);
-  visit(ParameterSpec{"segmentation.min_grain_voxels", "voxel", "labels with fewer voxels are removed as specks", 1, inf}, s.min_grain_voxels);
-  visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel", "non-local means patch radius (0 = no denoising)", 0, 10}, s.denoise_patch_radius_voxels);
-  visit(ParameterSpec{"segmentation.denoise_search_radius_voxels", "voxel", "non-local means search radius", 1, 50}, s.denoise_search_radius_voxels);
+  visit(ParameterSpec{"segmentation.h_maxima_voxels", "voxel",
+                      "h of the h-maxima markers on the distance map", 0, 100},
+        s.h_maxima_voxels);
+  visit(ParameterSpec{"segmentation.min_grain_voxels", "voxel",
+                      "labels with fewer voxels are removed as specks", 1, inf},
+        s.min_grain_voxels);
+  visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel",
+                      "non-local means patch radius (0 = no denoising)", 0, 10},
+        s.denoise_patch_radius_voxels);
+  visit(ParameterSpec{"segmentation.denoise_search_radius_voxels", "voxel",
+                      "non-local means search radius", 1, 50},
+        s.denoise_search_radius_voxels);
   auto& a = p.avatar;
-  visit(ParameterSpec{"avatar.min_cells_per_radius", "1", "level-set grid cells per grain radius, at least", 2, 100}, a.min_cells_per_radius);
-  visit(ParameterSpec{"avatar.surface_nodes", "1", "surface nodes per grain", 4, 1'000'000}, a.surface_nodes);
-  visit(ParameterSpec{"avatar.heaviside_width_voxels", "voxel", "width of the smoothed Heaviside for mass properties", 0, 10}, a.heaviside_width_voxels);
-  visit(ParameterSpec{"avatar.max_initial_overlap_fraction", "1", "initial overlap (fraction of radius) above which grains are contracted", 0, 1}, a.max_initial_overlap_fraction);
+  visit(ParameterSpec{"avatar.min_cells_per_radius", "1",
+                      "level-set grid cells per grain radius, at least", 2, 100},
+        a.min_cells_per_radius);
+  visit(ParameterSpec{"avatar.surface_nodes", "1", "surface nodes per grain", 4, 1'000'000},
+        a.surface_nodes);
+  visit(ParameterSpec{"avatar.heaviside_width_voxels", "voxel",
+                      "width of the smoothed Heaviside for mass properties", 0, 10},
+        a.heaviside_width_voxels);
+  visit(
+      ParameterSpec{"avatar.max_initial_overlap_fraction", "1",
+                    "initial overlap (fraction of radius) above which grains are contracted", 0, 1},
+      a.max_initial_overlap_fraction);
   auto& r = p.removal;
-  visit(ParameterSpec{"removal.grey_threshold", "grey", "a grain is removed when its mean core grey falls below this", 0, 255}, r.grey_threshold);
-  visit(ParameterSpec{"removal.core_erosion_voxels", "voxel", "erosion of the grain before averaging its grey value", 0, 20}, r.core_erosion_voxels);
-  visit(ParameterSpec{"removal.confirm_next_frame", "", "require the next frame to confirm a removal"}, r.confirm_next_frame);
+  visit(ParameterSpec{"removal.grey_threshold", "grey",
+                      "a grain is removed when its mean core grey falls below this", 0, 255},
+        r.grey_threshold);
+  visit(ParameterSpec{"removal.core_erosion_voxels", "voxel",
+                      "erosion of the grain before averaging its grey value", 0, 20},
+        r.core_erosion_voxels);
+  visit(ParameterSpec{"removal.confirm_next_frame", "",
+                      "require the next frame to confirm a removal"},
+        r.confirm_next_frame);
   auto& t = p.tunnel;
-  visit(ParameterSpec{"tunnel.samples", "1", "points along each spline, uniform in arc length", 2, 100'000}, t.samples);
-  visit(ParameterSpec{"tunnel.cross_section_half_width_mm", "mm", "removed centroids this close to the section plane are projected", 0, inf}, t.cross_section_half_width_mm);
-  visit(ParameterSpec{"tunnel.surface_distance_mm", "mm", "kept grains this close to removed ones are tunnel-surface grains", 0, inf}, t.surface_distance_mm);
+  visit(ParameterSpec{"tunnel.samples", "1", "points along each spline, uniform in arc length", 2,
+                      100'000},
+        t.samples);
+  visit(ParameterSpec{"tunnel.cross_section_half_width_mm", "mm",
+                      "removed centroids this close to the section plane are projected", 0, inf},
+        t.cross_section_half_width_mm);
+  visit(ParameterSpec{"tunnel.surface_distance_mm", "mm",
+                      "kept grains this close to removed ones are tunnel-surface grains", 0, inf},
+        t.surface_distance_mm);
   auto& d = p.dem;
   visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
-  visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf}, d.normal_stiffness);
-  visit(ParameterSpec{"dem.shear_to_normal_stiffness", "1", "ks / kn", 0, inf}, d.shear_to_normal_stiffness);
+  visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},
+        d.normal_stiffness);
+  visit(ParameterSpec{"dem.shear_to_normal_stiffness", "1", "ks / kn", 0, inf},
+        d.shear_to_normal_stiffness);
   visit(ParameterSpec{"dem.friction", "1", "Coulomb friction coefficient", 0, inf}, d.friction);
-  visit(ParameterSpec{"dem.global_damping", "1/s", "global (velocity-proportional) damping", 0, inf}, d.global_damping);
-  visit(ParameterSpec{"dem.restitution", "1", "coefficient of restitution of the normal damping", 1e-9, 1}, d.restitution);
-  visit(ParameterSpec{"dem.time_step_factor", "1", "dt = factor * sqrt(m_min / kn)", 1e-6, 1}, d.time_step_factor);
-  visit(ParameterSpec{"dem.gravity", "m/s^2", "gravitational acceleration along -z", 0, inf}, d.gravity);
-  visit(ParameterSpec{"dem.kinetic_energy_threshold_kg_vox2_per_s2", "kg*voxel^2/s^2", "equilibrium kinetic energy threshold (the paper's units)", 0, inf}, d.kinetic_energy_threshold_kg_vox2_per_s2);
-  visit(ParameterSpec{"dem.unbalanced_force_tolerance", "1", "equilibrium tolerance on the largest unbalanced force ratio", 0, inf}, d.unbalanced_force_tolerance);
-  visit(ParameterSpec{"dem.max_contact_nodes", "1", "Caltech cap on nodes in contact per pair (0 = off)", 0, inf}, d.max_contact_nodes);
-  visit(ParameterSpec{"dem.max_steps_per_frame", "1", "give up on equilibrium after this many steps", 1, inf}, d.max_steps_per_frame);
+  visit(
+      ParameterSpec{"dem.global_damping", "1/s", "global (velocity-proportional) damping", 0, inf},
+      d.global_damping);
+  visit(ParameterSpec{"dem.restitution", "1", "coefficient of restitution of the normal damping",
+                      1e-9, 1},
+        d.restitution);
+  visit(ParameterSpec{"dem.time_step_factor", "1", "dt = factor * sqrt(m_min / kn)", 1e-6, 1},
+        d.time_step_factor);
+  visit(ParameterSpec{"dem.gravity", "m/s^2", "gravitational acceleration along -z", 0, inf},
+        d.gravity);
+  visit(ParameterSpec{"dem.kinetic_energy_threshold_kg_vox2_per_s2", "kg*voxel^2/s^2",
+                      "equilibrium kinetic energy threshold (the paper's units)", 0, inf},
+        d.kinetic_energy_threshold_kg_vox2_per_s2);
+  visit(ParameterSpec{"dem.unbalanced_force_tolerance", "1",
+                      "equilibrium tolerance on the largest unbalanced force ratio", 0, inf},
+        d.unbalanced_force_tolerance);
+  visit(ParameterSpec{"dem.max_contact_nodes", "1",
+                      "Caltech cap on nodes in contact per pair (0 = off)", 0, inf},
+        d.max_contact_nodes);
+  visit(ParameterSpec{"dem.max_steps_per_frame", "1",
+                      "give up on equilibrium after this many steps", 1, inf},
+        d.max_steps_per_frame);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
-  visit(ParameterSpec{"bonds.surface_tension", "N/m", "surface tension of the pore water", 0, inf}, b.surface_tension);
-  visit(ParameterSpec{"bonds.water_content", "1", "gravimetric water content", 0, 1}, b.water_content);
-  visit(ParameterSpec{"bonds.specific_gravity", "1", "specific gravity of the grains", 1e-6, inf}, b.specific_gravity);
-  visit(ParameterSpec{"bonds.grain_diameter_mm", "mm", "grain diameter in the capillary formula", 1e-9, inf}, b.grain_diameter_mm);
-  visit(ParameterSpec{"bonds.normal_strength_factor", "1", "Cn = factor * C", 0, inf}, b.normal_strength_factor);
-  visit(ParameterSpec{"bonds.shear_to_normal_strength", "1", "Cs / Cn", 0, inf}, b.shear_to_normal_strength);
-  visit(ParameterSpec{"bonds.area_mm2", "mm^2", "bond cross-section area A", 1e-12, inf}, b.area_mm2);
-  visit(ParameterSpec{"bonds.gap_mm", "mm", "bonds form between grains closer than this", 0, inf}, b.gap_mm);
-  visit(ParameterSpec{"bonds.creation_interval_steps", "1", "steps between bond creation passes", 1, inf}, b.creation_interval_steps);
+  visit(ParameterSpec{"bonds.surface_tension", "N/m", "surface tension of the pore water", 0, inf},
+        b.surface_tension);
+  visit(ParameterSpec{"bonds.water_content", "1", "gravimetric water content", 0, 1},
+        b.water_content);
+  visit(ParameterSpec{"bonds.specific_gravity", "1", "specific gravity of the grains", 1e-6, inf},
+        b.specific_gravity);
+  visit(ParameterSpec{"bonds.grain_diameter_mm", "mm", "grain diameter in the capillary formula",
+                      1e-9, inf},
+        b.grain_diameter_mm);
+  visit(ParameterSpec{"bonds.normal_strength_factor", "1", "Cn = factor * C", 0, inf},
+        b.normal_strength_factor);
+  visit(ParameterSpec{"bonds.shear_to_normal_strength", "1", "Cs / Cn", 0, inf},
+        b.shear_to_normal_strength);
+  visit(ParameterSpec{"bonds.area_mm2", "mm^2", "bond cross-section area A", 1e-12, inf},
+        b.area_mm2);
+  visit(ParameterSpec{"bonds.gap_mm", "mm", "bonds form between grains closer than this", 0, inf},
+        b.gap_mm);
+  visit(ParameterSpec{"bonds.creation_interval_steps", "1", "steps between bond creation passes", 1,
+                      inf},
+        b.creation_interval_steps);
 }
 
 /// Capillary bond strength C = (π/2) σ d [2 − ((8/9) ω Gs)^(1/4)] in newtons (SI eq. of

@@ -17,10 +17,10 @@ struct StarterOptions {
   double container_bottom_radius_mm = 7.0;
   double container_top_radius_mm = 8.5;
   double container_height_mm = 12.0;
-  double grain_radius_mm = 1.15;        ///< mean; the paper's sand is about 2.3 mm across
-  double grain_radius_spread = 0.1;     ///< relative standard deviation of the radius
-  std::int64_t grains = 120;            ///< grains to deposit (fewer if the container is full)
-  double voxel_size_mm = 0.14;          ///< the paper's time-series resolution
+  double grain_radius_mm = 1.15;     ///< mean; the paper's sand is about 2.3 mm across
+  double grain_radius_spread = 0.1;  ///< relative standard deviation of the radius
+  std::int64_t grains = 120;         ///< grains to deposit (fewer if the container is full)
+  double voxel_size_mm = 0.14;       ///< the paper's time-series resolution
 };
 
 /// Builds the project: a reference scan (uint8, pore 64 / solid 191 with partial-volume

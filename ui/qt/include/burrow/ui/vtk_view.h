@@ -7,13 +7,13 @@
 // the widget's framebuffer. Rendering is on demand: interaction and `request_render()`
 // schedule a repaint instead of rendering immediately.
 
-#include <QOpenGLWidget>
-#include <QString>
-#include <map>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkNew.h>
 #include <vtkRenderer.h>
+#include <QOpenGLWidget>
+#include <QString>
+#include <map>
 
 class QTimer;
 

@@ -3,9 +3,9 @@
 // container, as VTK actors added to a renderer. No Qt: the same scene serves the desktop
 // app's view and off-screen rendering from the CLI.
 
-#include <cstddef>
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
+#include <cstddef>
 
 #include "burrow/model/project.h"
 
