@@ -16,6 +16,10 @@ add_library(burrow_core SHARED
   src/io/atomic_file.cpp
   src/io/hdf5_file.cpp
   src/io/project_file.cpp
+  src/io/volume_io.cpp
+  src/io/tiff_volume.cpp
+  src/io/raw_volume.cpp
+  src/io/hdf5_volume.cpp
   src/segment/label_statistics.cpp
   src/synth/starter_sample.cpp
 )
@@ -30,7 +34,8 @@ target_include_directories(burrow_core
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   PRIVATE src)
 target_link_libraries(burrow_core
-  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus)
+  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF
+          nlohmann_json::nlohmann_json)
 
 install(TARGETS burrow_core
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/burrow COMPONENT runtime NAMELINK_SKIP)

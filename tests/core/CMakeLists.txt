@@ -4,9 +4,10 @@ add_executable(burrow_core_tests
   test_project_file.cpp
   test_label_statistics.cpp
   test_starter_sample.cpp
+  test_volume_io.cpp
 )
 target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
-                                                HDF5::HDF5 Eigen3::Eigen)
+                                                HDF5::HDF5 Eigen3::Eigen TIFF::TIFF)
 gtest_discover_tests(burrow_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 # DESIGN.md: core knows nothing of Qt or VTK. Prove it on the built shared object.
