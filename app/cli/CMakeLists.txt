@@ -3,6 +3,7 @@ add_executable(burrow-cli
   terminal_progress.cpp
   command_basic.cpp
   command_demo.cpp
+  command_volume.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

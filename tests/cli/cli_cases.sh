@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo; do
+    for sub in "" info version params demo volume "volume info" "volume convert"; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -71,6 +71,51 @@ PY
     expect_error 1 "dem.friction.*finite" "$cli" params --check nan.toml
     expect_error 1 "dem.friction.*finite" "$cli" demo --out d --no-gui --quiet --params nan.toml
     [ ! -e d/demo.burrow ] || fail "demo wrote a project despite bad parameters"
+    ;;
+  volume_tifffile)
+    # Cross-check with an independent TIFF implementation (tifffile): its ImageJ and OME
+    # files are read with the right voxel size and values, and what Burrow writes reads
+    # back identically there.
+    /usr/bin/python3 - <<'PY' || fail "tifffile writing"
+import numpy as np, tifffile
+a = (np.arange(9 * 11 * 13) % 65521).astype(np.uint16).reshape(9, 11, 13)
+np.save("a.npy", a)
+tifffile.imwrite("ij.tif", a, imagej=True, resolution=(1 / 0.07, 1 / 0.07), metadata={"spacing": 0.07, "unit": "mm"})
+tifffile.imwrite("ome.tif", a, ome=True, metadata={"PhysicalSizeX": 70, "PhysicalSizeXUnit": "µm", "PhysicalSizeY": 70, "PhysicalSizeYUnit": "µm", "PhysicalSizeZ": 0.14, "PhysicalSizeZUnit": "mm"})
+tifffile.imwrite("lzw.tif", a, compression="zlib")
+tifffile.imwrite("plain.tif", a)
+PY
+    "$cli" volume info ij.tif --json > ij.json || fail "info ij.tif"
+    "$cli" volume info ome.tif --json > ome.json || fail "info ome.tif"
+    /usr/bin/python3 - <<'PY' || fail "voxel sizes"
+import json
+ij, ome = json.load(open("ij.json")), json.load(open("ome.json"))
+assert ij["dims"] == [13, 11, 9] and ij["type"] == "uint16", ij
+assert all(abs(v - 0.07) < 1e-9 for v in ij["voxel_size_mm"]), ij
+assert abs(ome["voxel_size_mm"][0] - 0.07) < 1e-9 and abs(ome["voxel_size_mm"][2] - 0.14) < 1e-9, ome
+PY
+    for f in ij ome lzw; do
+      "$cli" volume convert $f.tif $f.raw --voxel-size 0.07 -q || fail "convert $f"
+      "$cli" volume convert $f.raw $f-out.tif -q || fail "convert $f back"
+    done
+    "$cli" volume convert ij.tif slices -q || fail "convert to slices"
+    "$cli" volume convert slices out.h5 -q || fail "slices to h5"
+    /usr/bin/python3 - <<'PY' || fail "values"
+import numpy as np, tifffile, h5py, glob
+a = np.load("a.npy")
+for f in ["ij", "ome", "lzw"]:
+    r = np.fromfile(f + ".raw", dtype="<u2").reshape(a.shape)
+    assert (r == a).all(), f
+    t = tifffile.TiffFile(f + "-out.tif")
+    assert (t.asarray() == a).all(), f + "-out.tif"
+    assert t.is_ome
+assert len(glob.glob("slices/*.tif")) == 9
+with h5py.File("out.h5") as h:
+    assert (h["volume"][:] == a).all() and abs(h["volume"].attrs["voxel_size_mm"][2] - 0.07) < 1e-12
+PY
+    expect_error 1 "plain.tif.*voxel size" "$cli" volume convert plain.tif x.raw -q
+    [ ! -e x.raw ] || fail "x.raw written despite the error"
+    expect_error 1 "voxel size 0" "$cli" volume info plain.tif --voxel-size 0
     ;;
   *) fail "unknown case $case_name" ;;
 esac

@@ -407,15 +407,29 @@ void set_page_fields(TIFF* tiff, const VolumeInfo& g, std::int64_t z) {
   const std::size_t row_bytes = static_cast<std::size_t>(g.dims[0]) * bits / 8;
   const auto rows = static_cast<std::uint32_t>(std::max<std::size_t>(1, (256 * 1024) / row_bytes));
   TIFFSetField(tiff, TIFFTAG_ROWSPERSTRIP, rows);
-  // ImageJ-style voxel size: pixels per mm in X/YResolution, z spacing in the description.
+  // Pixels per mm in X/YResolution for simple viewers; the full voxel size in an OME-XML
+  // description (Fiji/Bio-Formats, tifffile and Burrow read it). Not ImageJ's own
+  // description: readers of that format assume all pages' data is contiguous, which
+  // libtiff (a directory after each page) does not guarantee.
   TIFFSetField(tiff, TIFFTAG_RESOLUTIONUNIT, RESUNIT_NONE);
   TIFFSetField(tiff, TIFFTAG_XRESOLUTION, static_cast<float>(1e-3 / (*g.spacing)[0]));
   TIFFSetField(tiff, TIFFTAG_YRESOLUTION, static_cast<float>(1e-3 / (*g.spacing)[1]));
   if (z == 0) {
+    const char* type = g.type == VoxelType::uint8    ? "uint8"
+                       : g.type == VoxelType::uint16 ? "uint16"
+                       : g.type == VoxelType::uint32 ? "uint32"
+                                                     : "float";
     std::ostringstream d;
-    d.precision(10);
-    d << "ImageJ=1.54f\nimages=" << g.dims[2] << "\nslices=" << g.dims[2]
-      << "\nunit=mm\nspacing=" << (*g.spacing)[2] * 1e3 << "\nloop=false\n";
+    d.precision(12);
+    d << R"(<?xml version="1.0" encoding="UTF-8"?>)"
+      << R"(<OME xmlns="http://www.openmicroscopy.org/Schemas/OME/2016-06" Creator="Burrow">)"
+      << R"(<Image ID="Image:0" Name="volume"><Pixels ID="Pixels:0" DimensionOrder="XYZCT" Type=")"
+      << type << R"(" SizeX=")" << g.dims[0] << R"(" SizeY=")" << g.dims[1] << R"(" SizeZ=")"
+      << g.dims[2] << R"(" SizeC="1" SizeT="1" PhysicalSizeX=")" << (*g.spacing)[0] * 1e3
+      << R"(" PhysicalSizeXUnit="mm" PhysicalSizeY=")" << (*g.spacing)[1] * 1e3
+      << R"(" PhysicalSizeYUnit="mm" PhysicalSizeZ=")" << (*g.spacing)[2] * 1e3
+      << R"(" PhysicalSizeZUnit="mm"><Channel ID="Channel:0:0" SamplesPerPixel="1"/>)"
+      << R"(<TiffData IFD="0" PlaneCount=")" << g.dims[2] << R"("/></Pixels></Image></OME>)";
     TIFFSetField(tiff, TIFFTAG_IMAGEDESCRIPTION, d.str().c_str());
   }
   TIFFSetField(tiff, TIFFTAG_SOFTWARE, "Burrow");
