@@ -22,6 +22,9 @@ add_library(burrow_core SHARED
   src/io/hdf5_volume.cpp
   src/segment/label_statistics.cpp
   src/synth/starter_sample.cpp
+  src/synth/sphere_packing.cpp
+  src/synth/granular_sample.cpp
+  src/synth/experiment.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 set_target_properties(burrow_core PROPERTIES

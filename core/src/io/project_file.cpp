@@ -9,6 +9,7 @@
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 #include "hdf5_file.h"
+#include "project_groups.h"
 
 namespace burrow::io {
 
@@ -38,6 +39,8 @@ Quat to_quat(const std::vector<double>& v) {
 
 // ---------------------------------------------------------------------------- writing
 
+}  // namespace
+
 void write_container(const Context& ctx, hid_t file, const Container& c) {
   Handle g = h5::create_group(ctx, file, "container");
   h5::write_attribute(ctx, g.get(), "axis_center_m", to_vector(c.axis_center));
@@ -45,6 +48,8 @@ void write_container(const Context& ctx, hid_t file, const Container& c) {
   h5::write_attribute(ctx, g.get(), "top_radius_m", c.top_radius);
   h5::write_attribute(ctx, g.get(), "height_m", c.height);
 }
+
+namespace {
 
 void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans) {
   Handle group = h5::create_group(ctx, file, "scans");
@@ -77,6 +82,8 @@ void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans)
   }
 }
 
+}  // namespace
+
 void write_grains(const Context& ctx, hid_t file, const GrainTable& t) {
   Handle g = h5::create_group(ctx, file, "grains");
   h5::write(ctx, g.get(), "id", t.id);
@@ -90,6 +97,8 @@ void write_grains(const Context& ctx, hid_t file, const GrainTable& t) {
   h5::write(ctx, g.get(), "bounding_box_voxels", t.bounding_box);
   h5::write(ctx, g.get(), "flags", t.flags);
 }
+
+namespace {
 
 void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
   Handle g = h5::create_group(ctx, file, "avatars");
@@ -258,6 +267,8 @@ Handle open_project_file(const std::filesystem::path& path, const Context& ctx) 
   return file;
 }
 
+}  // namespace
+
 Container read_container(const Context& ctx, hid_t file) {
   Container c;
   if (auto g = h5::open_group(ctx, file, "container")) {
@@ -268,6 +279,8 @@ Container read_container(const Context& ctx, hid_t file) {
   }
   return c;
 }
+
+namespace {
 
 std::vector<Scan> read_scans(const Context& ctx, hid_t file) {
   std::vector<Scan> scans;
@@ -319,6 +332,8 @@ std::vector<Scan> read_scans(const Context& ctx, hid_t file) {
   return scans;
 }
 
+}  // namespace
+
 GrainTable read_grains(const Context& ctx, hid_t file) {
   GrainTable t;
   auto g = h5::open_group(ctx, file, "grains");
@@ -340,6 +355,8 @@ GrainTable read_grains(const Context& ctx, hid_t file) {
   }
   return t;
 }
+
+namespace {
 
 AvatarSet read_avatars(const Context& ctx, hid_t file) {
   AvatarSet a;

@@ -1,0 +1,71 @@
+// synth: a synthetic time-lapse experiment with exact ground truth.
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "burrow/synth/experiment.h"
+#include "commands.h"
+
+namespace burrow::cli {
+
+Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand(
+      "synth", "write a synthetic experiment: scan-hr.tif, frames/frame-NNN.tif and truth.h5");
+  struct Options {
+    std::string preset = "demo", out;
+    std::uint64_t seed = 1;
+    std::int64_t grains = 0;
+    int frames = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--preset", o->preset, "tiny (≈300 grains), demo (≈3,000) or paper (≈60,000)")
+      ->check(CLI::IsMember({"tiny", "demo", "paper"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "random seed: grains, tunnels and noise")
+      ->capture_default_str();
+  cmd->add_option("--grains", o->grains, "override the preset's number of grains")
+      ->check(CLI::Range(2, 2000000));
+  cmd->add_option("--frames", o->frames, "override the preset's number of frames")
+      ->check(CLI::Range(1, 999));
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_flag("--json", o->json, "print what was generated as JSON");
+  return {cmd, [o, &global] {
+            synth::ExperimentOptions options = synth::experiment_preset(o->preset);
+            options.seed = o->seed;
+            if (o->grains > 0)
+              options.grains = o->grains;
+            if (o->frames > 0)
+              options.frames = o->frames;
+            TerminalProgress sink(global.verbosity(), CancelToken{});
+            const synth::ExperimentSummary s =
+                synth::write_experiment(options, o->out, sink.progress());
+            sink.finish();
+            const nlohmann::json j{{"out", o->out},
+                                   {"preset", options.preset},
+                                   {"seed", options.seed},
+                                   {"grains", s.grains},
+                                   {"sphere_packing_fraction", s.sphere_packing_fraction},
+                                   {"solid_fraction", s.solid_fraction},
+                                   {"mean_coordination", s.mean_coordination},
+                                   {"overlapping_voxels", s.overlapping_voxels},
+                                   {"removed_grains", s.removed_grains},
+                                   {"tunnels", s.tunnels},
+                                   {"hr_dims", s.hr_dims},
+                                   {"lr_dims", s.lr_dims},
+                                   {"frames", s.frame_indices},
+                                   {"seconds", s.seconds}};
+            if (o->json) {
+              std::cout << j.dump(2) << "\n";
+            } else if (global.verbosity() != Verbosity::quiet) {
+              std::cout << "wrote " << o->out << ": " << s.grains << " grains, solid fraction "
+                        << s.solid_fraction << ", mean coordination " << s.mean_coordination << ", "
+                        << s.tunnels << " tunnel(s) removing " << s.removed_grains
+                        << " grains over " << s.frame_indices.size() << " frames, in " << s.seconds
+                        << " s\n";
+            }
+            return 0;
+          }};
+}
+
+}  // namespace burrow::cli
