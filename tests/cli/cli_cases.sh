@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert"; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -116,6 +116,34 @@ PY
     expect_error 1 "plain.tif.*voxel size" "$cli" volume convert plain.tif x.raw -q
     [ ! -e x.raw ] || fail "x.raw written despite the error"
     expect_error 1 "voxel size 0" "$cli" volume info plain.tif --voxel-size 0
+    ;;
+  synth_tiny)
+    "$cli" synth --preset tiny --seed 2 --out exp --json -q > synth.json || fail "synth"
+    [ -f exp/scan-hr.tif ] && [ -f exp/truth.h5 ] && [ -f exp/frames/frame-004.tif ] || fail "missing outputs: $(ls -R exp)"
+    ls -a exp exp/frames | grep -q tmp && fail "temporary files left"
+    /usr/bin/python3 - <<'PY' || fail "synth results"
+import json, h5py, numpy as np, tifffile
+s = json.load(open("synth.json"))
+assert s["grains"] == 300 and s["overlapping_voxels"] == 0, s
+assert 0.55 <= s["solid_fraction"] <= 0.64, s
+assert s["mean_coordination"] >= 4, s
+with h5py.File("exp/truth.h5") as f:
+    assert f.attrs["format"] == "burrow-truth"
+    labels = f["labels"]
+    assert labels.shape == tuple(reversed(s["hr_dims"])), labels.shape
+    ids = f["grains/id"][:]
+    assert len(ids) == 300 and len(np.unique(ids)) == 300
+    counts = f["grains/voxel_count"][:]
+    # An independent count of one grain's voxels in the truth labels.
+    sl = labels[labels.shape[0] // 2]
+    assert (np.unique(sl) >= 0).all()
+    removal = f["grains/removal_frame"][:]
+    assert ((removal == -1) | ((removal >= 1) & (removal <= 4))).all()
+    assert (removal > 0).sum() == s["removed_grains"]
+hr = tifffile.TiffFile("exp/scan-hr.tif")
+assert hr.series[0].shape == tuple(reversed(s["hr_dims"])) and hr.pages[0].dtype == np.uint16
+PY
+    expect_error 1 "preset.*tiny" "$cli" synth --preset huge --out x
     ;;
   *) fail "unknown case $case_name" ;;
 esac

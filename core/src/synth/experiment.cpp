@@ -34,8 +34,8 @@ ExperimentOptions experiment_preset(std::string_view name) {
   } else if (name == "demo") {
     o.grains = 3000;
     o.frames = 12;
-    o.tunnels_min = 1;
-    o.tunnels_max = 2;
+    o.tunnels_min = 2;
+    o.tunnels_max = 3;
   } else if (name == "paper") {
     o.grains = 60000;
     o.frames = 52;
@@ -128,16 +128,33 @@ std::vector<TunnelTruth> plan_tunnels(const ExperimentOptions& o, const Granular
       } else if (k > 0) {
         heading += (unit(rng) - 0.5) * 1.4;
       }
-      Vec3 q{p[0] + length * std::cos(angle) * std::cos(heading),
-             p[1] + length * std::cos(angle) * std::sin(heading), p[2] - length * std::sin(angle)};
-      // Keep the tunnel inside the container: pull the end back towards the axis.
-      const double qx = q[0] - c.axis_center[0], qy = q[1] - c.axis_center[1];
-      const double allowed = frustum_radius(c, q[2] - z_floor) - tunnel.radius - 0.3 * d;
-      const double q_rho = std::hypot(qx, qy);
-      if (q_rho > allowed && q_rho > 0) {
-        q[0] = c.axis_center[0] + qx * allowed / q_rho;
-        q[1] = c.axis_center[1] + qy * allowed / q_rho;
+      // Keep the tunnel inside the container at its digging angle: turn away from the
+      // wall (the smallest turn that fits), and shorten the segment if no turn does.
+      const auto end_at = [&](double h, double l) {
+        return Vec3{p[0] + l * std::cos(angle) * std::cos(h),
+                    p[1] + l * std::cos(angle) * std::sin(h), p[2] - l * std::sin(angle)};
+      };
+      const auto fits = [&](const Vec3& e) {
+        const double allowed = frustum_radius(c, e[2] - z_floor) - tunnel.radius - 0.3 * d;
+        return std::hypot(e[0] - c.axis_center[0], e[1] - c.axis_center[1]) <= allowed;
+      };
+      Vec3 q = end_at(heading, length);
+      for (int shorten = 0; shorten < 6 && !fits(q); ++shorten, length *= 0.6) {
+        for (int turn = 1; turn <= 18 && !fits(q); ++turn) {
+          for (const double side : {1.0, -1.0}) {
+            const Vec3 candidate = end_at(heading + side * turn * std::numbers::pi / 18, length);
+            if (fits(candidate)) {
+              heading += side * turn * std::numbers::pi / 18;
+              q = candidate;
+              break;
+            }
+          }
+        }
+        if (!fits(q))
+          q = end_at(heading, length * 0.6);
       }
+      if (!fits(q))
+        break;
       const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
       const double seg = std::sqrt(dx * dx + dy * dy + dz * dz);
       if (seg < 1e-6)

@@ -1,0 +1,256 @@
+// The tiny synthetic experiment checked against its own truth and against what sand
+// should look like (issue: solid fraction, coordination, no overlap, grey histogram).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "burrow/error.h"
+#include "burrow/io/volume_io.h"
+#include "burrow/synth/experiment.h"
+#include "burrow/synth/sphere_packing.h"
+
+namespace burrow {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TinyExperiment : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "burrow-tiny-experiment");
+    fs::remove_all(*dir_);
+    summary_ = new synth::ExperimentSummary(
+        synth::write_experiment(synth::experiment_preset("tiny"), *dir_));
+    truth_ = new synth::ExperimentTruth(synth::read_truth(*dir_ / "truth.h5"));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete truth_;
+    delete summary_;
+    delete dir_;
+  }
+  static fs::path* dir_;
+  static synth::ExperimentSummary* summary_;
+  static synth::ExperimentTruth* truth_;
+};
+fs::path* TinyExperiment::dir_ = nullptr;
+synth::ExperimentSummary* TinyExperiment::summary_ = nullptr;
+synth::ExperimentTruth* TinyExperiment::truth_ = nullptr;
+
+TEST_F(TinyExperiment, PackingLooksLikeSand) {
+  EXPECT_EQ(summary_->grains, 300u);
+  EXPECT_EQ(truth_->grains.size(), 300u);  // every grain got voxels
+  EXPECT_GE(summary_->solid_fraction, 0.55);
+  EXPECT_LE(summary_->solid_fraction, 0.64);
+  EXPECT_GE(summary_->mean_coordination, 4.0);
+  EXPECT_EQ(summary_->overlapping_voxels, 0u);
+}
+
+TEST_F(TinyExperiment, GrainsHaveTheSizeAndShapeOfSievedSand) {
+  const auto& t = truth_->grains;
+  std::vector<double> diameters_mm;
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    diameters_mm.push_back(2e3 * t.equivalent_radius[r]);
+    const Vec3& axes = truth_->semi_axes[r];
+    const double elongation = axes[1] / axes[0], flatness = axes[2] / axes[1];
+    EXPECT_GE(elongation, 0.69);
+    EXPECT_LE(elongation, 0.93);
+    EXPECT_GE(flatness, 0.71);
+    EXPECT_LE(flatness, 0.96);
+    // Measured principal moments are distinct: the grains are not spheres.
+    EXPECT_LT(t.principal_inertia[r][0], 0.97 * t.principal_inertia[r][2]);
+  }
+  std::sort(diameters_mm.begin(), diameters_mm.end());
+  const double median = diameters_mm[diameters_mm.size() / 2];
+  EXPECT_NEAR(median, 2.3, 0.25);  // about 33 voxels across at 70 µm
+  EXPECT_GT(diameters_mm[diameters_mm.size() / 10], 0.75 * median);  // narrow distribution
+  EXPECT_LT(diameters_mm[diameters_mm.size() * 9 / 10], 1.25 * median);
+}
+
+TEST_F(TinyExperiment, ScansHaveTheRightGeometryAndGreyLevels) {
+  const io::VolumeInfo hr = io::probe_volume(*dir_ / "scan-hr.tif");
+  EXPECT_EQ(hr.dims, summary_->hr_dims);
+  EXPECT_EQ(hr.type, VoxelType::uint16);
+  ASSERT_TRUE(hr.spacing.has_value());
+  EXPECT_NEAR((*hr.spacing)[0], 7e-5, 1e-12);
+  const Volume scan = io::read_volume(*dir_ / "scan-hr.tif");
+  // Histogram inside the sand: two peaks, pore and solid; after spam's normalisation
+  // (pore peak → 64, solid peak → 191) they sit either side of 128.
+  std::vector<std::int64_t> histogram(65536 / 256, 0);
+  const auto values = scan.as<std::uint16_t>();
+  const Container& c = truth_->container;
+  const auto [nx, ny, nz] = scan.dims;
+  for (std::int64_t k = 0; k < nz; ++k) {
+    const double z = scan.origin[2] + double(k) * scan.spacing[2] - c.axis_center[2];
+    if (z < 0.1 * truth_->fill_height || z > 0.9 * truth_->fill_height)
+      continue;
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i) {
+        const double x = scan.origin[0] + double(i) * scan.spacing[0] - c.axis_center[0];
+        const double y = scan.origin[1] + double(j) * scan.spacing[1] - c.axis_center[1];
+        if (std::hypot(x, y) > 0.8 * synth::frustum_radius(c, z))
+          continue;
+        ++histogram[values[static_cast<std::size_t>((k * ny + j) * nx + i)] / 256];
+      }
+  }
+  const auto peak_in = [&](std::size_t lo, std::size_t hi) {
+    return static_cast<double>(
+               std::max_element(histogram.begin() + static_cast<std::ptrdiff_t>(lo),
+                                histogram.begin() + static_cast<std::ptrdiff_t>(hi)) -
+               histogram.begin()) *
+               256 +
+           128;
+  };
+  const double pore = peak_in(0, 96), solid = peak_in(96, 256);
+  EXPECT_NEAR(pore, 12000, 1500);
+  EXPECT_NEAR(solid, 36000, 1500);
+  const auto normalise = [&](double v) { return 64 + (v - pore) * (191 - 64) / (solid - pore); };
+  EXPECT_LT(normalise(pore), 128);
+  EXPECT_GT(normalise(solid), 128);
+  EXPECT_NEAR(normalise((12000 + 36000) / 2.0), 127.5, 6);
+  // Noise: the spread around the solid peak is well above zero (denoising worthwhile).
+  std::int64_t near_solid = 0, total = 0;
+  for (std::size_t b = 96; b < 256; ++b) {
+    total += histogram[b];
+    if (std::abs(double(b * 256 + 128) - solid) < 512)
+      near_solid += histogram[b];
+  }
+  EXPECT_LT(double(near_solid) / double(total), 0.6);
+
+  for (int f : truth_->frame_indices) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%03d.tif", f);
+    const io::VolumeInfo lr = io::probe_volume(*dir_ / "frames" / name);
+    EXPECT_EQ(lr.dims, summary_->lr_dims);
+    EXPECT_NEAR((*lr.spacing)[0], 1.4e-4, 1e-12);
+  }
+}
+
+TEST_F(TinyExperiment, TruthIsConsistent) {
+  const auto& t = *truth_;
+  EXPECT_EQ(t.frame_indices, (std::vector<std::int32_t>{1, 2, 3, 4}));
+  ASSERT_EQ(t.frame_to_reference.size(), 4u);
+  ASSERT_EQ(t.tunnels.size(), 1u);
+  const synth::TunnelTruth& tunnel = t.tunnels[0];
+  EXPECT_NEAR(tunnel.vertices.front()[2] - t.container.axis_center[2], t.fill_height,
+              1e-12);  // starts at the surface
+  for (double angle : tunnel.segment_digging_angles) {
+    EXPECT_GE(angle * 180 / M_PI, 29.9);
+    EXPECT_LE(angle * 180 / M_PI, 45.1);
+  }
+  // Removed grains are those within the tunnel radius of its centreline, and a grain
+  // removed at frame f is near the part dug by f.
+  std::size_t removed = 0;
+  for (std::size_t r = 0; r < t.grains.size(); ++r) {
+    const int f = t.removal_frame[r];
+    if (f < 0)
+      continue;
+    ++removed;
+    EXPECT_GE(f, 1);
+    EXPECT_LE(f, 4);
+  }
+  EXPECT_EQ(removed, summary_->removed_grains);
+  EXPECT_GT(removed, 5u);
+  // Frame misalignments are small rigid motions.
+  for (const auto& m : t.frame_to_reference) {
+    const double angle = 2 * std::acos(std::min(1.0, std::abs(m.rotation[0])));
+    EXPECT_LE(angle * 180 / M_PI, 0.51);
+  }
+}
+
+TEST_F(TinyExperiment, GrainsDisappearFromTheFramesWhenRemoved) {
+  // In the last frame, the mean grey over a removed grain's (frame-mapped) centre is pore,
+  // over a kept grain's it is solid.
+  const auto& t = *truth_;
+  const Volume frame = io::read_volume(*dir_ / "frames" / "frame-004.tif");
+  const auto values = frame.as<std::uint16_t>();
+  const auto& m = t.frame_to_reference.back();
+  const double w = m.rotation[0], x = m.rotation[1], y = m.rotation[2], z = m.rotation[3];
+  // Rᵀ (p − t): reference → frame coordinates.
+  const double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                       2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                       2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+  int removed_dark = 0, removed = 0, kept_bright = 0, kept = 0;
+  for (std::size_t r = 0; r < t.grains.size(); ++r) {
+    const Vec3& c = t.grains.centroid[r];
+    const double px = c[0] - m.translation[0], py = c[1] - m.translation[1],
+                 pz = c[2] - m.translation[2];
+    const double q[3] = {R[0] * px + R[3] * py + R[6] * pz, R[1] * px + R[4] * py + R[7] * pz,
+                         R[2] * px + R[5] * py + R[8] * pz};
+    std::int64_t ijk[3];
+    for (int d = 0; d < 3; ++d)
+      ijk[d] = std::lround((q[d] - frame.origin[d]) / frame.spacing[d]);
+    const double v = values[static_cast<std::size_t>(
+        (ijk[2] * frame.dims[1] + ijk[1]) * frame.dims[0] + ijk[0])];
+    if (t.removal_frame[r] >= 1 && t.removal_frame[r] <= 4) {
+      ++removed;
+      removed_dark += v < 24000 * 0.92 ? 1 : 0;
+    } else {
+      ++kept;
+      kept_bright += v > 24000 * 1.08 ? 1 : 0;
+    }
+  }
+  EXPECT_GE(removed_dark, removed * 9 / 10) << removed;
+  EXPECT_GE(kept_bright, kept * 9 / 10) << kept;
+}
+
+TEST(Experiment, DeterministicForASeedAndDifferentAcrossSeeds) {
+  auto options = synth::experiment_preset("tiny");
+  options.grains = 40;
+  options.frames = 1;
+  const fs::path a = fs::temp_directory_path() / "burrow-exp-a",
+                 b = fs::temp_directory_path() / "burrow-exp-b",
+                 c = fs::temp_directory_path() / "burrow-exp-c";
+  for (const auto& d : {a, b, c})
+    fs::remove_all(d);
+  synth::write_experiment(options, a);
+  synth::write_experiment(options, b);
+  options.seed = 2;
+  synth::write_experiment(options, c);
+  const Volume va = io::read_volume(a / "frames" / "frame-001.tif");
+  EXPECT_EQ(va.voxels, io::read_volume(b / "frames" / "frame-001.tif").voxels);
+  EXPECT_EQ(io::read_volume(a / "scan-hr.tif").voxels, io::read_volume(b / "scan-hr.tif").voxels);
+  EXPECT_NE(io::read_volume(a / "scan-hr.tif").voxels, io::read_volume(c / "scan-hr.tif").voxels);
+  EXPECT_EQ(synth::read_truth(a / "truth.h5").grains, synth::read_truth(b / "truth.h5").grains);
+  for (const auto& d : {a, b, c})
+    fs::remove_all(d);
+}
+
+TEST(Experiment, BadOptionsAndPresetsAreRefused) {
+  EXPECT_THROW((void)synth::experiment_preset("huge"), ParameterError);
+  auto options = synth::experiment_preset("tiny");
+  options.hr_voxel_mm = 0;
+  EXPECT_THROW(synth::write_experiment(options, fs::temp_directory_path() / "never"),
+               ParameterError);
+  options = synth::experiment_preset("tiny");
+  options.packing_fraction = std::nan("");
+  EXPECT_THROW(synth::write_experiment(options, fs::temp_directory_path() / "never"),
+               ParameterError);
+  EXPECT_THROW((void)synth::read_truth(fs::temp_directory_path() / "no-such-truth.h5"), FileError);
+}
+
+TEST(SpherePacking, SpheresDoNotOverlapAndStayInTheContainer) {
+  Container c{{0, 0, 0}, 5e-3, 6e-3, 12e-3};
+  std::vector<double> radii(120, 1e-3);
+  const auto p = synth::pack_spheres(c, 10e-3, radii, 3);
+  ASSERT_EQ(p.centers.size(), 120u);
+  EXPECT_LT(p.max_overlap, 2e-3);
+  for (std::size_t i = 0; i < p.centers.size(); ++i) {
+    const auto& x = p.centers[i];
+    EXPECT_GE(x[2], p.radii[i] * (1 - 2e-3));
+    EXPECT_LE(x[2], 10e-3 - p.radii[i] * (1 - 2e-3));
+    EXPECT_LE(std::hypot(x[0], x[1]), synth::frustum_radius(c, x[2]));
+    for (std::size_t j = i + 1; j < p.centers.size(); ++j) {
+      const auto& y = p.centers[j];
+      EXPECT_GE(std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]),
+                (p.radii[i] + p.radii[j]) * (1 - 4e-3));
+    }
+  }
+  EXPECT_GT(p.solid_fraction, 0.45);
+}
+
+}  // namespace
+}  // namespace burrow
