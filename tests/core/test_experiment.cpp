@@ -2,6 +2,7 @@
 // should look like (issue: solid fraction, coordination, no overlap, grey histogram).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -20,7 +21,10 @@ namespace fs = std::filesystem;
 class TinyExperiment : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "burrow-tiny-experiment");
+    // One folder per process: CTest runs each test of this suite in its own process, in
+    // parallel.
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("burrow-tiny-experiment-" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     summary_ = new synth::ExperimentSummary(
         synth::write_experiment(synth::experiment_preset("tiny"), *dir_));
@@ -201,9 +205,10 @@ TEST(Experiment, DeterministicForASeedAndDifferentAcrossSeeds) {
   auto options = synth::experiment_preset("tiny");
   options.grains = 40;
   options.frames = 1;
-  const fs::path a = fs::temp_directory_path() / "burrow-exp-a",
-                 b = fs::temp_directory_path() / "burrow-exp-b",
-                 c = fs::temp_directory_path() / "burrow-exp-c";
+  const std::string pid = std::to_string(::getpid());
+  const fs::path a = fs::temp_directory_path() / ("burrow-exp-a-" + pid),
+                 b = fs::temp_directory_path() / ("burrow-exp-b-" + pid),
+                 c = fs::temp_directory_path() / ("burrow-exp-c-" + pid);
   for (const auto& d : {a, b, c})
     fs::remove_all(d);
   synth::write_experiment(options, a);
