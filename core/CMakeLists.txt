@@ -25,6 +25,7 @@ add_library(burrow_core SHARED
   src/synth/sphere_packing.cpp
   src/synth/granular_sample.cpp
   src/synth/experiment.cpp
+  src/analysis/evaluate.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 set_target_properties(burrow_core PROPERTIES

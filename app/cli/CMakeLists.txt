@@ -5,6 +5,7 @@ add_executable(burrow-cli
   command_demo.cpp
   command_volume.cpp
   command_synth.cpp
+  command_evaluate.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

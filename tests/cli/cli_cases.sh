@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -144,6 +144,22 @@ hr = tifffile.TiffFile("exp/scan-hr.tif")
 assert hr.series[0].shape == tuple(reversed(s["hr_dims"])) and hr.pages[0].dtype == np.uint16
 PY
     expect_error 1 "preset.*tiny" "$cli" synth --preset huge --out x
+    # evaluate: the truth's own labels are a perfect segmentation; a project without
+    # stages has no removal or tunnel metrics.
+    "$cli" evaluate --truth exp/truth.h5 --labels exp/truth.h5 --json eval.json -q || fail "evaluate"
+    "$cli" demo --out d --no-gui -q || fail "demo"
+    "$cli" evaluate --truth exp/truth.h5 --project d/demo.burrow --json eval2.json -q || fail "evaluate project"
+    /usr/bin/python3 - <<'PY' || fail "evaluate JSON"
+import json
+e = json.load(open("eval.json"))
+s = e["segmentation"]
+assert s["f1"] == 1.0 and s["median_iou"] == 1.0 and s["truth_grains"] == 300, s
+assert e["removal"] is None and e["tunnels"] is None
+e2 = json.load(open("eval2.json"))
+assert e2["segmentation"] is None and e2["removal"] is None and e2["tunnels"] is None, e2
+PY
+    expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5
+    expect_error 1 "demo.burrow.*not a Burrow truth file" "$cli" evaluate --truth d/demo.burrow --labels exp/truth.h5
     ;;
   *) fail "unknown case $case_name" ;;
 esac

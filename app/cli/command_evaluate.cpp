@@ -1,0 +1,104 @@
+// evaluate: compare what the project's stages found with a synthetic experiment's truth.
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "burrow/analysis/evaluate.h"
+#include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/io/project_file.h"
+#include "commands.h"
+
+namespace burrow::cli {
+
+namespace {
+
+nlohmann::json to_json(const analysis::SegmentationMetrics& m) {
+  return {{"truth_grains", m.truth_grains},
+          {"predicted_grains", m.predicted_grains},
+          {"matched", m.matched},
+          {"precision", m.precision},
+          {"recall", m.recall},
+          {"f1", m.f1},
+          {"median_iou", m.median_iou},
+          {"split_fraction", m.split_fraction},
+          {"merged_fraction", m.merged_fraction},
+          {"median_centroid_error_voxels", m.median_centroid_error_voxels},
+          {"median_volume_error", m.median_volume_error}};
+}
+
+nlohmann::json to_json(const analysis::RemovalMetrics& m) {
+  return {{"matched_grains", m.matched_grains},
+          {"truth_removed", m.truth_removed},
+          {"exact_fraction", m.exact_fraction},
+          {"off_by_one_fraction", m.off_by_one_fraction},
+          {"missed_fraction", m.missed_fraction},
+          {"false_removals", m.false_removals},
+          {"false_removal_fraction", m.false_removal_fraction}};
+}
+
+nlohmann::json to_json(const analysis::TunnelMetrics& m) {
+  return {{"truth_tunnels", m.truth_tunnels},
+          {"project_tunnels", m.project_tunnels},
+          {"found", m.found},
+          {"invented", m.invented},
+          {"centreline_rms_mm", m.centreline_rms_mm},
+          {"digging_angle_error_deg", m.digging_angle_error_deg},
+          {"radius_error", m.radius_error}};
+}
+
+}  // namespace
+
+Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("evaluate",
+                                 "compare a project's results with a synthetic experiment's truth");
+  struct Options {
+    std::string project, truth, labels, json;
+    double grain_diameter_mm = 2.3;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--project", o->project, "the .burrow project whose stages are evaluated");
+  cmd->add_option("--truth", o->truth, "truth.h5 written by burrow-cli synth")->required();
+  cmd->add_option("--labels", o->labels, "a label volume to evaluate as the segmentation");
+  cmd->add_option("--grain-diameter", o->grain_diameter_mm,
+                  "grain diameter (mm): the tunnel match distance")
+      ->capture_default_str();
+  cmd->add_option("--json", o->json, "write the metrics to this file (atomically); '-' for stdout");
+  return {cmd, [o, &global] {
+            if (o->project.empty() && o->labels.empty()) {
+              throw ParameterError("evaluate: give --project, --labels or both");
+            }
+            const synth::ExperimentTruth truth = synth::read_truth(o->truth);
+            nlohmann::json out{{"truth", o->truth},
+                               {"project", o->project.empty() ? nlohmann::json(nullptr)
+                                                              : nlohmann::json(o->project)},
+                               {"segmentation", nullptr},
+                               {"removal", nullptr},
+                               {"tunnels", nullptr}};
+            if (!o->labels.empty()) {
+              TerminalProgress sink(global.verbosity(), CancelToken{});
+              out["segmentation"] =
+                  to_json(analysis::evaluate_segmentation(o->labels, o->truth, sink.progress()));
+            }
+            if (!o->project.empty()) {
+              const Project project = io::load_project(o->project);
+              if (project.provenance_of("track") != nullptr) {
+                out["removal"] =
+                    to_json(analysis::evaluate_removal(project.grains, project.excavation, truth));
+              }
+              if (project.provenance_of("tunnels") != nullptr) {
+                out["tunnels"] = to_json(analysis::evaluate_tunnels(project.tunnels, truth,
+                                                                    o->grain_diameter_mm * 1e-3));
+              }
+            }
+            const std::string text = out.dump(2) + "\n";
+            if (o->json.empty() || o->json == "-") {
+              std::cout << text;
+            } else {
+              io::write_file_atomically(o->json, text);
+            }
+            return 0;
+          }};
+}
+
+}  // namespace burrow::cli

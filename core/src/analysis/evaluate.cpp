@@ -1,0 +1,278 @@
+#include "burrow/analysis/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+
+#include "burrow/error.h"
+#include "burrow/io/volume_io.h"
+
+namespace burrow::analysis {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty())
+    return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1)
+    return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+struct LabelSums {
+  std::uint64_t count = 0;
+  double x = 0, y = 0, z = 0;
+};
+
+std::unique_ptr<io::VolumeReader> open_labels(const fs::path& path) {
+  io::ReadOptions options;
+  options.hdf5_dataset = "labels";  // truth.h5; other HDF5 label files use the same name
+  auto reader = io::open_volume(path, options);
+  if (reader->info().type != VoxelType::uint32) {
+    throw FileError("'" + path.string() + "': labels must be uint32, found " +
+                    voxel_type_name(reader->info().type));
+  }
+  return reader;
+}
+
+}  // namespace
+
+SegmentationMetrics evaluate_segmentation(const fs::path& predicted_path,
+                                          const fs::path& truth_path, Progress progress) {
+  auto predicted = open_labels(predicted_path);
+  auto truth = open_labels(truth_path);
+  const Index3 dims = truth->info().dims;
+  if (predicted->info().dims != dims) {
+    const auto& d = predicted->info().dims;
+    throw FileError("'" + predicted_path.string() + "': " + std::to_string(d[0]) + "×" +
+                    std::to_string(d[1]) + "×" + std::to_string(d[2]) +
+                    " labels, but the truth is " + std::to_string(dims[0]) + "×" +
+                    std::to_string(dims[1]) + "×" + std::to_string(dims[2]));
+  }
+  const std::size_t plane = static_cast<std::size_t>(dims[0] * dims[1]);
+  std::vector<std::uint32_t> p_slice(plane), t_slice(plane);
+  std::unordered_map<std::uint64_t, std::uint64_t> overlap;  // (p << 32 | t) → voxels
+  std::unordered_map<std::uint32_t, LabelSums> p_sums, t_sums;
+  progress.begin_step("comparing labels");
+  for (std::int64_t z = 0; z < dims[2]; ++z) {
+    progress.check_cancelled();
+    predicted->read_slice(z, std::as_writable_bytes(std::span(p_slice)));
+    truth->read_slice(z, std::as_writable_bytes(std::span(t_slice)));
+    for (std::size_t v = 0; v < plane; ++v) {
+      const std::uint32_t p = p_slice[v], t = t_slice[v];
+      const double x = double(v % static_cast<std::size_t>(dims[0])),
+                   y = double(v / static_cast<std::size_t>(dims[0]));
+      if (p != 0) {
+        auto& s = p_sums[p];
+        ++s.count, s.x += x, s.y += y, s.z += double(z);
+      }
+      if (t != 0) {
+        auto& s = t_sums[t];
+        ++s.count, s.x += x, s.y += y, s.z += double(z);
+      }
+      if (p != 0 && t != 0)
+        ++overlap[(std::uint64_t(p) << 32) | t];
+    }
+    progress.update(double(z + 1) / double(dims[2]));
+  }
+
+  SegmentationMetrics m;
+  m.truth_grains = t_sums.size();
+  m.predicted_grains = p_sums.size();
+  std::unordered_map<std::uint32_t, double> best_iou;
+  std::unordered_map<std::uint32_t, int> covering;  // truth → predicted labels covering ≥ 10 %
+  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>>
+      covers;  // predicted → truths covered ≥ 10 %
+  std::vector<double> centroid_errors, volume_errors;
+  for (const auto& [key, both] : overlap) {
+    const auto p = static_cast<std::uint32_t>(key >> 32),
+               t = static_cast<std::uint32_t>(key & 0xFFFFFFFFu);
+    const LabelSums& sp = p_sums[p];
+    const LabelSums& st = t_sums[t];
+    const double iou = double(both) / double(sp.count + st.count - both);
+    best_iou[t] = std::max(best_iou[t], iou);
+    if (double(both) >= 0.1 * double(st.count)) {
+      ++covering[t];
+      covers[p].push_back(t);
+    }
+    if (iou >= 0.5) {
+      ++m.matched;
+      const double dx = sp.x / double(sp.count) - st.x / double(st.count);
+      const double dy = sp.y / double(sp.count) - st.y / double(st.count);
+      const double dz = sp.z / double(sp.count) - st.z / double(st.count);
+      centroid_errors.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+      volume_errors.push_back(std::abs(double(sp.count) - double(st.count)) / double(st.count));
+    }
+  }
+  std::vector<double> ious;
+  for (const auto& [t, s] : t_sums)
+    ious.push_back(best_iou.count(t) ? best_iou[t] : 0.0);
+  std::size_t split = 0;
+  for (const auto& [t, n] : covering)
+    split += n >= 2 ? 1 : 0;
+  std::unordered_map<std::uint32_t, bool> merged;
+  for (const auto& [p, truths] : covers) {
+    if (truths.size() >= 2) {
+      for (auto t : truths)
+        merged[t] = true;
+    }
+  }
+  const auto n_truth = double(std::max<std::size_t>(1, m.truth_grains));
+  m.precision = m.predicted_grains > 0 ? double(m.matched) / double(m.predicted_grains) : 0;
+  m.recall = m.truth_grains > 0 ? double(m.matched) / double(m.truth_grains) : 0;
+  m.f1 = m.precision + m.recall > 0 ? 2 * m.precision * m.recall / (m.precision + m.recall) : 0;
+  m.median_iou = median(ious);
+  m.split_fraction = double(split) / n_truth;
+  m.merged_fraction = double(merged.size()) / n_truth;
+  m.median_centroid_error_voxels = median(centroid_errors);
+  m.median_volume_error = median(volume_errors);
+  return m;
+}
+
+RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& excavation,
+                                const synth::ExperimentTruth& truth) {
+  if (excavation.removal_frame.size() != grains.size()) {
+    throw ParameterError("evaluate: the project's removal frames (" +
+                         std::to_string(excavation.removal_frame.size()) +
+                         ") do not match its grains (" + std::to_string(grains.size()) + ")");
+  }
+  // Nearest truth centroid on a cell grid of the largest truth radius.
+  const GrainTable& t = truth.grains;
+  RemovalMetrics m;
+  if (t.size() == 0)
+    return m;
+  const double cell = *std::max_element(t.radius.begin(), t.radius.end());
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bins;
+  auto key = [&](const Vec3& x, int dx, int dy, int dz) {
+    const auto ix = static_cast<std::int64_t>(std::floor(x[0] / cell)) + dx;
+    const auto iy = static_cast<std::int64_t>(std::floor(x[1] / cell)) + dy;
+    const auto iz = static_cast<std::int64_t>(std::floor(x[2] / cell)) + dz;
+    return (std::uint64_t(ix & 0x1FFFFF) << 42) | (std::uint64_t(iy & 0x1FFFFF) << 21) |
+           std::uint64_t(iz & 0x1FFFFF);
+  };
+  for (std::size_t r = 0; r < t.size(); ++r)
+    bins[key(t.centroid[r], 0, 0, 0)].push_back(static_cast<std::uint32_t>(r));
+  std::size_t exact = 0, off_by_one = 0, missed = 0, kept = 0;
+  for (std::size_t g = 0; g < grains.size(); ++g) {
+    const Vec3& x = grains.centroid[g];
+    double best = std::numeric_limits<double>::infinity();
+    std::int64_t best_row = -1;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = bins.find(key(x, dx, dy, dz));
+          if (it == bins.end())
+            continue;
+          for (const auto r : it->second) {
+            const Vec3& c = t.centroid[r];
+            const double d = std::hypot(x[0] - c[0], x[1] - c[1], x[2] - c[2]);
+            if (d < best)
+              best = d, best_row = r;
+          }
+        }
+    if (best_row < 0 || best > 0.5 * t.radius[static_cast<std::size_t>(best_row)])
+      continue;
+    ++m.matched_grains;
+    const int truth_frame = truth.removal_frame[static_cast<std::size_t>(best_row)];
+    const int found = excavation.removal_frame[g];
+    if (truth_frame >= 0) {
+      ++m.truth_removed;
+      if (found == truth_frame)
+        ++exact;
+      else if (found >= 0 && std::abs(found - truth_frame) == 1)
+        ++off_by_one;
+      else if (found < 0)
+        ++missed;
+    } else {
+      ++kept;
+      if (found >= 0)
+        ++m.false_removals;
+    }
+  }
+  const auto removed = double(std::max<std::size_t>(1, m.truth_removed));
+  m.exact_fraction = double(exact) / removed;
+  m.off_by_one_fraction = double(off_by_one) / removed;
+  m.missed_fraction = double(missed) / removed;
+  m.false_removal_fraction = kept > 0 ? double(m.false_removals) / double(kept) : 0;
+  return m;
+}
+
+namespace {
+
+// Distance from x to a polyline, and the index of the nearest segment.
+std::pair<double, std::size_t> distance_to_polyline(const std::vector<Vec3>& v, const Vec3& x) {
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t segment = 0;
+  for (std::size_t k = 1; k < v.size(); ++k) {
+    const Vec3& a = v[k - 1];
+    const Vec3& b = v[k];
+    const double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const double ax[3] = {x[0] - a[0], x[1] - a[1], x[2] - a[2]};
+    const double l2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    const double s =
+        l2 > 0 ? std::clamp((ax[0] * ab[0] + ax[1] * ab[1] + ax[2] * ab[2]) / l2, 0.0, 1.0) : 0.0;
+    const double d = std::hypot(ax[0] - s * ab[0], ax[1] - s * ab[1], ax[2] - s * ab[2]);
+    if (d < best)
+      best = d, segment = k - 1;
+  }
+  return {best, segment};
+}
+
+}  // namespace
+
+TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
+                               const synth::ExperimentTruth& truth, double grain_diameter) {
+  TunnelMetrics m;
+  m.truth_tunnels = truth.tunnels.size();
+  m.project_tunnels = tunnels.size();
+  std::vector<bool> used(tunnels.size(), false);
+  double rms_sum = 0, angle_sum = 0, radius_sum = 0;
+  std::size_t angle_samples = 0;
+  for (const synth::TunnelTruth& tt : truth.tunnels) {
+    double best_rms = std::numeric_limits<double>::infinity();
+    std::size_t best = tunnels.size();
+    for (std::size_t p = 0; p < tunnels.size(); ++p) {
+      if (used[p] || tunnels[p].samples.empty())
+        continue;
+      double sum = 0;
+      for (const auto& s : tunnels[p].samples) {
+        const double d = distance_to_polyline(tt.vertices, s.position).first;
+        sum += d * d;
+      }
+      const double rms = std::sqrt(sum / double(tunnels[p].samples.size()));
+      if (rms < best_rms)
+        best_rms = rms, best = p;
+    }
+    if (best == tunnels.size() || best_rms > grain_diameter)
+      continue;
+    used[best] = true;
+    ++m.found;
+    rms_sum += best_rms;
+    double radius = 0;
+    for (const auto& s : tunnels[best].samples) {
+      const auto segment = distance_to_polyline(tt.vertices, s.position).second;
+      angle_sum += std::abs(s.digging_angle - tt.segment_digging_angles[segment]);
+      ++angle_samples;
+      radius += s.radius;
+    }
+    radius /= double(tunnels[best].samples.size());
+    radius_sum += std::abs(radius - tt.radius) / tt.radius;
+  }
+  for (bool u : used)
+    m.invented += u ? 0 : 1;
+  if (m.found > 0) {
+    m.centreline_rms_mm = rms_sum / double(m.found) * 1e3;
+    m.radius_error = radius_sum / double(m.found);
+  }
+  if (angle_samples > 0)
+    m.digging_angle_error_deg = angle_sum / double(angle_samples) * 180 / std::numbers::pi;
+  return m;
+}
+
+}  // namespace burrow::analysis
