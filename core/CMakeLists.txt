@@ -20,6 +20,7 @@ add_library(burrow_core SHARED
   src/io/tiff_volume.cpp
   src/io/raw_volume.cpp
   src/io/hdf5_volume.cpp
+  src/io/png.cpp
   src/segment/label_statistics.cpp
   src/synth/starter_sample.cpp
   src/synth/sphere_packing.cpp
@@ -38,7 +39,7 @@ target_include_directories(burrow_core
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   PRIVATE src)
 target_link_libraries(burrow_core
-  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF
+  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB
           nlohmann_json::nlohmann_json)
 
 install(TARGETS burrow_core

@@ -13,7 +13,7 @@ packages=(
   libvtk9-dev
   # core
   libinsighttoolkit5-dev libopenvdb-dev libboost-iostreams-dev libhdf5-dev libeigen3-dev
-  libtbb-dev libtiff-dev libqhull-dev libnanoflann-dev
+  libtbb-dev libtiff-dev zlib1g-dev libqhull-dev libnanoflann-dev
   # CLI, config, logging
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   # tests and benchmarks

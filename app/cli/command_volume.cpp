@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "burrow/error.h"
+#include "burrow/io/png.h"
 #include "burrow/io/volume_io.h"
 #include "commands.h"
 
@@ -15,7 +16,9 @@ Command add_volume_command(CLI::App& app, const GlobalOptions& global) {
   struct Options {
     std::string input, output, dataset = "volume";
     double voxel_size_mm = 0;
-    bool json = false, big_tiff = false;
+    bool json = false, big_tiff = false, labels = false;
+    std::string axis = "z";
+    std::int64_t index = -1;
   };
   auto o = std::make_shared<Options>();
   auto* info = cmd->add_subcommand("info", "print dimensions, voxel type and voxel size");
@@ -32,9 +35,31 @@ Command add_volume_command(CLI::App& app, const GlobalOptions& global) {
   convert->add_option("--dataset", o->dataset, "dataset inside HDF5 input and output")
       ->capture_default_str();
   convert->add_flag("--bigtiff", o->big_tiff, "write BigTIFF even below 4 GB");
+  auto* slice = cmd->add_subcommand("slice", "write a picture (PNG) of one slice");
+  slice->add_option("FILE", o->input, "the volume")->required();
+  slice->add_option("--out", o->output, "PNG file")->required();
+  slice->add_option("--axis", o->axis, "x, y or z")
+      ->check(CLI::IsMember({"x", "y", "z"}))
+      ->capture_default_str();
+  slice->add_option("--index", o->index, "slice index (default: the middle)");
+  slice->add_flag("--labels", o->labels, "colour labels instead of windowing grey values");
+  slice->add_option("--dataset", o->dataset, "dataset inside an HDF5 file")->capture_default_str();
 
   return {
-      cmd, [o, info, info_size, convert_size, &global] {
+      cmd, [o, info, slice, info_size, convert_size, &global] {
+        if (slice->parsed()) {
+          io::ReadOptions options;
+          options.hdf5_dataset = o->dataset;
+          if (!io::probe_volume(o->input, options).spacing)
+            options.voxel_size_mm = 1.0;  // a picture needs none
+          const Volume v = io::read_volume(o->input, options);
+          const auto axis = o->axis == "x"   ? io::SliceAxis::x
+                            : o->axis == "y" ? io::SliceAxis::y
+                                             : io::SliceAxis::z;
+          const std::int64_t index = o->index >= 0 ? o->index : v.dims[static_cast<int>(axis)] / 2;
+          io::write_slice_png(v, axis, index, o->labels, o->output);
+          return 0;
+        }
         io::ReadOptions read;
         read.hdf5_dataset = o->dataset;
         if ((info->parsed() ? info_size : convert_size)->count() > 0) {
@@ -80,11 +105,11 @@ Command add_volume_command(CLI::App& app, const GlobalOptions& global) {
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         progress.begin_step("converting");
-        std::vector<std::byte> slice(v.slice_bytes());
+        std::vector<std::byte> buffer(v.slice_bytes());
         for (std::int64_t z = 0; z < v.dims[2]; ++z) {
           progress.check_cancelled();
-          reader->read_slice(z, slice);
-          writer->write_slice(slice);
+          reader->read_slice(z, buffer);
+          writer->write_slice(buffer);
           progress.update(double(z + 1) / double(v.dims[2]),
                           std::to_string(z + 1) + "/" + std::to_string(v.dims[2]));
         }
