@@ -29,6 +29,7 @@ class VolumeIo : public ::testing::Test {
 
 Volume random_volume(VoxelType type, Index3 dims, std::uint64_t seed = 3) {
   Volume v = Volume::allocate(dims, {7e-5, 8e-5, 9e-5}, type);
+  v.origin = {1e-3, -2e-3, 5e-4};
   std::mt19937_64 rng(seed);
   for (auto& b : v.voxels)
     b = static_cast<std::byte>(rng() & 0xFF);
@@ -64,6 +65,10 @@ TEST_F(VolumeIo, EveryFormatAndTypeRoundTrips) {
         EXPECT_NEAR((*info.spacing)[d], original.spacing[d], 1e-12) << path;
       const Volume back = io::read_volume(path);
       EXPECT_EQ(back.voxels, original.voxels) << path;
+      if (name == "volume.raw" || name == "volume.h5") {  // TIFF descriptions carry no origin
+        for (int d = 0; d < 3; ++d)
+          EXPECT_NEAR(back.origin[d], original.origin[d], 1e-15) << path;
+      }
     }
   }
 }

@@ -1,5 +1,6 @@
 // Volumes stored as a 3D dataset (z, y, x) inside an HDF5 file, with an attribute
-// `voxel_size_mm` (3 values, x y z) when the voxel size is known.
+// `voxel_size_mm` (3 values, x y z) when the voxel size is known and `origin_mm` (the
+// centre of voxel 0, 0, 0).
 
 #include <cstring>
 
@@ -73,6 +74,10 @@ class Hdf5VolumeReader : public VolumeReader {
       info_.spacing = Vec3{s[0] * 1e-3, s[1] * 1e-3, s[2] * 1e-3};
       info_.spacing_source = "HDF5";
     }
+    if (h5::has_attribute(set_.get(), "origin_mm")) {
+      const auto o = h5::read_doubles_attribute(ctx_, set_.get(), "origin_mm", 3);
+      info_.origin = {o[0] * 1e-3, o[1] * 1e-3, o[2] * 1e-3};
+    }
     info_.path = path;
     info_.format = VolumeFormat::hdf5;
     checked_volume_bytes(path, info_.dims, info_.type);
@@ -119,6 +124,9 @@ class Hdf5VolumeWriter : public VolumeWriter {
     h5::write_attribute(
         ctx_, set_.get(), "voxel_size_mm",
         std::vector<double>{(*g.spacing)[0] * 1e3, (*g.spacing)[1] * 1e3, (*g.spacing)[2] * 1e3});
+    h5::write_attribute(
+        ctx_, set_.get(), "origin_mm",
+        std::vector<double>{g.origin[0] * 1e3, g.origin[1] * 1e3, g.origin[2] * 1e3});
   }
   void write_slice(std::span<const std::byte> slice) override {
     h5::QuietErrors quiet;

@@ -66,6 +66,12 @@ class RawReader : public VolumeReader {
         info_.spacing = Vec3{s[0] * 1e-3, s[1] * 1e-3, s[2] * 1e-3};
         info_.spacing_source = "sidecar";
       }
+      if (j.contains("origin_mm")) {
+        const auto origin = j.at("origin_mm").get<std::vector<double>>();
+        if (origin.size() != 3)
+          throw FileError("'" + sidecar.string() + "': \"origin_mm\" must have 3 values");
+        info_.origin = {origin[0] * 1e-3, origin[1] * 1e-3, origin[2] * 1e-3};
+      }
     } catch (const nlohmann::json::exception& e) {
       throw FileError("'" + sidecar.string() + "': " + e.what());
     } catch (const ParameterError& e) {
@@ -130,13 +136,16 @@ class RawWriter : public VolumeWriter {
     out_.close();
     if (!out_)
       throw FileError("'" + data_.target().string() + "': cannot write (disk full?)");
-    nlohmann::json j{{"dims", {geometry_.dims[0], geometry_.dims[1], geometry_.dims[2]}},
-                     {"type", voxel_type_name(geometry_.type)},
-                     {"endianness", "little"},
-                     {"header_bytes", 0},
-                     {"voxel_size_mm",
-                      {(*geometry_.spacing)[0] * 1e3, (*geometry_.spacing)[1] * 1e3,
-                       (*geometry_.spacing)[2] * 1e3}}};
+    nlohmann::json j{
+        {"dims", {geometry_.dims[0], geometry_.dims[1], geometry_.dims[2]}},
+        {"type", voxel_type_name(geometry_.type)},
+        {"endianness", "little"},
+        {"header_bytes", 0},
+        {"voxel_size_mm",
+         {(*geometry_.spacing)[0] * 1e3, (*geometry_.spacing)[1] * 1e3,
+          (*geometry_.spacing)[2] * 1e3}},
+        {"origin_mm",
+         {geometry_.origin[0] * 1e3, geometry_.origin[1] * 1e3, geometry_.origin[2] * 1e3}}};
     // Data first: a raw file without its sidecar is refused, so a crash between the two
     // renames leaves nothing that reads as complete.
     data_.commit();

@@ -116,9 +116,10 @@ std::vector<TunnelTruth> plan_tunnels(const ExperimentOptions& o, const Granular
     double heading = theta + sense * std::numbers::pi / 2;  // tangential for wall tunnels
     if (!along_wall)
       heading = 2 * std::numbers::pi * unit(rng);
-    const int segments = 2 + static_cast<int>(unit(rng) * 3);
+    // Dig down to 50–95 % of the sand depth (at least two segments, at most twelve).
     const double z_min = z_floor + tunnel.radius + 0.2 * d;
-    for (int k = 0; k < segments && p[2] > z_min + 1e-9; ++k) {
+    const double z_goal = std::max(z_min, p[2] - (0.5 + 0.45 * unit(rng)) * s.fill_height);
+    for (int k = 0; k < 12 && (k < 2 || p[2] > z_goal + 1e-9) && p[2] > z_min + 1e-9; ++k) {
       const double angle = (30.0 + 15.0 * unit(rng)) * std::numbers::pi / 180.0;
       double length = (3.0 + 3.0 * unit(rng)) * d * std::max(0.5, scale);
       length = std::min(length, (p[2] - z_min) / std::sin(angle));
