@@ -46,6 +46,8 @@ struct TiffCloser {
 };
 using TiffHandle = std::unique_ptr<TIFF, TiffCloser>;
 
+// Read modes pass "m": no memory mapping, so reading a large stack keeps the resident set
+// at one page instead of mapping the whole file.
 TiffHandle open_tiff(const fs::path& path, const char* mode, TiffMessages& messages) {
   TIFFOpenOptions* options = TIFFOpenOptionsAlloc();
   TIFFOpenOptionsSetErrorHandlerExtR(options, on_tiff_error, &messages);
@@ -258,7 +260,7 @@ void read_page(TIFF* tiff, const PageLayout& p, std::span<std::byte> out, const 
 class TiffStackReader : public VolumeReader {
  public:
   explicit TiffStackReader(const fs::path& path) : path_(path) {
-    tiff_ = open_tiff(path, "r", messages_);
+    tiff_ = open_tiff(path, "rm", messages_);
     if (!tiff_)
       fail(path, "is not a readable TIFF file", messages_);
     layout_ = read_layout(tiff_.get());
@@ -354,7 +356,7 @@ class TiffSlicesReader : public VolumeReader {
       ++expected;
     }
     TiffMessages m;
-    auto tiff = open_tiff(files_[0], "r", m);
+    auto tiff = open_tiff(files_[0], "rm", m);
     if (!tiff)
       fail(files_[0], "is not a readable TIFF file", m);
     layout_ = read_layout(tiff.get());
@@ -374,7 +376,7 @@ class TiffSlicesReader : public VolumeReader {
     }
     const fs::path& file = files_[static_cast<std::size_t>(z)];
     TiffMessages m;
-    auto tiff = open_tiff(file, "r", m);
+    auto tiff = open_tiff(file, "rm", m);
     if (!tiff)
       fail(file, "is not a readable TIFF file", m);
     const PageLayout page = read_layout(tiff.get());
