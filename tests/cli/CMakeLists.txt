@@ -4,3 +4,5 @@ foreach(case_name version help demo_and_info info_truncated info_foreign params 
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
   set_tests_properties(cli_${case_name} PROPERTIES LABELS cli TIMEOUT 120)
 endforeach()
+# Generating the tiny experiment takes ~6 s in release and several minutes under ASan.
+set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 900)
