@@ -8,6 +8,9 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TIFF 4.5 REQUIRED)
 find_package(ZLIB REQUIRED)
+# Only the modules segmentation uses; ITK stays inside core/src/segment/segmentation.cpp.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKDistanceMap ITKMathematicalMorphology
+                                        ITKWatersheds ITKConnectedComponents ITKLabelMap)
 
 if(BURROW_BUILD_UI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)

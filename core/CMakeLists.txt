@@ -22,6 +22,7 @@ add_library(burrow_core SHARED
   src/io/hdf5_volume.cpp
   src/io/png.cpp
   src/segment/label_statistics.cpp
+  src/segment/segmentation.cpp
   src/synth/starter_sample.cpp
   src/synth/sphere_packing.cpp
   src/synth/granular_sample.cpp
@@ -37,9 +38,9 @@ target_include_directories(burrow_core
   PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
-  PRIVATE src)
+  PRIVATE src ${ITK_INCLUDE_DIRS})
 target_link_libraries(burrow_core
-  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB
+  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB ${ITK_LIBRARIES}
           nlohmann_json::nlohmann_json)
 
 install(TARGETS burrow_core

@@ -6,6 +6,7 @@ add_executable(burrow-cli
   command_volume.cpp
   command_synth.cpp
   command_evaluate.cpp
+  command_segment.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

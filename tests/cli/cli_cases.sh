@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -158,6 +158,21 @@ assert e["removal"] is None and e["tunnels"] is None
 e2 = json.load(open("eval2.json"))
 assert e2["segmentation"] is None and e2["removal"] is None and e2["tunnels"] is None, e2
 PY
+    # segment with the container from the truth, then evaluate the labels it wrote.
+    container=$(/usr/bin/python3 -c 'import h5py; g = h5py.File("exp/truth.h5")["container"]; c = g.attrs["axis_center_m"] * 1e3; print(c[0], c[1], c[2], g.attrs["bottom_radius_m"] * 1e3, g.attrs["top_radius_m"] * 1e3, g.attrs["height_m"] * 1e3)')
+    "$cli" segment --scan exp/scan-hr.tif --container $container --out seg.burrow --labels-out labels.tif --json -q > seg.json || fail "segment"
+    "$cli" evaluate --truth exp/truth.h5 --labels labels.tif --json eval3.json -q || fail "evaluate segmentation"
+    "$cli" info seg.burrow --json > seg-info.json || fail "info seg.burrow"
+    /usr/bin/python3 - <<'PY' || fail "segmentation quality"
+import json
+s = json.load(open("eval3.json"))["segmentation"]
+assert s["f1"] >= 0.99 and s["median_iou"] >= 0.9, s
+assert s["split_fraction"] <= 0.01 and s["merged_fraction"] <= 0.01, s
+info = json.load(open("seg-info.json"))
+assert info["grains"] == json.load(open("seg.json"))["grains"] and info["stages"] == ["segment"], info
+PY
+    expect_error 1 "voxel size 0" "$cli" segment --scan exp/scan-hr.tif --voxel-size 0 --out x.burrow
+    [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5
     expect_error 1 "demo.burrow.*not a Burrow truth file" "$cli" evaluate --truth d/demo.burrow --labels exp/truth.h5
     ;;

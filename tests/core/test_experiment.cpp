@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "burrow/analysis/evaluate.h"
 #include "burrow/error.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/segment/segmentation.h"
 #include "burrow/synth/experiment.h"
 #include "burrow/synth/sphere_packing.h"
 
@@ -199,6 +201,75 @@ TEST_F(TinyExperiment, GrainsDisappearFromTheFramesWhenRemoved) {
   }
   EXPECT_GE(removed_dark, removed * 9 / 10) << removed;
   EXPECT_GE(kept_bright, kept * 9 / 10) << kept;
+}
+
+// Issue 4's accuracy targets on the tiny sample: the watershed pipeline against the truth.
+TEST_F(TinyExperiment, SegmentationRecoversTheGrains) {
+  const Volume scan = io::read_volume(*dir_ / "scan-hr.tif");
+  const segment::SegmentationResult result =
+      segment::segment_scan(scan, Parameters{}, truth_->container);
+  EXPECT_NEAR(result.peaks.pore, 12000, 1000);
+  EXPECT_NEAR(result.peaks.solid, 36000, 1000);
+  const fs::path labels = *dir_ / "labels.tif";
+  io::write_volume(result.labels, labels);
+  const auto m = analysis::evaluate_segmentation(labels, *dir_ / "truth.h5");
+  EXPECT_GE(m.f1, 0.99);
+  EXPECT_GE(m.median_iou, 0.90);
+  EXPECT_LE(m.split_fraction, 0.01);
+  EXPECT_LE(m.merged_fraction, 0.01);
+  EXPECT_LE(m.median_centroid_error_voxels, 0.5);
+  EXPECT_LE(m.median_volume_error, 0.03);
+  EXPECT_EQ(result.grains.size(), m.predicted_grains);
+}
+
+TEST(Segmentation, BadScansAreRefusedWithAReason) {
+  const Vec3 h{7e-5, 7e-5, 7e-5};
+  auto message = [](const Volume& v) {
+    try {
+      (void)segment::segment_scan(v, Parameters{});
+    } catch (const FileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Volume empty = Volume::allocate({16, 16, 16}, h, VoxelType::uint16);
+  EXPECT_NE(message(empty).find("single grey value"), std::string::npos);
+  Volume all_solid = empty;
+  for (auto& v : all_solid.as<std::uint16_t>())
+    v = 36000;
+  EXPECT_NE(message(all_solid).find("single grey value"), std::string::npos);
+  Volume nan_filled = Volume::allocate({8, 8, 8}, h, VoxelType::float32);
+  for (auto& v : nan_filled.as<float>())
+    v = std::nanf("");
+  EXPECT_NE(message(nan_filled).find("NaN"), std::string::npos);
+  Volume no_size = empty;
+  no_size.spacing = {0, 0, 0};
+  EXPECT_NE(message(no_size).find("voxel size 0"), std::string::npos);
+  // Pores with noise, no grains: one histogram peak.
+  Volume noise = Volume::allocate({32, 32, 32}, h, VoxelType::uint16);
+  std::uint32_t state = 1;
+  for (auto& v : noise.as<std::uint16_t>()) {
+    int sum = 0;
+    for (int k = 0; k < 4; ++k) {
+      state = state * 1664525u + 1013904223u;
+      sum += static_cast<int>(state >> 24);
+    }
+    v = static_cast<std::uint16_t>(12000 + 4 * sum);
+  }
+  EXPECT_NE(message(noise).find("one peak"), std::string::npos);
+  // One grain: a bright ball in pore grey is segmented as one grain.
+  Volume one = empty;
+  auto values = one.as<std::uint16_t>();
+  for (std::int64_t k = 0; k < 16; ++k)
+    for (std::int64_t j = 0; j < 16; ++j)
+      for (std::int64_t i = 0; i < 16; ++i)
+        values[static_cast<std::size_t>((k * 16 + j) * 16 + i)] =
+            std::hypot(i - 7.5, j - 7.5, k - 7.5) < 5 ? 36000 : 12000;
+  Parameters p;
+  p.segmentation.min_grain_voxels = 10;
+  const auto result = segment::segment_scan(one, p);
+  EXPECT_EQ(result.grains.size(), 1u);
+  EXPECT_NEAR(result.grains.centroid[0][0], 7.5 * 7e-5, 1e-9);
 }
 
 TEST(Experiment, DeterministicForASeedAndDifferentAcrossSeeds) {

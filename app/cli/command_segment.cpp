@@ -1,0 +1,114 @@
+// segment: from a scan to a project with one row per grain (and optionally the labels).
+
+#include <chrono>
+#include <ctime>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "burrow/error.h"
+#include "burrow/io/project_file.h"
+#include "burrow/io/volume_io.h"
+#include "burrow/params/parameters_io.h"
+#include "burrow/segment/segmentation.h"
+#include "burrow/version.h"
+#include "commands.h"
+
+namespace burrow::cli {
+
+namespace {
+std::string utc_now() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+}  // namespace
+
+Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("segment", "segment the grains of a scan into a new project");
+  struct Options {
+    std::string scan, params, out, labels_out;
+    double voxel_size_mm = 0;
+    std::vector<double> container_mm;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--scan", o->scan, "the high-resolution scan")->required();
+  CLI::Option* size =
+      cmd->add_option("--voxel-size", o->voxel_size_mm, "voxel size in mm (overrides metadata)");
+  cmd->add_option("--params", o->params, "TOML parameters (burrow-cli params)");
+  cmd->add_option(
+         "--container", o->container_mm,
+         "the frustum in the scan's frame, mm: X Y Z (centre of the bottom) R_BOTTOM R_TOP HEIGHT")
+      ->expected(6);
+  cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
+  cmd->add_option("--labels-out", o->labels_out, "also write the labels (uint32 volume)");
+  cmd->add_flag("--json", o->json, "print a summary as JSON");
+  return {
+      cmd, [o, size, &global] {
+        const Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
+        io::ReadOptions read;
+        if (size->count() > 0)
+          read.voxel_size_mm = o->voxel_size_mm;
+        TerminalProgress sink(global.verbosity(), CancelToken{});
+        Progress progress = sink.progress();
+        const auto started = std::chrono::steady_clock::now();
+        Volume scan = io::read_volume(o->scan, read, progress.sub_range(0, 0.1));
+        Container container;
+        if (!o->container_mm.empty()) {
+          const auto& c = o->container_mm;
+          container = {
+              {c[0] * 1e-3, c[1] * 1e-3, c[2] * 1e-3}, c[3] * 1e-3, c[4] * 1e-3, c[5] * 1e-3};
+          if (!(container.bottom_radius > 0 && container.top_radius > 0 && container.height > 0)) {
+            throw ParameterError("segment: --container radii and height must be positive (mm)");
+          }
+        }
+        segment::SegmentationResult result =
+            segment::segment_scan(scan, parameters, container, progress.sub_range(0.1, 0.95));
+        if (!o->labels_out.empty())
+          io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));
+
+        Project project;
+        project.name = std::filesystem::path(o->scan).stem().string();
+        project.parameters = parameters;
+        project.container = container;
+        Scan reference;
+        reference.name = std::filesystem::path(o->scan).filename().string();
+        reference.role = ScanRole::reference;
+        reference.volume = std::move(scan);
+        reference.volume.voxels.clear();  // large scans stay in their own files
+        reference.volume.voxels.shrink_to_fit();
+        project.scans.push_back(std::move(reference));
+        project.grains = std::move(result.grains);
+        project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
+        project.excavation.moved.assign(project.grains.size(), 0);
+        project.set_provenance({"segment",
+                                version_string,
+                                utc_now(),
+                                parameters_to_toml(parameters),
+                                {std::filesystem::absolute(o->scan).string()}});
+        io::save_project(project, o->out, progress.sub_range(0.98, 1.0));
+        sink.finish();
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        const nlohmann::json j{{"project", o->out},
+                               {"grains", project.grains.size()},
+                               {"markers", result.markers},
+                               {"specks_removed", result.specks_removed},
+                               {"pore_peak", result.peaks.pore},
+                               {"solid_peak", result.peaks.solid},
+                               {"solid_fraction", result.solid_fraction},
+                               {"seconds", seconds}};
+        if (o->json) {
+          std::cout << j.dump(2) << "\n";
+        } else if (global.verbosity() != Verbosity::quiet) {
+          std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains in "
+                    << seconds << " s\n";
+        }
+        return 0;
+      }};
+}
+
+}  // namespace burrow::cli
