@@ -15,17 +15,6 @@
 
 namespace burrow::cli {
 
-namespace {
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-}  // namespace
-
 Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("segment", "segment the grains of a scan into a new project");
   struct Options {
@@ -84,11 +73,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         project.grains = std::move(result.grains);
         project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
         project.excavation.moved.assign(project.grains.size(), 0);
-        project.set_provenance({"segment",
-                                version_string,
-                                utc_now(),
-                                parameters_to_toml(parameters),
-                                {std::filesystem::absolute(o->scan).string()}});
+        project.set_provenance(
+            make_provenance("segment", parameters, {std::filesystem::absolute(o->scan).string()}));
         io::save_project(project, o->out, progress.sub_range(0.98, 1.0));
         sink.finish();
         const double seconds =

@@ -110,15 +110,6 @@ void append_sphere_avatar(AvatarSet& avatars, std::uint32_t id, const Sphere& s,
                  {inertia, inertia, inertia}, {1, 0, 0, 0});
 }
 
-std::string utc_now() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-
 }  // namespace
 
 Project make_starter_project(const StarterOptions& o, Progress progress) {
@@ -201,14 +192,10 @@ Project make_starter_project(const StarterOptions& o, Progress progress) {
   project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
   project.excavation.moved.assign(project.grains.size(), 0);
 
-  Provenance prov;
-  prov.stage = "synth";
-  prov.software_version = version_string;
-  prov.created_utc = utc_now();
-  prov.parameters_toml = parameters_to_toml(project.parameters);
-  prov.inputs = {"generator:starter-sample seed=" + std::to_string(o.seed) +
-                 " grains=" + std::to_string(spheres.size())};
-  project.set_provenance(std::move(prov));
+  project.set_provenance(
+      make_provenance("synth", project.parameters,
+                      {"generator:starter-sample seed=" + std::to_string(o.seed) +
+                       " grains=" + std::to_string(spheres.size())}));
   progress.update(1.0);
   return project;
 }

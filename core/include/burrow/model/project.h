@@ -36,6 +36,11 @@ struct Provenance {
   friend bool operator==(const Provenance&, const Provenance&) = default;
 };
 
+/// A provenance record for `stage` stamped now (UTC) with this Burrow's version and the
+/// parameters as TOML.
+[[nodiscard]] Provenance make_provenance(std::string stage, const Parameters& parameters,
+                                         std::vector<std::string> inputs);
+
 struct Project {
   std::string name;
   Container container;
