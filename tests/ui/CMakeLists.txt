@@ -11,7 +11,10 @@ set(BURROW_XVFB ${XVFB_RUN} -a -s "-screen 0 1920x1080x24")
 set(BURROW_GUI_ENV "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config")
 
 add_test(NAME ui_widgets COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests>)
-set_tests_properties(ui_widgets PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300)
+# xvfb-run -a races when two start at once (both pick the same display): the tests that
+# start an X server take turns.
+set_tests_properties(ui_widgets PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300
+                                           RESOURCE_LOCK xvfb)
 
 # The app's --screenshot on the demo project: a PNG whose 3D view is not empty.
 add_test(NAME app_screenshot
@@ -19,4 +22,5 @@ add_test(NAME app_screenshot
           "-DXVFB=${BURROW_XVFB}" -DWORK=${CMAKE_CURRENT_BINARY_DIR}/screenshot
           -DPYTHON=/usr/bin/python3 -DCHECKER=${CMAKE_CURRENT_SOURCE_DIR}/check_screenshot.py
           -P ${CMAKE_CURRENT_SOURCE_DIR}/app_screenshot.cmake)
-set_tests_properties(app_screenshot PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300)
+set_tests_properties(app_screenshot PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300
+                                               RESOURCE_LOCK xvfb)
