@@ -42,7 +42,8 @@ void write_stack(const fs::path& path, std::int64_t slices) {
   auto writer = burrow::io::create_volume(path, g);
   std::vector<std::byte> slice(g.slice_bytes());
   for (std::int64_t z = 0; z < slices; ++z) {
-    for (std::size_t i = 0; i < slice.size(); i += 4096) slice[i] = static_cast<std::byte>(z + i);
+    for (std::size_t i = 0; i < slice.size(); i += 4096)
+      slice[i] = static_cast<std::byte>(z + i);
     writer->write_slice(slice);
   }
   writer->finish();
@@ -51,32 +52,47 @@ void write_stack(const fs::path& path, std::int64_t slices) {
 void BM_VolumeWrite(benchmark::State& state) {
   const fs::path path = bench_path(state.range(1) == 0 ? "burrow-bench.tif" : "burrow-bench.raw");
   const std::int64_t slices = state.range(0);
-  for (auto _ : state) write_stack(path, slices);
+  for (auto _ : state)
+    write_stack(path, slices);
   const double mb = double(fs::file_size(path)) / 1e6;
   state.counters["MB"] = mb;
-  state.counters["MB_per_s"] = benchmark::Counter(mb, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MB_per_s"] =
+      benchmark::Counter(mb, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["peak_rss_MB"] = peak_rss_mb();
 }
 
 void BM_VolumeRead(benchmark::State& state) {
   const fs::path path = bench_path(state.range(1) == 0 ? "burrow-bench.tif" : "burrow-bench.raw");
-  if (!fs::exists(path)) write_stack(path, state.range(0));
+  if (!fs::exists(path))
+    write_stack(path, state.range(0));
   for (auto _ : state) {
     auto reader = burrow::io::open_volume(path);
     std::vector<std::byte> slice(reader->info().slice_bytes());
-    for (std::int64_t z = 0; z < reader->info().dims[2]; ++z) reader->read_slice(z, slice);
+    for (std::int64_t z = 0; z < reader->info().dims[2]; ++z)
+      reader->read_slice(z, slice);
     benchmark::DoNotOptimize(slice.data());
   }
   const double mb = double(fs::file_size(path)) / 1e6;
   state.counters["MB"] = mb;
-  state.counters["MB_per_s"] = benchmark::Counter(mb, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MB_per_s"] =
+      benchmark::Counter(mb, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["peak_rss_MB"] = peak_rss_mb();
   fs::remove(path);
   fs::remove(fs::path(path.string() + ".json"));
 }
 
 // {slices, format (0 TIFF stack, 1 raw)}: 512 slices of 2048² = 2.1 GB.
-BENCHMARK(BM_VolumeWrite)->Args({512, 0})->Args({512, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_VolumeRead)->Args({512, 0})->Args({512, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_VolumeWrite)
+    ->Args({512, 0})
+    ->Args({512, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_VolumeRead)
+    ->Args({512, 0})
+    ->Args({512, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
