@@ -161,6 +161,28 @@ class UiTest : public QObject {
     QCOMPARE(window.project()->name, std::string("renamed"));
   }
 
+  void grains_without_avatars_are_drawn_as_spheres() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(800, 600);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    burrow::synth::StarterOptions options;
+    options.grains = 20;
+    burrow::Project project = burrow::synth::make_starter_project(options);
+    project.avatars = {};  // as after segmentation, before avatars exist
+    window.set_project(project, {});
+    QVERIFY(wait_for_render(*window.view(), window.view()->render_count()));
+    const QImage frame = window.view()->grabFramebuffer();
+    int warm = 0;
+    for (int y = 0; y < frame.height(); y += 2)
+      for (int x = 0; x < frame.width(); x += 2) {
+        const QRgb p = frame.pixel(x, y);
+        warm += qRed(p) > qBlue(p) + 40 ? 1 : 0;  // sand-coloured, not the blue-grey background
+      }
+    QVERIFY2(warm > 200, qPrintable(QString("%1 sand-coloured pixels").arg(warm)));
+  }
+
   void jobs_run_off_the_gui_thread_and_cancel_cleanly() {
     MainWindow window;
     window.set_interactive(false);

@@ -6,6 +6,7 @@
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
 #include <vtkFlyingEdges3D.h>
+#include <vtkGlyph3D.h>
 #include <vtkImageData.h>
 #include <vtkLookupTable.h>
 #include <vtkPointData.h>
@@ -15,6 +16,7 @@
 #include <vtkPolyDataNormals.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
+#include <vtkSphereSource.h>
 #include <vtkTransform.h>
 #include <vtkTransformPolyDataFilter.h>
 #include <vtkUnsignedIntArray.h>
@@ -166,6 +168,38 @@ void ProjectScene::show(const Project& project) {
     grains_->GetProperty()->SetSpecular(0.2);
     renderer_->AddActor(grains_);
     grain_count_ = avatars.size();
+  } else if (project.grains.size() > 0) {
+    // Segmented but no avatars yet: each grain as a sphere of its equivalent radius.
+    const GrainTable& g = project.grains;
+    vtkNew<vtkPoints> centres;
+    vtkNew<vtkFloatArray> radii;
+    radii->SetName("radius");
+    for (std::size_t r = 0; r < g.size(); ++r) {
+      centres->InsertNextPoint(g.centroid[r][0], g.centroid[r][1], g.centroid[r][2]);
+      radii->InsertNextValue(static_cast<float>(g.equivalent_radius[r]));
+    }
+    vtkNew<vtkPolyData> points;
+    points->SetPoints(centres);
+    points->GetPointData()->SetScalars(radii);
+    vtkNew<vtkSphereSource> sphere;
+    sphere->SetRadius(1.0);
+    sphere->SetThetaResolution(16);
+    sphere->SetPhiResolution(12);
+    vtkNew<vtkGlyph3D> glyphs;
+    glyphs->SetSourceConnection(sphere->GetOutputPort());
+    glyphs->SetInputData(points);
+    glyphs->SetScaleModeToScaleByScalar();
+    glyphs->SetScaleFactor(1.0);
+    glyphs->SetColorModeToColorByScalar();
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(glyphs->GetOutputPort());
+    mapper->ScalarVisibilityOff();
+    grains_ = vtkSmartPointer<vtkActor>::New();
+    grains_->SetMapper(mapper);
+    grains_->GetProperty()->SetColor(0.85, 0.74, 0.52);
+    grains_->GetProperty()->SetSpecular(0.2);
+    renderer_->AddActor(grains_);
+    grain_count_ = g.size();
   }
   if (project.container.defined()) {
     vtkNew<vtkPolyDataMapper> mapper;

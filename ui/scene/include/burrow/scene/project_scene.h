@@ -31,7 +31,9 @@ class ProjectScene {
   ProjectScene(const ProjectScene&) = delete;
   ProjectScene& operator=(const ProjectScene&) = delete;
 
-  /// Replaces what is shown with `project`'s grains and container.
+  /// Replaces what is shown with `project`'s grains and container. Grains are drawn from
+  /// their avatars' level sets; a project segmented without avatars shows each grain as
+  /// a sphere of its equivalent radius at its centroid.
   void show(const Project& project);
   void clear();
 
