@@ -23,6 +23,7 @@ add_library(burrow_core SHARED
   src/io/png.cpp
   src/segment/label_statistics.cpp
   src/segment/segmentation.cpp
+  src/segment/grain_shape.cpp
   src/synth/starter_sample.cpp
   src/synth/sphere_packing.cpp
   src/synth/granular_sample.cpp

@@ -7,6 +7,7 @@ add_executable(burrow-cli
   command_synth.cpp
   command_evaluate.cpp
   command_segment.cpp
+  command_export.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

@@ -35,5 +35,6 @@ Command add_volume_command(CLI::App& app, const GlobalOptions& global);
 Command add_synth_command(CLI::App& app, const GlobalOptions& global);
 Command add_evaluate_command(CLI::App& app, const GlobalOptions& global);
 Command add_segment_command(CLI::App& app, const GlobalOptions& global);
+Command add_export_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace burrow::cli

@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -170,6 +170,16 @@ assert s["f1"] >= 0.99 and s["median_iou"] >= 0.9, s
 assert s["split_fraction"] <= 0.01 and s["merged_fraction"] <= 0.01, s
 info = json.load(open("seg-info.json"))
 assert info["grains"] == json.load(open("seg.json"))["grains"] and info["stages"] == ["segment"], info
+PY
+    "$cli" export --project seg.burrow --grains-csv grains.csv || fail "export"
+    /usr/bin/python3 - <<'PY' || fail "grains.csv"
+import csv, json
+rows = list(csv.DictReader(open("grains.csv")))
+assert len(rows) == json.load(open("seg.json"))["grains"], len(rows)
+for r in rows:
+    assert 0.5 < float(r["elongation"]) <= 1.0 and 0.5 < float(r["flatness"]) <= 1.0, r
+    assert float(r["axis_a_mm"]) >= float(r["axis_b_mm"]) >= float(r["axis_c_mm"]) > 0, r
+    assert 0.8 < 2 * float(r["equivalent_radius_mm"]) < 3.2, r
 PY
     expect_error 1 "voxel size 0" "$cli" segment --scan exp/scan-hr.tif --voxel-size 0 --out x.burrow
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"

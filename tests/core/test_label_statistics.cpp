@@ -100,3 +100,27 @@ TEST(LabelStatistics, WrongTypeOrVoxelSizeIsRefused) {
 
 }  // namespace
 }  // namespace burrow
+
+#include "burrow/segment/grain_shape.h"
+
+namespace burrow {
+namespace {
+
+TEST(GrainShape, EllipsoidAxesComeBackFromItsInertia) {
+  const double a = 3e-3, b = 2e-3, c = 1e-3, m = 0.02;
+  const Vec3 inertia{m * (b * b + c * c) / 5, m * (a * a + c * c) / 5, m * (a * a + b * b) / 5};
+  const auto d = segment::shape_descriptors(inertia, m);
+  EXPECT_NEAR(d.axes[0], a, 1e-12);
+  EXPECT_NEAR(d.axes[1], b, 1e-12);
+  EXPECT_NEAR(d.axes[2], c, 1e-12);
+  EXPECT_NEAR(d.elongation, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(d.flatness, 0.5, 1e-12);
+  // Order of the moments does not matter; a sphere is 1 and 1.
+  const auto s = segment::shape_descriptors({0.4 * m * a * a, 0.4 * m * a * a, 0.4 * m * a * a}, m);
+  EXPECT_NEAR(s.axes[0], a, 1e-12);
+  EXPECT_NEAR(s.elongation, 1.0, 1e-12);
+  EXPECT_NEAR(s.flatness, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace burrow
