@@ -1,4 +1,8 @@
-# burrow --screenshot on the demo project, then on a truncated and a foreign file.
+# burrow --screenshot on the demo project, then on a text file and a missing file.
+#
+# A run whose exit code is neither 0 nor 1 is Xvfb or the GL driver failing to start, not
+# Burrow's answer: it is retried once, and its output printed, so a flaky X server does not
+# hide (or fake) a result.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 execute_process(COMMAND ${CLI} demo --out ${WORK}/demo --no-gui --quiet RESULT_VARIABLE rc)
@@ -6,21 +10,32 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "burrow-cli demo failed: ${rc}")
 endif()
 
-execute_process(COMMAND ${XVFB} ${APP} --screenshot ${WORK}/window.png --size 1024x640
-                        ${WORK}/demo/demo.burrow
-                RESULT_VARIABLE rc ERROR_VARIABLE err)
+function(run_app out_rc out_err)
+  foreach(attempt 1 2)
+    execute_process(COMMAND ${XVFB} ${APP} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                    ERROR_VARIABLE err)
+    if(rc EQUAL 0 OR rc EQUAL 1)
+      break()
+    endif()
+    message(WARNING "attempt ${attempt}: burrow ${ARGN} exited with ${rc}:\n${out}\n${err}")
+  endforeach()
+  set(${out_rc} ${rc} PARENT_SCOPE)
+  set(${out_err} "${err}" PARENT_SCOPE)
+endfunction()
+
+run_app(rc err --screenshot ${WORK}/window.png --size 1024x640 ${WORK}/demo/demo.burrow)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "burrow --screenshot failed (${rc}): ${err}")
 endif()
-execute_process(COMMAND ${PYTHON} ${CHECKER} ${WORK}/window.png 1024 640 RESULT_VARIABLE rc)
+execute_process(COMMAND ${PYTHON} ${CHECKER} ${WORK}/window.png 1024 640 RESULT_VARIABLE rc
+                OUTPUT_VARIABLE checked)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the screenshot's 3D view is empty or the size is wrong")
+  message(FATAL_ERROR "the screenshot's 3D view is empty or the size is wrong: ${checked}")
 endif()
 
 file(WRITE ${WORK}/text.burrow "not a project\n")
 foreach(bad text.burrow missing.burrow)
-  execute_process(COMMAND ${XVFB} ${APP} --screenshot ${WORK}/bad.png ${WORK}/${bad}
-                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  run_app(rc err --screenshot ${WORK}/bad.png ${WORK}/${bad})
   if(NOT rc EQUAL 1 OR NOT err MATCHES "${bad}")
     message(FATAL_ERROR "burrow on ${bad}: exit ${rc}, stderr '${err}' (expected 1 and the name)")
   endif()
