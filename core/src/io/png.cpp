@@ -60,24 +60,6 @@ void write_png(const std::filesystem::path& path, std::int64_t width, std::int64
   write_file_atomically(path, out);
 }
 
-namespace {
-
-double voxel_value(const Volume& v, std::size_t index) {
-  switch (v.type) {
-    case VoxelType::uint8:
-      return v.as<std::uint8_t>()[index];
-    case VoxelType::uint16:
-      return v.as<std::uint16_t>()[index];
-    case VoxelType::float32:
-      return v.as<float>()[index];
-    case VoxelType::uint32:
-      return v.as<std::uint32_t>()[index];
-  }
-  return 0;
-}
-
-}  // namespace
-
 void write_slice_png(const Volume& v, SliceAxis axis, std::int64_t index, bool labels,
                      const std::filesystem::path& path) {
   const int a = static_cast<int>(axis);
@@ -94,8 +76,8 @@ void write_slice_png(const Volume& v, SliceAxis axis, std::int64_t index, bool l
     for (std::int64_t c = 0; c < width; ++c) {
       std::int64_t ijk[3];
       ijk[a] = index, ijk[u] = c, ijk[w] = height - 1 - r;  // +w up
-      values[static_cast<std::size_t>(r * width + c)] = voxel_value(
-          v, static_cast<std::size_t>((ijk[2] * v.dims[1] + ijk[1]) * v.dims[0] + ijk[0]));
+      values[static_cast<std::size_t>(r * width + c)] =
+          v.value(static_cast<std::size_t>((ijk[2] * v.dims[1] + ijk[1]) * v.dims[0] + ijk[0]));
     }
   }
   if (labels) {

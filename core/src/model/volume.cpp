@@ -88,6 +88,20 @@ template std::span<std::uint16_t> Volume::as<std::uint16_t>();
 template std::span<float> Volume::as<float>();
 template std::span<std::uint32_t> Volume::as<std::uint32_t>();
 
+double Volume::value(std::size_t i) const {
+  switch (type) {
+    case VoxelType::uint8:
+      return as<std::uint8_t>()[i];
+    case VoxelType::uint16:
+      return as<std::uint16_t>()[i];
+    case VoxelType::float32:
+      return as<float>()[i];
+    case VoxelType::uint32:
+      return as<std::uint32_t>()[i];
+  }
+  return 0;
+}
+
 Volume Volume::allocate(Index3 dims, Vec3 spacing, VoxelType type) {
   assert(dims[0] > 0 && dims[1] > 0 && dims[2] > 0);
   Volume v;

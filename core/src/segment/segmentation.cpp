@@ -39,20 +39,6 @@ typename Image::Pointer make_image(const Volume& like) {
   return image;
 }
 
-double value_at(const Volume& v, std::size_t i) {
-  switch (v.type) {
-    case VoxelType::uint8:
-      return v.as<std::uint8_t>()[i];
-    case VoxelType::uint16:
-      return v.as<std::uint16_t>()[i];
-    case VoxelType::float32:
-      return v.as<float>()[i];
-    case VoxelType::uint32:
-      return v.as<std::uint32_t>()[i];
-  }
-  return 0;
-}
-
 // Reports an ITK filter's progress into ours and stops it when cancelled.
 class ProgressBridge : public itk::Command {
  public:
@@ -116,7 +102,7 @@ GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* i
   const auto n = static_cast<std::size_t>(scan.voxel_count());
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t i = 0; i < n; ++i) {
-    const double v = value_at(scan, i);
+    const double v = scan.value(i);
     if (!std::isfinite(v)) {
       throw FileError("'" + scan.source_path +
                       "': the scan contains NaN or infinite values (voxel " + std::to_string(i) +
@@ -134,7 +120,7 @@ GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* i
   for (std::size_t i = 0; i < n; ++i) {
     if (inside != nullptr && (*inside)[i] == 0)
       continue;
-    const int b = std::min(bins - 1, static_cast<int>((value_at(scan, i) - lo) / (hi - lo) * bins));
+    const int b = std::min(bins - 1, static_cast<int>((scan.value(i) - lo) / (hi - lo) * bins));
     histogram[static_cast<std::size_t>(b)] += 1;
     counted += 1;
   }
@@ -207,7 +193,7 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   const double half_pore = p.normalisation.pore_grey / 2;
   for (std::size_t i = 0; i < n; ++i) {
     const double normalised =
-        p.normalisation.pore_grey + (value_at(scan, i) - result.peaks.pore) * scale;
+        p.normalisation.pore_grey + (scan.value(i) - result.peaks.pore) * scale;
     mask[i] = normalised > threshold && (inside.empty() || inside[i] != 0) ? 1 : 0;
     solid_voxels += mask[i];
     bright_voxels += normalised > half_pore ? 1 : 0;

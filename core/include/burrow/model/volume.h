@@ -44,6 +44,9 @@ struct Volume {
   template <typename T>
   [[nodiscard]] std::span<T> as();
 
+  /// The in-memory voxel at linear index `i` (x fastest) as a double, whatever the type.
+  [[nodiscard]] double value(std::size_t i) const;
+
   /// Allocates zeroed voxels for the given geometry.
   static Volume allocate(Index3 dims, Vec3 spacing, VoxelType type);
 
