@@ -243,6 +243,23 @@ std::vector<double> read_doubles_attribute(const Context& ctx, hid_t object,
   return values;
 }
 
+void transfer_slice(const Context& ctx, hid_t dataset, hid_t memory_type, std::int64_t nx,
+                    std::int64_t ny, std::int64_t z, void* data, bool write) {
+  Handle file_space(H5Dget_space(dataset), H5Sclose);
+  const hsize_t start[3] = {static_cast<hsize_t>(z), 0, 0};
+  const hsize_t count[3] = {1, static_cast<hsize_t>(ny), static_cast<hsize_t>(nx)};
+  H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
+  Handle memory_space(H5Screate_simple(3, count, nullptr), H5Sclose);
+  const herr_t rc =
+      write
+          ? H5Dwrite(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data)
+          : H5Dread(dataset, memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data);
+  if (rc < 0) {
+    ctx.fail(write ? "cannot write slice " + std::to_string(z) + " (disk full?)"
+                   : "cannot read slice " + std::to_string(z) + " (truncated or damaged?)");
+  }
+}
+
 namespace {
 herr_t collect_name(hid_t /*group*/, const char* name, const H5L_info_t* /*info*/, void* out) {
   static_cast<std::vector<std::string>*>(out)->emplace_back(name);

@@ -156,6 +156,11 @@ double read_double_attribute(const Context& ctx, hid_t object, const std::string
 std::vector<double> read_doubles_attribute(const Context& ctx, hid_t object,
                                            const std::string& name, std::size_t count);
 
+/// Reads (`write` false) or writes one z slice of a 3D (z, y, x) dataset whose slices are
+/// `nx` × `ny` elements of `memory_type`. Fails naming the slice.
+void transfer_slice(const Context& ctx, hid_t dataset, hid_t memory_type, std::int64_t nx,
+                    std::int64_t ny, std::int64_t z, void* data, bool write);
+
 /// Names of the members of a group, in name order.
 std::vector<std::string> member_names(const Context& ctx, hid_t group);
 

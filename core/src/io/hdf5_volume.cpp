@@ -85,16 +85,8 @@ class Hdf5VolumeReader : public VolumeReader {
 
   void read_slice(std::int64_t z, std::span<std::byte> out) override {
     h5::QuietErrors quiet;
-    Handle file_space(H5Dget_space(set_.get()), H5Sclose);
-    const hsize_t start[3] = {static_cast<hsize_t>(z), 0, 0};
-    const hsize_t count[3] = {1, static_cast<hsize_t>(info_.dims[1]),
-                              static_cast<hsize_t>(info_.dims[0])};
-    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
-    Handle memory_space(H5Screate_simple(3, count, nullptr), H5Sclose);
-    if (H5Dread(set_.get(), memory_type(info_.type), memory_space.get(), file_space.get(),
-                H5P_DEFAULT, out.data()) < 0) {
-      ctx_.fail("cannot read slice " + std::to_string(z) + " (truncated or damaged?)");
-    }
+    h5::transfer_slice(ctx_, set_.get(), memory_type(info_.type), info_.dims[0], info_.dims[1], z,
+                       out.data(), false);
   }
 
  private:
@@ -130,16 +122,9 @@ class Hdf5VolumeWriter : public VolumeWriter {
   }
   void write_slice(std::span<const std::byte> slice) override {
     h5::QuietErrors quiet;
-    Handle file_space(H5Dget_space(set_.get()), H5Sclose);
-    const hsize_t start[3] = {static_cast<hsize_t>(z_), 0, 0};
-    const hsize_t count[3] = {1, static_cast<hsize_t>(geometry_.dims[1]),
-                              static_cast<hsize_t>(geometry_.dims[0])};
-    H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
-    Handle memory_space(H5Screate_simple(3, count, nullptr), H5Sclose);
-    if (H5Dwrite(set_.get(), memory_type(geometry_.type), memory_space.get(), file_space.get(),
-                 H5P_DEFAULT, slice.data()) < 0) {
-      ctx_.fail("cannot write slice " + std::to_string(z_) + " (disk full?)");
-    }
+    // HDF5 takes a non-const buffer for writing but does not modify it.
+    h5::transfer_slice(ctx_, set_.get(), memory_type(geometry_.type), geometry_.dims[0],
+                       geometry_.dims[1], z_, const_cast<std::byte*>(slice.data()), true);
     ++z_;
   }
   void finish() override {

@@ -216,6 +216,18 @@ struct ScanGeometry {
   std::uint64_t noise_seed = 0;
 };
 
+// A scan of voxel size `voxel` covering [0, 2·extent]² × [0, top] (m), voxel centres at
+// half-voxel offsets.
+ScanGeometry scan_grid(double voxel, double extent, double top) {
+  ScanGeometry g;
+  g.voxel = voxel;
+  g.dims = {static_cast<std::int64_t>(std::ceil(2 * extent / voxel)),
+            static_cast<std::int64_t>(std::ceil(2 * extent / voxel)),
+            static_cast<std::int64_t>(std::ceil(top / voxel))};
+  g.origin = {voxel / 2, voxel / 2, voxel / 2};
+  return g;
+}
+
 struct RenderStats {
   std::uint64_t overlapping_voxels = 0;
   std::uint64_t solid_voxels_in_fill = 0, fill_voxels = 0;
@@ -518,24 +530,16 @@ class TruthWriter {
                             std::vector<double>{voxel * 1e3, voxel * 1e3, voxel * 1e3});
   }
   void write_labels(std::span<const std::uint32_t> slice, std::int64_t z) {
-    select(z);
-    if (H5Dwrite(labels_.get(), H5T_NATIVE_UINT32, memory_.get(), file_space_.get(), H5P_DEFAULT,
-                 slice.data()) < 0) {
-      ctx_.fail("cannot write labels (disk full?)");
-    }
+    io::h5::transfer_slice(ctx_, labels_.get(), H5T_NATIVE_UINT32, dims_[0], dims_[1], z,
+                           const_cast<std::uint32_t*>(slice.data()), true);
   }
   void read_labels(std::span<std::uint32_t> slice, std::int64_t z) {
-    select(z);
-    if (H5Dread(labels_.get(), H5T_NATIVE_UINT32, memory_.get(), file_space_.get(), H5P_DEFAULT,
-                slice.data()) < 0) {
-      ctx_.fail("cannot read labels back");
-    }
+    io::h5::transfer_slice(ctx_, labels_.get(), H5T_NATIVE_UINT32, dims_[0], dims_[1], z,
+                           slice.data(), false);
   }
   [[nodiscard]] hid_t file() const { return file_.get(); }
   [[nodiscard]] const io::h5::Context& ctx() const { return ctx_; }
   void commit() {
-    file_space_ = {};
-    memory_ = {};
     if (!labels_.close() || H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0 || !file_.close()) {
       ctx_.fail("cannot finish writing (disk full?)");
     }
@@ -543,20 +547,10 @@ class TruthWriter {
   }
 
  private:
-  void select(std::int64_t z) {
-    if (!file_space_.valid()) {
-      file_space_ = io::h5::Handle(H5Dget_space(labels_.get()), H5Sclose);
-      const hsize_t count[3] = {1, hsize_t(dims_[1]), hsize_t(dims_[0])};
-      memory_ = io::h5::Handle(H5Screate_simple(3, count, nullptr), H5Sclose);
-    }
-    const hsize_t start[3] = {hsize_t(z), 0, 0};
-    const hsize_t count[3] = {1, hsize_t(dims_[1]), hsize_t(dims_[0])};
-    H5Sselect_hyperslab(file_space_.get(), H5S_SELECT_SET, start, nullptr, count, nullptr);
-  }
   io::AtomicReplacement replacement_;
   io::h5::Context ctx_;
   Index3 dims_;
-  io::h5::Handle file_, labels_, file_space_, memory_;
+  io::h5::Handle file_, labels_;
 };
 
 nlohmann::json options_json(const ExperimentOptions& o) {
@@ -675,12 +669,7 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
   // High-resolution scan and truth labels.
   const double hr = o.hr_voxel_mm * 1e-3;
   const double top = c.axis_center[2] + fill_height + 2e-3;
-  ScanGeometry hr_scan;
-  hr_scan.voxel = hr;
-  hr_scan.dims = {static_cast<std::int64_t>(std::ceil(2 * extent / hr)),
-                  static_cast<std::int64_t>(std::ceil(2 * extent / hr)),
-                  static_cast<std::int64_t>(std::ceil(top / hr))};
-  hr_scan.origin = {hr / 2, hr / 2, hr / 2};
+  ScanGeometry hr_scan = scan_grid(hr, extent, top);
   hr_scan.blur_sigma_voxels = o.blur_sigma_voxels;
   hr_scan.noise_sigma = o.noise_fraction * (solid_grey - pore_grey);
   hr_scan.noise_seed = splitmix64(o.seed ^ 0x4852);
@@ -735,12 +724,7 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
   std::vector<double> gains, offsets;
   for (std::size_t fi = 0; fi < frames.size(); ++fi) {
     const int f = frames[fi];
-    ScanGeometry scan;
-    scan.voxel = lr;
-    scan.dims = {static_cast<std::int64_t>(std::ceil(2 * extent / lr)),
-                 static_cast<std::int64_t>(std::ceil(2 * extent / lr)),
-                 static_cast<std::int64_t>(std::ceil(top / lr))};
-    scan.origin = {lr / 2, lr / 2, lr / 2};
+    ScanGeometry scan = scan_grid(lr, extent, top);
     const Eigen::Vector3d axis =
         Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5).normalized();
     const double angle = 0.5 * std::numbers::pi / 180.0 * unit(rng);
