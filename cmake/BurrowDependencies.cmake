@@ -8,6 +8,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TIFF 4.5 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(TBB REQUIRED)
 # Only the modules segmentation uses; ITK stays inside core/src/segment/segmentation.cpp.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKDistanceMap ITKMathematicalMorphology
                                         ITKWatersheds ITKConnectedComponents ITKLabelMap)

@@ -96,6 +96,9 @@ void write_grains(const Context& ctx, hid_t file, const GrainTable& t) {
   h5::write(ctx, g.get(), "equivalent_radius_m", t.equivalent_radius);
   h5::write(ctx, g.get(), "bounding_box_voxels", t.bounding_box);
   h5::write(ctx, g.get(), "flags", t.flags);
+  h5::write(ctx, g.get(), "surface_area_m2", t.surface_area);
+  h5::write(ctx, g.get(), "sphericity", t.sphericity);
+  h5::write(ctx, g.get(), "coordination", t.coordination);
 }
 
 namespace {
@@ -115,6 +118,12 @@ void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
   h5::write(ctx, g.get(), "principal_inertia_kg_m2", a.principal_inertia);
   h5::write(ctx, g.get(), "orientation", a.orientation);
   h5::write(ctx, g.get(), "bounding_radius_m", a.bounding_radius);
+}
+
+void write_contacts(const Context& ctx, hid_t file, const ContactList& c) {
+  Handle g = h5::create_group(ctx, file, "contacts");
+  h5::write(ctx, g.get(), "pairs", c.pairs);
+  h5::write(ctx, g.get(), "area_m2", c.area);
 }
 
 void write_excavation(const Context& ctx, hid_t file, const Excavation& e) {
@@ -350,6 +359,16 @@ GrainTable read_grains(const Context& ctx, hid_t file) {
   t.equivalent_radius = h5::read<double>(ctx, g->get(), "equivalent_radius_m");
   t.bounding_box = h5::read<std::array<std::int64_t, 6>>(ctx, g->get(), "bounding_box_voxels");
   t.flags = h5::read<std::uint32_t>(ctx, g->get(), "flags");
+  // Columns added after the first files were written: zero when absent.
+  auto optional_column = [&]<typename T>(const char* name, std::vector<T>& column) {
+    if (h5::exists(g->get(), name))
+      column = h5::read<T>(ctx, g->get(), name);
+    else
+      column.assign(t.id.size(), T{});
+  };
+  optional_column("surface_area_m2", t.surface_area);
+  optional_column("sphericity", t.sphericity);
+  optional_column("coordination", t.coordination);
   if (!t.consistent()) {
     ctx.fail("/grains columns have different lengths");
   }
@@ -382,6 +401,20 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
     ctx.fail("/avatars arrays or offsets disagree with each other");
   }
   return a;
+}
+
+ContactList read_contacts(const Context& ctx, hid_t file) {
+  ContactList c;
+  auto g = h5::open_group(ctx, file, "contacts");
+  if (!g) {
+    return c;
+  }
+  c.pairs = h5::read<std::array<std::uint32_t, 2>>(ctx, g->get(), "pairs");
+  c.area = h5::read<double>(ctx, g->get(), "area_m2");
+  if (c.pairs.size() != c.area.size()) {
+    ctx.fail("/contacts/pairs and /contacts/area_m2 have different lengths");
+  }
+  return c;
 }
 
 Excavation read_excavation(const Context& ctx, hid_t file) {
@@ -583,6 +616,7 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
     progress.update(0.1);
     progress.check_cancelled();
     write_grains(ctx, f, project.grains);
+    write_contacts(ctx, f, project.contacts);
     progress.update(0.2);
     progress.check_cancelled();
     write_avatars(ctx, f, project.avatars);
@@ -623,6 +657,7 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
   progress.update(0.1);
   progress.check_cancelled();
   p.grains = read_grains(ctx, f);
+  p.contacts = read_contacts(ctx, f);
   progress.update(0.2);
   progress.check_cancelled();
   p.avatars = read_avatars(ctx, f);

@@ -13,13 +13,17 @@ void GrainTable::resize(std::size_t n) {
   equivalent_radius.resize(n, 0);
   bounding_box.resize(n, {0, 0, 0, 0, 0, 0});
   flags.resize(n, 0);
+  surface_area.resize(n, 0);
+  sphericity.resize(n, 0);
+  coordination.resize(n, 0);
 }
 
 bool GrainTable::consistent() const {
   const std::size_t n = id.size();
   return voxel_count.size() == n && volume.size() == n && centroid.size() == n &&
          principal_inertia.size() == n && orientation.size() == n && radius.size() == n &&
-         equivalent_radius.size() == n && bounding_box.size() == n && flags.size() == n;
+         equivalent_radius.size() == n && bounding_box.size() == n && flags.size() == n &&
+         surface_area.size() == n && sphericity.size() == n && coordination.size() == n;
 }
 
 }  // namespace burrow

@@ -32,6 +32,10 @@ struct GrainTable {
   std::vector<std::array<std::int64_t, 6>>
       bounding_box;                  ///< voxel min x,y,z, max x,y,z (inclusive)
   std::vector<std::uint32_t> flags;  ///< GrainFlag bits
+  std::vector<double> surface_area;  ///< m², from the avatar's level set; 0 without one
+  /// Wadell's sphericity π^⅓ (6V)^⅔ / A from the avatar (1 for a sphere); 0 without one.
+  std::vector<double> sphericity;
+  std::vector<std::uint32_t> coordination;  ///< grains in contact (ContactList), 0 if unknown
 
   [[nodiscard]] std::size_t size() const { return id.size(); }
   /// Resizes every column to `n` rows (new rows zeroed, identity orientation).

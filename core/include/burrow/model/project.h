@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "burrow/model/avatar.h"
+#include "burrow/model/contact_list.h"
 #include "burrow/model/excavation.h"
 #include "burrow/model/grain_table.h"
 #include "burrow/model/scan.h"
@@ -46,6 +47,7 @@ struct Project {
   Container container;
   std::vector<Scan> scans;  ///< the reference scan first, then frames in time order
   GrainTable grains;
+  ContactList contacts;  ///< between grains of the reference scan
   AvatarSet avatars;
   Excavation excavation;
   std::vector<Tunnel> tunnels;

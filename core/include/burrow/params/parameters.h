@@ -28,9 +28,12 @@ struct SegmentationParameters {
 };
 
 struct AvatarParameters {
-  double min_cells_per_radius = 10;            ///< grid spacing ≤ grain radius / this
-  std::int64_t surface_nodes = 500;            ///< nodes per grain, spread evenly over the surface
-  double heaviside_width_voxels = 1.0;         ///< smoothing of the mass integration
+  double min_cells_per_radius = 10;  ///< grid spacing ≤ grain radius / this
+  std::int64_t surface_nodes = 500;  ///< nodes per grain, spread evenly over the surface
+  /// Half-width of the smoothed Heaviside of the mass integration, in level-set grid cells
+  /// (the Caltech grids, and the paper's "about one voxel", have one cell per voxel).
+  double heaviside_width_cells = 1.0;
+  double smoothing_voxels = 0.5;               ///< σ of the Gaussian that smooths a grain's voxels
   double max_initial_overlap_fraction = 0.05;  ///< of the radius; more is contracted away
   friend bool operator==(const AvatarParameters&, const AvatarParameters&) = default;
 };
@@ -135,9 +138,14 @@ void visit_parameters(P& p, Visitor&& visit) {
         a.min_cells_per_radius);
   visit(ParameterSpec{"avatar.surface_nodes", "1", "surface nodes per grain", 4, 1'000'000},
         a.surface_nodes);
-  visit(ParameterSpec{"avatar.heaviside_width_voxels", "voxel",
-                      "width of the smoothed Heaviside for mass properties", 0, 10},
-        a.heaviside_width_voxels);
+  visit(ParameterSpec{"avatar.heaviside_width_cells", "cell",
+                      "half-width of the smoothed Heaviside for mass properties", 0.05, 10},
+        a.heaviside_width_cells);
+  visit(ParameterSpec{"avatar.smoothing_voxels", "voxel",
+                      "Gaussian sigma smoothing a grain's voxels before its surface is taken "
+                      "(0 = none)",
+                      0, 5},
+        a.smoothing_voxels);
   visit(
       ParameterSpec{"avatar.max_initial_overlap_fraction", "1",
                     "initial overlap (fraction of radius) above which grains are contracted", 0, 1},
