@@ -704,7 +704,7 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
       statistics.add_radii(slice, z);
     }
   }
-  const GrainTable& table = statistics.table();
+  GrainTable table = statistics.table();
   summary.overlapping_voxels = stats.overlapping_voxels;
   summary.solid_fraction =
       stats.fill_voxels > 0 ? double(stats.solid_voxels_in_fill) / double(stats.fill_voxels) : 0;
@@ -775,18 +775,18 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
   io::h5::write_attribute(ctx, f, "hr_voxel_m", hr);
   io::h5::write_attribute(ctx, f, "lr_voxel_m", lr);
   io::write_container(ctx, f, c);
+  for (std::size_t r = 0; r < table.size(); ++r)
+    table.coordination[r] = static_cast<std::uint32_t>(coordination[table.id[r]]);
   io::write_grains(ctx, f, table);
   {
     io::h5::Handle grains(H5Gopen2(f, "grains", H5P_DEFAULT), H5Gclose);
-    std::vector<std::int32_t> removal_rows(table.size()), coordination_rows(table.size());
+    std::vector<std::int32_t> removal_rows(table.size());
     std::vector<Vec3> axes(table.size());
     for (std::size_t r = 0; r < table.size(); ++r) {
       removal_rows[r] = removal[table.id[r] - 1];
-      coordination_rows[r] = coordination[table.id[r]];
       axes[r] = sample.semi_axes[table.id[r] - 1];
     }
     io::h5::write(ctx, grains.get(), "removal_frame", removal_rows);
-    io::h5::write(ctx, grains.get(), "coordination", coordination_rows);
     io::h5::write(ctx, grains.get(), "semi_axes_m", axes);
   }
   {
