@@ -9,6 +9,9 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(TIFF 4.5 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(TBB REQUIRED)
+# Debian ships OpenVDB's find module (and the modules it needs) in its own folder.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 # Only the modules segmentation uses; ITK stays inside core/src/segment/segmentation.cpp.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKDistanceMap ITKMathematicalMorphology
                                         ITKWatersheds ITKConnectedComponents ITKLabelMap)

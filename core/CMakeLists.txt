@@ -27,6 +27,12 @@ add_library(burrow_core SHARED
   src/segment/label_contacts.cpp
   src/avatar/level_set.cpp
   src/avatar/build_avatars.cpp
+  src/avatar/contraction.cpp
+  src/segment/grain_stage.cpp
+  src/avatar/surface_mesh.cpp
+  src/io/mesh_io.cpp
+  src/io/lsdem_morphology.cpp
+  src/io/vdb_export.cpp
   src/synth/starter_sample.cpp
   src/synth/sphere_packing.cpp
   src/synth/granular_sample.cpp
@@ -44,7 +50,7 @@ target_include_directories(burrow_core
     $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   PRIVATE src ${ITK_INCLUDE_DIRS})
 target_link_libraries(burrow_core
-  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB TBB::tbb ${ITK_LIBRARIES}
+  PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB TBB::tbb OpenVDB::openvdb ${ITK_LIBRARIES}
           nlohmann_json::nlohmann_json)
 
 install(TARGETS burrow_core

@@ -27,6 +27,17 @@ nlohmann::json to_json(const analysis::SegmentationMetrics& m) {
           {"median_volume_error", m.median_volume_error}};
 }
 
+nlohmann::json to_json(const analysis::GrainMetrics& m) {
+  return {{"matched_grains", m.matched_grains},
+          {"mean_coordination", m.mean_coordination},
+          {"truth_mean_coordination", m.truth_mean_coordination},
+          {"avatars", m.avatars},
+          {"matched_avatars", m.matched_avatars},
+          {"median_avatar_volume_error", m.median_avatar_volume_error},
+          {"median_avatar_centre_error_voxels", m.median_avatar_centre_error_voxels},
+          {"median_bounding_radius_error", m.median_bounding_radius_error}};
+}
+
 nlohmann::json to_json(const analysis::RemovalMetrics& m) {
   return {{"matched_grains", m.matched_grains},
           {"truth_removed", m.truth_removed},
@@ -73,6 +84,7 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
                                {"project", o->project.empty() ? nlohmann::json(nullptr)
                                                               : nlohmann::json(o->project)},
                                {"segmentation", nullptr},
+                               {"grains", nullptr},
                                {"removal", nullptr},
                                {"tunnels", nullptr}};
             if (!o->labels.empty()) {
@@ -82,6 +94,8 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
             }
             if (!o->project.empty()) {
               const Project project = io::load_project(o->project);
+              if (project.grains.size() > 0)
+                out["grains"] = to_json(analysis::evaluate_grains(project, truth));
               if (project.provenance_of("track") != nullptr) {
                 out["removal"] =
                     to_json(analysis::evaluate_removal(project.grains, project.excavation, truth));

@@ -1,51 +1,174 @@
-// export: tables of a project for spreadsheets and scripts.
+// export: a project's grains, contacts and avatars in formats other tools read.
 
 #include <cstdio>
+#include <iostream>
+#include <numbers>
 #include <sstream>
 
+#include "burrow/avatar/surface_mesh.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/io/lsdem_morphology.h"
+#include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/vdb_export.h"
 #include "burrow/segment/grain_shape.h"
 #include "commands.h"
+#include "terminal_progress.h"
 
 namespace burrow::cli {
 
-Command add_export_command(CLI::App& app, const GlobalOptions&) {
-  auto* cmd = app.add_subcommand("export", "export a project's grain table as CSV");
-  struct Options {
-    std::string project, csv;
-  };
-  auto o = std::make_shared<Options>();
-  cmd->add_option("--project", o->project, "the .burrow project")->required();
-  cmd->add_option("--grains-csv", o->csv, "write one row per grain (atomically)")->required();
-  return {cmd, [o] {
-            const Project p = io::load_project(o->project);
-            if (p.grains.size() == 0) {
-              throw FileError("'" + o->project + "': has no grains (run burrow-cli segment first)");
-            }
-            const double density = p.parameters.dem.density;
-            std::ostringstream out;
-            out << "id,voxels,volume_mm3,equivalent_radius_mm,radius_mm,x_mm,y_mm,z_mm,"
-                   "axis_a_mm,axis_b_mm,axis_c_mm,elongation,flatness,removal_frame,flags\n";
-            char line[512];
-            for (std::size_t r = 0; r < p.grains.size(); ++r) {
-              const auto& g = p.grains;
-              const auto shape =
-                  segment::shape_descriptors(g.principal_inertia[r], density * g.volume[r]);
-              const int removal =
-                  r < p.excavation.removal_frame.size() ? p.excavation.removal_frame[r] : -1;
-              std::snprintf(
-                  line, sizeof line,
-                  "%u,%lld,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.4f,%.4f,%d,%u\n", g.id[r],
-                  static_cast<long long>(g.voxel_count[r]), g.volume[r] * 1e9,
+namespace {
+
+std::string grains_csv(const Project& p) {
+  const double density = p.parameters.dem.density;
+  std::ostringstream out;
+  out << "id,voxels,volume_mm3,equivalent_radius_mm,radius_mm,x_mm,y_mm,z_mm,"
+         "axis_a_mm,axis_b_mm,axis_c_mm,elongation,flatness,surface_area_mm2,sphericity,"
+         "coordination,removal_frame,flags\n";
+  char line[640];
+  const auto& g = p.grains;
+  for (std::size_t r = 0; r < g.size(); ++r) {
+    const auto shape = segment::shape_descriptors(g.principal_inertia[r], density * g.volume[r]);
+    const int removal = r < p.excavation.removal_frame.size() ? p.excavation.removal_frame[r] : -1;
+    std::snprintf(line, sizeof line,
+                  "%u,%lld,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.4f,%.4f,%.6g,%.4f,%u,%d,"
+                  "%u\n",
+                  g.id[r], static_cast<long long>(g.voxel_count[r]), g.volume[r] * 1e9,
                   g.equivalent_radius[r] * 1e3, g.radius[r] * 1e3, g.centroid[r][0] * 1e3,
                   g.centroid[r][1] * 1e3, g.centroid[r][2] * 1e3, shape.axes[0] * 1e3,
                   shape.axes[1] * 1e3, shape.axes[2] * 1e3, shape.elongation, shape.flatness,
-                  removal, g.flags[r]);
-              out << line;
+                  g.surface_area[r] * 1e6, g.sphericity[r], g.coordination[r], removal, g.flags[r]);
+    out << line;
+  }
+  return out.str();
+}
+
+std::string contacts_csv(const Project& p) {
+  std::ostringstream out;
+  out << "grain_a,grain_b,area_mm2\n";
+  char line[128];
+  for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+    std::snprintf(line, sizeof line, "%u,%u,%.6g\n", p.contacts.pairs[c][0], p.contacts.pairs[c][1],
+                  p.contacts.area[c] * 1e6);
+    out << line;
+  }
+  return out.str();
+}
+
+}  // namespace
+
+Command add_export_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand(
+      "export", "export a project's grains, contacts and avatars (CSV, STL, VTP, VDB, LS-DEM)");
+  struct Options {
+    std::string project, csv, contacts, stl, vtp, vdb, lsdem;
+    double voxel_size_mm = 0;
+    int mesh_stride = 2;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--project", o->project, "the .burrow project")->required();
+  cmd->add_option("--grains-csv", o->csv, "one row per grain with every measurement");
+  cmd->add_option("--contacts-csv", o->contacts, "one row per pair of touching grains");
+  cmd->add_option("--stl", o->stl, "avatar surfaces as one binary STL (mm)");
+  cmd->add_option("--vtp", o->vtp, "avatar surfaces as VTK PolyData (m, cell array grain_id)");
+  cmd->add_option("--mesh-stride", o->mesh_stride,
+                  "use every N-th level-set sample for --stl/--vtp (N² fewer triangles)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--vdb", o->vdb, "avatars as OpenVDB level sets, one grid per grain");
+  cmd->add_option("--lsdem", o->lsdem, "a directory of Caltech LS-DEM morphology files");
+  cmd->add_option("--voxel-size", o->voxel_size_mm,
+                  "voxel size in mm for --lsdem (default: the reference scan's)");
+  return {cmd, [o, &global] {
+            if (o->csv.empty() && o->contacts.empty() && o->stl.empty() && o->vtp.empty() &&
+                o->vdb.empty() && o->lsdem.empty()) {
+              throw ParameterError(
+                  "export: nothing to write; give --grains-csv, --contacts-csv, --stl, --vtp, "
+                  "--vdb or --lsdem");
             }
-            io::write_file_atomically(o->csv, out.str());
+            TerminalProgress sink(global.verbosity(), CancelToken{});
+            Progress progress = sink.progress();
+            const Project p = io::load_project(o->project, progress.sub_range(0, 0.2));
+            if (p.grains.size() == 0) {
+              throw FileError("'" + o->project + "': has no grains (run burrow-cli segment first)");
+            }
+            const bool wants_avatars =
+                !o->stl.empty() || !o->vtp.empty() || !o->vdb.empty() || !o->lsdem.empty();
+            if (wants_avatars && p.avatars.size() == 0) {
+              throw FileError("'" + o->project +
+                              "': has no avatars (run burrow-cli segment without --no-avatars)");
+            }
+            if (!o->csv.empty())
+              io::write_file_atomically(o->csv, grains_csv(p));
+            if (!o->contacts.empty())
+              io::write_file_atomically(o->contacts, contacts_csv(p));
+            if (!o->stl.empty() || !o->vtp.empty()) {
+              progress.begin_step("meshing avatar surfaces");
+              const avatar::TriangleMesh mesh = avatar::avatar_surfaces(p.avatars, o->mesh_stride);
+              if (!o->stl.empty())
+                io::write_stl(mesh, o->stl);
+              if (!o->vtp.empty())
+                io::write_vtp(mesh, o->vtp);
+            }
+            if (!o->vdb.empty())
+              io::write_vdb(p.avatars, o->vdb, progress.sub_range(0.4, 0.7));
+            if (!o->lsdem.empty()) {
+              double voxel = o->voxel_size_mm * 1e-3;
+              if (o->voxel_size_mm == 0 && !p.scans.empty())
+                voxel = p.scans.front().volume.spacing[0];
+              io::write_lsdem_morphologies(p.avatars, o->lsdem, voxel,
+                                           progress.sub_range(0.7, 1.0));
+            }
+            sink.finish();
+            return 0;
+          }};
+}
+
+Command add_import_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand(
+      "import", "make a project from avatars made elsewhere (Caltech LS-DEM morphologies)");
+  struct Options {
+    std::string lsdem, out;
+    double voxel_size_mm = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--lsdem", o->lsdem, "directory with morph_1.dat, morph_2.dat, …")->required();
+  cmd->add_option("--voxel-size", o->voxel_size_mm, "the files' voxel size in mm")->required();
+  cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
+  return {cmd, [o, &global] {
+            TerminalProgress sink(global.verbosity(), CancelToken{});
+            Progress progress = sink.progress();
+            if (!(o->voxel_size_mm > 0))
+              throw ParameterError("import: --voxel-size " + std::to_string(o->voxel_size_mm) +
+                                   " mm; expected a positive size");
+            Project project;
+            project.name = std::filesystem::path(o->lsdem).filename().string();
+            project.avatars = io::read_lsdem_morphologies(o->lsdem, o->voxel_size_mm * 1e-3,
+                                                          progress.sub_range(0, 0.8));
+            // One grain row per avatar, with what the avatar tells.
+            GrainTable& g = project.grains;
+            g.resize(project.avatars.size());
+            const double density = project.parameters.dem.density;
+            for (std::size_t a = 0; a < project.avatars.size(); ++a) {
+              const AvatarView v = project.avatars.view(a);
+              g.id[a] = v.grain_id;
+              g.volume[a] = v.mass / density;
+              g.centroid[a] = v.center_of_mass;
+              g.principal_inertia[a] = v.principal_inertia;
+              g.orientation[a] = v.orientation;
+              g.radius[a] = v.bounding_radius;
+              g.equivalent_radius[a] = std::cbrt(3 * g.volume[a] / (4 * std::numbers::pi));
+            }
+            project.excavation.removal_frame.assign(g.size(), Excavation::never_removed);
+            project.excavation.moved.assign(g.size(), 0);
+            project.set_provenance(make_provenance(
+                "import", project.parameters,
+                {std::filesystem::absolute(o->lsdem).string() + " (LS-DEM morphologies)"}));
+            io::save_project(project, o->out, progress.sub_range(0.8, 1.0));
+            sink.finish();
+            if (global.verbosity() != Verbosity::quiet)
+              std::cout << "wrote " << o->out << ": " << project.avatars.size() << " avatars\n";
             return 0;
           }};
 }

@@ -9,11 +9,22 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
-#include "burrow/segment/segmentation.h"
+#include "burrow/segment/grain_stage.h"
 #include "burrow/version.h"
 #include "commands.h"
 
 namespace burrow::cli {
+
+namespace {
+
+double mean_coordination(const GrainTable& grains) {
+  double sum = 0;
+  for (const std::uint32_t c : grains.coordination)
+    sum += c;
+  return grains.size() > 0 ? sum / double(grains.size()) : 0;
+}
+
+}  // namespace
 
 Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("segment", "segment the grains of a scan into a new project");
@@ -22,6 +33,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
     double voxel_size_mm = 0;
     std::vector<double> container_mm;
     bool json = false;
+    bool no_avatars = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scan", o->scan, "the high-resolution scan")->required();
@@ -34,6 +46,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
       ->expected(6);
   cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
   cmd->add_option("--labels-out", o->labels_out, "also write the labels (uint32 volume)");
+  cmd->add_flag("--no-avatars", o->no_avatars, "segment and measure only (no level sets)");
   cmd->add_flag("--json", o->json, "print a summary as JSON");
   return {
       cmd, [o, size, &global] {
@@ -54,8 +67,10 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
             throw ParameterError("segment: --container radii and height must be positive (mm)");
           }
         }
-        segment::SegmentationResult result =
-            segment::segment_scan(scan, parameters, container, progress.sub_range(0.1, 0.95));
+        segment::GrainStageResult stage =
+            segment::run_grain_stage(scan, parameters, container, {.build_avatars = !o->no_avatars},
+                                     progress.sub_range(0.1, 0.95));
+        segment::SegmentationResult& result = stage.segmentation;
         if (!o->labels_out.empty())
           io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));
 
@@ -71,6 +86,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         reference.volume.voxels.shrink_to_fit();
         project.scans.push_back(std::move(reference));
         project.grains = std::move(result.grains);
+        project.contacts = std::move(stage.contacts);
+        project.avatars = std::move(stage.avatars);
         project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
         project.excavation.moved.assign(project.grains.size(), 0);
         project.set_provenance(
@@ -86,12 +103,20 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                                {"pore_peak", result.peaks.pore},
                                {"solid_peak", result.peaks.solid},
                                {"solid_fraction", result.solid_fraction},
+                               {"contacts", project.contacts.size()},
+                               {"mean_coordination", mean_coordination(project.grains)},
+                               {"avatars", project.avatars.size()},
+                               {"avatars_failed", stage.avatars_failed},
+                               {"contracted", stage.contraction.contracted.size()},
+                               {"worst_overlap_mm", stage.contraction.worst_overlap_before * 1e3},
                                {"seconds", seconds}};
         if (o->json) {
           std::cout << j.dump(2) << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {
-          std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains in "
-                    << seconds << " s\n";
+          std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains, "
+                    << project.avatars.size() << " avatars (" << stage.contraction.contracted.size()
+                    << " contracted), " << project.contacts.size() << " contacts in " << seconds
+                    << " s\n";
         }
         return 0;
       }};

@@ -36,5 +36,6 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global);
 Command add_evaluate_command(CLI::App& app, const GlobalOptions& global);
 Command add_segment_command(CLI::App& app, const GlobalOptions& global);
 Command add_export_command(CLI::App& app, const GlobalOptions& global);
+Command add_import_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace burrow::cli

@@ -8,9 +8,11 @@ add_executable(burrow_core_tests
   test_experiment.cpp
   test_evaluate.cpp
   test_avatar.cpp
+  test_avatar_io.cpp
 )
 target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
-                                                HDF5::HDF5 Eigen3::Eigen TIFF::TIFF)
+                                                HDF5::HDF5 Eigen3::Eigen TIFF::TIFF
+                                                OpenVDB::openvdb)
 gtest_discover_tests(burrow_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 # DESIGN.md: core knows nothing of Qt or VTK. Prove it on the built shared object.

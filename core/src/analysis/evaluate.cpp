@@ -135,18 +135,13 @@ SegmentationMetrics evaluate_segmentation(const fs::path& predicted_path,
   return m;
 }
 
-RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& excavation,
-                                const synth::ExperimentTruth& truth) {
-  if (excavation.removal_frame.size() != grains.size()) {
-    throw ParameterError("evaluate: the project's removal frames (" +
-                         std::to_string(excavation.removal_frame.size()) +
-                         ") do not match its grains (" + std::to_string(grains.size()) + ")");
-  }
-  // Nearest truth centroid on a cell grid of the largest truth radius.
-  const GrainTable& t = truth.grains;
-  RemovalMetrics m;
+namespace {
+
+std::vector<std::int64_t> match_to_truth(const std::vector<Vec3>& centroids, const GrainTable& t) {
+  std::vector<std::int64_t> match(centroids.size(), -1);
   if (t.size() == 0)
-    return m;
+    return match;
+  // Nearest truth centroid on a cell grid of the largest truth radius.
   const double cell = *std::max_element(t.radius.begin(), t.radius.end());
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bins;
   auto key = [&](const Vec3& x, int dx, int dy, int dz) {
@@ -158,9 +153,8 @@ RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& exca
   };
   for (std::size_t r = 0; r < t.size(); ++r)
     bins[key(t.centroid[r], 0, 0, 0)].push_back(static_cast<std::uint32_t>(r));
-  std::size_t exact = 0, off_by_one = 0, missed = 0, kept = 0;
-  for (std::size_t g = 0; g < grains.size(); ++g) {
-    const Vec3& x = grains.centroid[g];
+  for (std::size_t g = 0; g < centroids.size(); ++g) {
+    const Vec3& x = centroids[g];
     double best = std::numeric_limits<double>::infinity();
     std::int64_t best_row = -1;
     for (int dz = -1; dz <= 1; ++dz)
@@ -176,7 +170,30 @@ RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& exca
               best = d, best_row = r;
           }
         }
-    if (best_row < 0 || best > 0.5 * t.radius[static_cast<std::size_t>(best_row)])
+    if (best_row >= 0 && best <= 0.5 * t.radius[static_cast<std::size_t>(best_row)])
+      match[g] = best_row;
+  }
+  return match;
+}
+
+}  // namespace
+
+RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& excavation,
+                                const synth::ExperimentTruth& truth) {
+  if (excavation.removal_frame.size() != grains.size()) {
+    throw ParameterError("evaluate: the project's removal frames (" +
+                         std::to_string(excavation.removal_frame.size()) +
+                         ") do not match its grains (" + std::to_string(grains.size()) + ")");
+  }
+  const GrainTable& t = truth.grains;
+  RemovalMetrics m;
+  if (t.size() == 0)
+    return m;
+  const std::vector<std::int64_t> match = match_to_truth(grains.centroid, t);
+  std::size_t exact = 0, off_by_one = 0, missed = 0, kept = 0;
+  for (std::size_t g = 0; g < grains.size(); ++g) {
+    const std::int64_t best_row = match[g];
+    if (best_row < 0)
       continue;
     ++m.matched_grains;
     const int truth_frame = truth.removal_frame[static_cast<std::size_t>(best_row)];
@@ -272,6 +289,60 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
   }
   if (angle_samples > 0)
     m.digging_angle_error_deg = angle_sum / double(angle_samples) * 180 / std::numbers::pi;
+  return m;
+}
+
+}  // namespace burrow::analysis
+
+namespace burrow::analysis {
+
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty())
+    return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+GrainMetrics evaluate_grains(const Project& project, const synth::ExperimentTruth& truth) {
+  GrainMetrics m;
+  const GrainTable& t = truth.grains;
+  const std::vector<std::int64_t> match = match_to_truth(project.grains.centroid, t);
+  double coordination = 0, truth_coordination = 0;
+  for (std::size_t g = 0; g < project.grains.size(); ++g) {
+    if (match[g] < 0)
+      continue;
+    ++m.matched_grains;
+    coordination += project.grains.coordination[g];
+    truth_coordination += t.coordination[static_cast<std::size_t>(match[g])];
+  }
+  if (m.matched_grains > 0) {
+    m.mean_coordination = coordination / double(m.matched_grains);
+    m.truth_mean_coordination = truth_coordination / double(m.matched_grains);
+  }
+  const AvatarSet& a = project.avatars;
+  m.avatars = a.size();
+  const std::vector<std::int64_t> avatar_match = match_to_truth(a.center_of_mass, t);
+  std::vector<double> volume_error, centre_error, radius_error;
+  const double density = project.parameters.dem.density;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (avatar_match[i] < 0)
+      continue;
+    const auto r = static_cast<std::size_t>(avatar_match[i]);
+    ++m.matched_avatars;
+    volume_error.push_back(std::abs(a.mass[i] / density - t.volume[r]) / t.volume[r]);
+    const Vec3& c = a.center_of_mass[i];
+    centre_error.push_back(
+        std::hypot(c[0] - t.centroid[r][0], c[1] - t.centroid[r][1], c[2] - t.centroid[r][2]) /
+        truth.hr_voxel);
+    radius_error.push_back(std::abs(a.bounding_radius[i] - t.radius[r]) / t.radius[r]);
+  }
+  m.median_avatar_volume_error = median_of(volume_error);
+  m.median_avatar_centre_error_voxels = median_of(centre_error);
+  m.median_bounding_radius_error = median_of(radius_error);
   return m;
 }
 

@@ -216,15 +216,16 @@ struct ScanGeometry {
   std::uint64_t noise_seed = 0;
 };
 
-// A scan of voxel size `voxel` covering [0, 2·extent]² × [0, top] (m), voxel centres at
-// half-voxel offsets.
+// A scan of voxel size `voxel` covering [0, 2·extent]² × [0, top] (m) less half a voxel,
+// with the centre of voxel 0 at the frame's origin: the frame a reader of the scan file
+// (which stores no origin) puts it in, so that the truth and the project agree.
 ScanGeometry scan_grid(double voxel, double extent, double top) {
   ScanGeometry g;
   g.voxel = voxel;
   g.dims = {static_cast<std::int64_t>(std::ceil(2 * extent / voxel)),
             static_cast<std::int64_t>(std::ceil(2 * extent / voxel)),
             static_cast<std::int64_t>(std::ceil(top / voxel))};
-  g.origin = {voxel / 2, voxel / 2, voxel / 2};
+  g.origin = {0, 0, 0};
   return g;
 }
 

@@ -51,6 +51,22 @@ struct RemovalMetrics {
                                               const Excavation& excavation,
                                               const synth::ExperimentTruth& truth);
 
+/// Grains and avatars of a project against the truth's grains (matched by nearest
+/// centroid within half the truth radius). Volumes are compared with the truth labels'
+/// voxel volumes, centres with their centroids, bounding radii with the truth's
+/// max-distance radius; coordination numbers are averaged over matched grains.
+struct GrainMetrics {
+  std::size_t matched_grains = 0;
+  double mean_coordination = 0, truth_mean_coordination = 0;
+  std::size_t avatars = 0, matched_avatars = 0;
+  double median_avatar_volume_error = 0;         ///< |V − V_truth| / V_truth
+  double median_avatar_centre_error_voxels = 0;  ///< high-resolution voxels
+  double median_bounding_radius_error = 0;       ///< |R − R_truth| / R_truth
+};
+
+[[nodiscard]] GrainMetrics evaluate_grains(const Project& project,
+                                           const synth::ExperimentTruth& truth);
+
 /// Tunnels of the project against the truth's centrelines. A truth tunnel is found when a
 /// project tunnel's sample points lie within one grain diameter of its centreline in the
 /// RMS sense; project tunnels matching no truth tunnel are invented.

@@ -1,0 +1,44 @@
+#pragma once
+// The whole of stage 1: scan → labels, grain table, contacts and avatars
+// (notes/science.md §1). The CLI's `segment`, the app and scripts run this.
+
+#include <cstddef>
+
+#include "burrow/avatar/contraction.h"
+#include "burrow/model/avatar.h"
+#include "burrow/model/contact_list.h"
+#include "burrow/model/project.h"
+#include "burrow/segment/segmentation.h"
+
+namespace burrow::segment {
+
+struct GrainStageOptions {
+  bool build_avatars = true;
+};
+
+struct GrainStageResult {
+  SegmentationResult segmentation;  ///< labels and the grain table with every measurement
+  ContactList contacts;
+  AvatarSet avatars;
+  std::size_t avatars_failed = 0;  ///< grains flagged non-physical for want of an avatar
+  avatar::ContractionResult contraction;
+};
+
+/// segment_scan, then: flags (grains touching the container's wall or bottom, when a
+/// container is given; grains cut by the top or bottom of the scan are also flagged
+/// non-physical, kept out of simulation), contacts and coordination numbers from the
+/// labels, avatars with their surface area and sphericity, and uniform contraction of
+/// grains that overlap a neighbour by more than `avatar.max_initial_overlap_fraction` of
+/// the smaller bounding radius (flagged contracted). Progress covers every step;
+/// cancelling throws Cancelled and leaves nothing behind.
+[[nodiscard]] GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameters,
+                                               const Container& container = {},
+                                               GrainStageOptions options = {},
+                                               Progress progress = {});
+
+/// Sets grain_touches_container on every grain with a voxel centre closer than
+/// `clearance` (m) to the container's side or bottom (the masked wall included).
+void flag_container_contact(GrainTable& grains, const Volume& labels, const Container& container,
+                            double clearance);
+
+}  // namespace burrow::segment

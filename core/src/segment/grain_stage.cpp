@@ -1,0 +1,77 @@
+#include "burrow/segment/grain_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "burrow/avatar/build_avatars.h"
+#include "burrow/segment/label_contacts.h"
+
+namespace burrow::segment {
+
+void flag_container_contact(GrainTable& grains, const Volume& labels, const Container& c,
+                            double clearance) {
+  if (!c.defined() || grains.size() == 0)
+    return;
+  std::unordered_map<std::uint32_t, std::size_t> row_of;
+  for (std::size_t r = 0; r < grains.size(); ++r)
+    row_of.emplace(grains.id[r], r);
+  const auto [nx, ny, nz] = labels.dims;
+  const std::span<const std::uint32_t> v = labels.as<std::uint32_t>();
+  std::size_t at = 0;
+  for (std::int64_t k = 0; k < nz; ++k) {
+    const double z = labels.origin[2] + double(k) * labels.spacing[2] - c.axis_center[2];
+    const double wall = c.bottom_radius + (c.top_radius - c.bottom_radius) * z / c.height;
+    for (std::int64_t j = 0; j < ny; ++j) {
+      const double y = labels.origin[1] + double(j) * labels.spacing[1] - c.axis_center[1];
+      for (std::int64_t i = 0; i < nx; ++i, ++at) {
+        const std::uint32_t label = v[at];
+        if (label == 0)
+          continue;
+        const double x = labels.origin[0] + double(i) * labels.spacing[0] - c.axis_center[0];
+        if (wall - std::hypot(x, y) < clearance || z < clearance) {
+          if (auto it = row_of.find(label); it != row_of.end())
+            grains.flags[it->second] |= grain_touches_container;
+        }
+      }
+    }
+  }
+}
+
+GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameters,
+                                 const Container& container, GrainStageOptions options,
+                                 Progress progress) {
+  GrainStageResult out;
+  const double avatar_share = options.build_avatars ? 0.3 : 0.0;
+  const double segmented = 0.95 - avatar_share;
+  out.segmentation = segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
+  GrainTable& grains = out.segmentation.grains;
+  const Volume& labels = out.segmentation.labels;
+  // The mask leaves one voxel of wall; a grain within 1.5 voxels of it touches the wall.
+  flag_container_contact(grains, labels, container, 2.5 * labels.spacing[0]);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    if (grains.flags[r] & (grain_cut_by_top | grain_cut_by_bottom))
+      grains.flags[r] |= grain_non_physical;
+  }
+  out.contacts = find_label_contacts(labels, 1, progress.sub_range(segmented, segmented + 0.05));
+  count_coordination(grains, out.contacts);
+  if (options.build_avatars) {
+    avatar::AvatarBuild build = avatar::build_avatars(labels, grains, parameters,
+                                                      progress.sub_range(segmented + 0.05, 0.97));
+    avatar::apply_avatar_measurements(grains, build, parameters.dem.density);
+    out.avatars_failed = build.failed.size();
+    out.avatars = std::move(build.avatars);
+    progress.begin_step("contracting overlapping grains");
+    out.contraction = avatar::contract_overlapping(out.avatars, out.contacts,
+                                                   parameters.avatar.max_initial_overlap_fraction);
+    std::unordered_map<std::uint32_t, std::size_t> row_of;
+    for (std::size_t r = 0; r < grains.size(); ++r)
+      row_of.emplace(grains.id[r], r);
+    for (const std::uint32_t id : out.contraction.contracted)
+      grains.flags[row_of.at(id)] |= grain_contracted;
+  }
+  progress.update(1.0);
+  return out;
+}
+
+}  // namespace burrow::segment
