@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -171,20 +171,94 @@ assert s["split_fraction"] <= 0.01 and s["merged_fraction"] <= 0.01, s
 info = json.load(open("seg-info.json"))
 assert info["grains"] == json.load(open("seg.json"))["grains"] and info["stages"] == ["segment"], info
 PY
-    "$cli" export --project seg.burrow --grains-csv grains.csv || fail "export"
-    /usr/bin/python3 - <<'PY' || fail "grains.csv"
-import csv, json
+    "$cli" evaluate --truth exp/truth.h5 --project seg.burrow --json eval4.json -q || fail "evaluate avatars"
+    "$cli" export --project seg.burrow --grains-csv grains.csv --contacts-csv contacts.csv \
+        --stl a.stl --vtp a.vtp --vdb a.vdb --lsdem morph -q || fail "export"
+    "$cli" import --lsdem morph --voxel-size 0.07 --out imported.burrow -q || fail "import"
+    "$cli" info imported.burrow --json > imported.json || fail "info imported.burrow"
+    /usr/bin/python3 - <<'PY' || fail "avatars and exports"
+import csv, json, os, struct
+import h5py, numpy as np
+seg = json.load(open("seg.json"))
 rows = list(csv.DictReader(open("grains.csv")))
-assert len(rows) == json.load(open("seg.json"))["grains"], len(rows)
+assert len(rows) == seg["grains"], len(rows)
 for r in rows:
     assert 0.5 < float(r["elongation"]) <= 1.0 and 0.5 < float(r["flatness"]) <= 1.0, r
     assert float(r["axis_a_mm"]) >= float(r["axis_b_mm"]) >= float(r["axis_c_mm"]) > 0, r
     assert 0.8 < 2 * float(r["equivalent_radius_mm"]) < 3.2, r
+    # Ellipsoids clipped by neighbours; the level-set area is good to about 2 %.
+    assert 0.7 < float(r["sphericity"]) <= 1.03, r
+    assert int(r["coordination"]) >= 0
+# Every grain has an avatar; avatars agree with the truth.
+assert seg["avatars"] == seg["grains"] and seg["avatars_failed"] == 0, seg
+g = json.load(open("eval4.json"))["grains"]
+assert g["matched_avatars"] == seg["grains"], g
+assert g["median_avatar_volume_error"] < 0.03 and g["median_avatar_centre_error_voxels"] < 0.5, g
+assert g["median_bounding_radius_error"] < 0.06, g
+# Contacts: each listed once, a < b, coordination counts them.
+contacts = list(csv.DictReader(open("contacts.csv")))
+assert len(contacts) == seg["contacts"] > 0
+assert all(int(c["grain_a"]) < int(c["grain_b"]) and float(c["area_mm2"]) > 0 for c in contacts)
+assert sum(int(r["coordination"]) for r in rows) == 2 * len(contacts)
+# STL: header, count, 50 bytes a triangle; VTP names its triangles.
+with open("a.stl", "rb") as f:
+    f.read(80); n = struct.unpack("<I", f.read(4))[0]
+assert n > 0 and os.path.getsize("a.stl") == 84 + 50 * n
+assert ('NumberOfPolys="%d"' % n).encode() in open("a.vtp", "rb").read(4096)
+assert os.path.getsize("a.vdb") > 0
+# LS-DEM: a file per avatar, eight lines each, counts that agree.
+files = sorted(f for f in os.listdir("morph") if f.startswith("morph_"))
+assert len(files) == seg["avatars"], len(files)
+lines = open("morph/morph_1.dat").read().split("\n")
+npoints = int(lines[3]); dims = [int(v) for v in lines[6].split()]
+assert len(lines[4].split()) == 3 * npoints and len(lines[7].split()) == dims[0] * dims[1] * dims[2]
+with h5py.File("seg.burrow") as p:
+    mass = p["avatars/mass_kg"][:]
+assert abs(float(lines[0]) / mass[0] - 1) < 1e-6
+imp = json.load(open("imported.json"))
+assert imp["avatars"] == seg["avatars"] and imp["grains"] == seg["avatars"], imp
+with h5py.File("imported.burrow") as p:
+    assert np.allclose(p["avatars/mass_kg"][:], mass, rtol=1e-7)
 PY
     expect_error 1 "voxel size 0" "$cli" segment --scan exp/scan-hr.tif --voxel-size 0 --out x.burrow
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5
     expect_error 1 "demo.burrow.*not a Burrow truth file" "$cli" evaluate --truth d/demo.burrow --labels exp/truth.h5
+    ;;
+  segment_bad_input)
+    # Scans with no grains, a single grain, all solid, NaN; a voxel size of zero.
+    /usr/bin/python3 - <<'PY' || fail "writing bad scans"
+import numpy as np, tifffile
+z, y, x = np.mgrid[0:40, 0:40, 0:40]
+tifffile.imwrite("empty.tif", np.zeros((40, 40, 40), np.uint8))
+one = np.where((x - 20) ** 2 + (y - 20) ** 2 + (z - 20) ** 2 < 10 ** 2, 200, 40)
+noise = np.random.default_rng(1).normal(0, 5, one.shape)
+tifffile.imwrite("one.tif", np.clip(one + noise, 0, 255).astype(np.uint8))
+tifffile.imwrite("solid.tif", np.full((40, 40, 40), 200, np.uint8))
+tifffile.imwrite("nan.tif", np.full((40, 40, 40), np.nan, np.float32))
+PY
+    expect_error 1 "empty.tif.*single grey value.*expected pores and grains" "$cli" segment --scan empty.tif --voxel-size 0.07 --out e.burrow -q
+    expect_error 1 "solid.tif.*single grey value" "$cli" segment --scan solid.tif --voxel-size 0.07 --out s.burrow -q
+    expect_error 1 "nan.tif.*NaN.*expected finite grey values" "$cli" segment --scan nan.tif --voxel-size 0.07 --out n.burrow -q
+    expect_error 1 "voxel size 0" "$cli" segment --scan one.tif --voxel-size 0 --out o.burrow -q
+    for f in e s n o; do [ ! -e $f.burrow ] || fail "$f.burrow written despite the error"; done
+    "$cli" segment --scan one.tif --voxel-size 0.07 --out one.burrow --json -q > one.json || fail "one grain"
+    /usr/bin/python3 - <<'PY' || fail "one grain result"
+import json, math
+import h5py
+s = json.load(open("one.json"))
+assert s["grains"] == 1 and s["avatars"] == 1 and s["contacts"] == 0, s
+with h5py.File("one.burrow") as p:
+    volume = p["avatars/mass_kg"][0] / 2650
+    r = p["avatars/bounding_radius_m"][0]
+exact = 4 / 3 * math.pi * (10 * 0.07e-3) ** 3
+assert abs(volume / exact - 1) < 0.05, (volume, exact)
+assert abs(r / 0.7e-3 - 1) < 0.08, r
+PY
+    expect_error 1 "no morph_1.dat" "$cli" import --lsdem . --voxel-size 0.07 --out x.burrow -q
+    "$cli" segment --scan one.tif --voxel-size 0.07 --out bare.burrow --no-avatars -q || fail "--no-avatars"
+    expect_error 1 "has no avatars" "$cli" export --project bare.burrow --stl x.stl -q
+    [ ! -e x.stl ] && [ ! -e x.burrow ] || fail "output written despite the error"
     ;;
   *) fail "unknown case $case_name" ;;
 esac
