@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -84,8 +85,10 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   std::vector<float> phi(static_cast<std::size_t>(grid * grid * grid));
   std::vector<std::array<float, 3>> nodes(nodes_per_grain);
   for (std::size_t r = 0; r < grains; ++r) {
+    // On the file's quantisation lattice (1/512 of the 0.1 mm cell), within ±10 cells, so
+    // that a round trip is exact; QuantisedLevelSets checks arbitrary values.
     for (auto& x : phi) {
-      x = static_cast<float>(u(rng));
+      x = static_cast<float>(std::round((u(rng) - 0.5) * 10240)) * static_cast<float>(1e-4 / 512);
     }
     for (auto& n : nodes) {
       n = {float(u(rng)), float(u(rng)), float(u(rng))};
@@ -258,6 +261,50 @@ TEST_F(ProjectFile, CancelledSaveLeavesTheTargetUntouched) {
                Cancelled);
   EXPECT_EQ(io::load_project(file("p.burrow")), first);
   EXPECT_EQ(entries(), 1u);
+}
+
+}  // namespace
+}  // namespace burrow
+
+namespace burrow {
+namespace {
+
+TEST_F(ProjectFile, QuantisedLevelSetsAreWithinAThousandthOfACell) {
+  // φ is stored as int16 in 1/512 of each avatar's cell: any value within ±64 cells comes
+  // back within 1/1024 cell; farther values are clamped there.
+  Project p;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-60, 60);
+  std::vector<float> phi(4 * 5 * 6);
+  const double spacing = 2.3e-5;
+  for (auto& x : phi)
+    x = static_cast<float>(u(rng) * spacing);
+  phi[7] = static_cast<float>(100 * spacing);
+  const std::vector<std::array<float, 3>> nodes{{0, 0, 0}, {1e-5f, 0, 0}};
+  p.avatars.append(1, {4, 5, 6}, spacing, {0, 0, 0}, phi, nodes, 1e-6, {0, 0, 0}, {1, 1, 1},
+                   {1, 0, 0, 0});
+  io::save_project(p, file("q.burrow"));
+  const Project back = io::load_project(file("q.burrow"));
+  ASSERT_EQ(back.avatars.phi.size(), phi.size());
+  for (std::size_t i = 0; i < phi.size(); ++i) {
+    if (i == 7)
+      EXPECT_NEAR(back.avatars.phi[i], 32767.0 / 512 * spacing, 1e-3 * spacing);
+    else
+      EXPECT_NEAR(back.avatars.phi[i], phi[i], spacing / 1024 * 1.001);
+  }
+  // Files written before quantisation hold float32 phi_m: they still load.
+  const hid_t f = H5Fopen(file("q.burrow").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Ldelete(f, "avatars/phi_q", H5P_DEFAULT), 0);
+  const hsize_t n = phi.size();
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t d = H5Dcreate2(f, "avatars/phi_m", H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT,
+                             H5P_DEFAULT);
+  ASSERT_GE(H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, phi.data()), 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(f);
+  EXPECT_EQ(io::load_project(file("q.burrow")).avatars.phi, p.avatars.phi);
 }
 
 }  // namespace

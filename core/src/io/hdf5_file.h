@@ -95,6 +95,8 @@ hid_t native_type() {
     return H5T_NATIVE_UINT8;
   } else if constexpr (std::is_same_v<T, std::uint16_t>) {
     return H5T_NATIVE_UINT16;
+  } else if constexpr (std::is_same_v<T, std::int16_t>) {
+    return H5T_NATIVE_INT16;
   } else {
     static_assert(!sizeof(T), "no HDF5 type for T");
   }

@@ -1,5 +1,7 @@
 #include "burrow/io/project_file.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -103,6 +105,8 @@ void write_grains(const Context& ctx, hid_t file, const GrainTable& t) {
 
 namespace {
 
+constexpr double phi_quanta_per_cell = 512;
+
 void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
   Handle g = h5::create_group(ctx, file, "avatars");
   h5::write(ctx, g.get(), "grain_id", a.grain_id);
@@ -110,7 +114,22 @@ void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
   h5::write(ctx, g.get(), "grid_spacing_m", a.grid_spacing);
   h5::write(ctx, g.get(), "grid_origin_m", a.grid_origin);
   h5::write(ctx, g.get(), "phi_offset", a.phi_offset);
-  h5::write(ctx, g.get(), "phi_m", a.phi);
+  {
+    // φ as int16 in units of 1/512 of each avatar's cell: half the bytes of float32, exact
+    // to 1/1024 cell, and ±64 cells of range (farther samples are clamped; contacts only
+    // look within a cell or two of the surface).
+    LargeVector<std::int16_t> quantised(a.phi.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double per_metre = phi_quanta_per_cell / a.grid_spacing[i];
+      for (std::uint64_t s = a.phi_offset[i]; s < a.phi_offset[i + 1]; ++s) {
+        const double q = std::nearbyint(double(a.phi[s]) * per_metre);
+        quantised[s] = static_cast<std::int16_t>(std::clamp(q, -32767.0, 32767.0));
+      }
+    }
+    h5::write(ctx, g.get(), "phi_q", quantised);
+    Handle d(H5Dopen2(g.get(), "phi_q", H5P_DEFAULT), H5Dclose);
+    h5::write_attribute(ctx, d.get(), "quanta_per_cell", phi_quanta_per_cell);
+  }
   h5::write(ctx, g.get(), "node_offset", a.node_offset);
   h5::write(ctx, g.get(), "nodes_m", a.nodes);
   h5::write(ctx, g.get(), "mass_kg", a.mass);
@@ -388,7 +407,27 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
   a.grid_spacing = h5::read<double>(ctx, g->get(), "grid_spacing_m");
   a.grid_origin = h5::read<Vec3>(ctx, g->get(), "grid_origin_m");
   a.phi_offset = h5::read<std::uint64_t>(ctx, g->get(), "phi_offset");
-  a.phi = h5::read<float, LargeVector<float>>(ctx, g->get(), "phi_m");
+  if (h5::exists(g->get(), "phi_q")) {
+    const auto quantised =
+        h5::read<std::int16_t, LargeVector<std::int16_t>>(ctx, g->get(), "phi_q");
+    Handle d(H5Dopen2(g->get(), "phi_q", H5P_DEFAULT), H5Dclose);
+    const double quanta = h5::read_double_attribute(ctx, d.get(), "quanta_per_cell");
+    if (!(quanta > 0))
+      ctx.fail("/avatars/phi_q has quanta_per_cell " + std::to_string(quanta) +
+               "; expected a positive number");
+    if (a.grid_spacing.size() + 1 != a.phi_offset.size() || a.phi_offset.back() != quantised.size())
+      ctx.fail("/avatars/phi_q disagrees with /avatars/phi_offset");
+    a.phi.resize(quantised.size());
+    for (std::size_t i = 0; i + 1 < a.phi_offset.size(); ++i) {
+      const auto metres_per_quantum = static_cast<float>(a.grid_spacing[i] / quanta);
+      if (a.phi_offset[i + 1] < a.phi_offset[i])
+        ctx.fail("/avatars/phi_offset decreases");
+      for (std::uint64_t s = a.phi_offset[i]; s < a.phi_offset[i + 1]; ++s)
+        a.phi[s] = float(quantised[s]) * metres_per_quantum;
+    }
+  } else {
+    a.phi = h5::read<float, LargeVector<float>>(ctx, g->get(), "phi_m");  // files before phi_q
+  }
   a.node_offset = h5::read<std::uint64_t>(ctx, g->get(), "node_offset");
   a.nodes =
       h5::read<std::array<float, 3>, LargeVector<std::array<float, 3>>>(ctx, g->get(), "nodes_m");
