@@ -1,6 +1,7 @@
 # The benchmark executable: speed and memory figures for docs/performance.md. Never run
 # as a timed test; CTest only checks that it starts (benchmarks_smoke).
-add_executable(burrow_benchmarks bench_project_file.cpp bench_starter.cpp bench_volume_io.cpp)
+add_executable(burrow_benchmarks bench_project_file.cpp bench_starter.cpp bench_volume_io.cpp
+                                 bench_avatars.cpp)
 target_link_libraries(burrow_benchmarks PRIVATE burrow_core burrow_warnings benchmark::benchmark
                                                 benchmark::benchmark_main)
 add_test(NAME benchmarks_smoke COMMAND burrow_benchmarks --benchmark_list_tests)

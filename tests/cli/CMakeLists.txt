@@ -1,5 +1,5 @@
 foreach(case_name version help demo_and_info info_truncated info_foreign params volume_tifffile synth_tiny
-       segment_bad_input)
+       segment_bad_input crosscheck_skimage)
   add_test(NAME cli_${case_name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> ${case_name}
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
@@ -7,3 +7,5 @@ foreach(case_name version help demo_and_info info_truncated info_foreign params 
 endforeach()
 # Generating the tiny experiment takes ~6 s in release and several minutes under ASan.
 set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 900)
+# scikit-image needs about 3.5 GB and 30 s for the tiny scan.
+set_tests_properties(cli_crosscheck_skimage PROPERTIES TIMEOUT 900 RESOURCE_LOCK memory)

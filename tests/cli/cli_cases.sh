@@ -225,6 +225,38 @@ PY
     expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5
     expect_error 1 "demo.burrow.*not a Burrow truth file" "$cli" evaluate --truth d/demo.burrow --labels exp/truth.h5
     ;;
+  crosscheck_skimage)
+    # The same recipe in scikit-image/SciPy (tests/crosscheck/skimage_segment.py) on the tiny
+    # experiment: both must meet the segmentation targets and agree with each other.
+    "$cli" synth --preset tiny --out exp -q || fail "synth"
+    container=$(/usr/bin/python3 -c 'import h5py; g = h5py.File("exp/truth.h5")["container"]; c = g.attrs["axis_center_m"] * 1e3; print(c[0], c[1], c[2], g.attrs["bottom_radius_m"] * 1e3, g.attrs["top_radius_m"] * 1e3, g.attrs["height_m"] * 1e3)')
+    "$cli" segment --scan exp/scan-hr.tif --container $container --out seg.burrow --labels-out burrow.tif --no-avatars -q || fail "segment"
+    /usr/bin/python3 "$(dirname "$0")/../crosscheck/skimage_segment.py" exp/scan-hr.tif exp/truth.h5 skimage.tif || fail "skimage"
+    "$cli" evaluate --truth exp/truth.h5 --labels burrow.tif --json burrow.json -q || fail "evaluate burrow"
+    "$cli" evaluate --truth exp/truth.h5 --labels skimage.tif --json skimage.json -q || fail "evaluate skimage"
+    /usr/bin/python3 - <<'PY' || fail "cross-check"
+import json
+import numpy as np, tifffile
+b = json.load(open("burrow.json"))["segmentation"]
+s = json.load(open("skimage.json"))["segmentation"]
+print("burrow ", b)
+print("skimage", s)
+for m in (b, s):
+    assert m["f1"] >= 0.99 and m["median_iou"] >= 0.9, m
+assert abs(b["median_iou"] - s["median_iou"]) < 0.01, (b, s)
+# Voxel agreement of the two label images, through the best match of every label.
+lb, ls = tifffile.imread("burrow.tif"), tifffile.imread("skimage.tif")
+solid = (lb > 0) | (ls > 0)
+pairs, counts = np.unique(np.stack([lb[solid], ls[solid]]), axis=1, return_counts=True)
+best = {}
+for (x, y), n in zip(pairs.T, counts):
+    if x and y and n > best.get(x, (0, 0))[1]:
+        best[x] = (y, n)
+agree = sum(n for _, n in best.values()) / solid.sum()
+print("voxels labelled alike:", agree)
+assert agree > 0.97, agree
+PY
+    ;;
   segment_bad_input)
     # Scans with no grains, a single grain, all solid, NaN; a voxel size of zero.
     /usr/bin/python3 - <<'PY' || fail "writing bad scans"
