@@ -31,6 +31,7 @@ add_library(burrow_core SHARED
   src/segment/grain_stage.cpp
   src/avatar/surface_mesh.cpp
   src/io/mesh_io.cpp
+  src/io/grain_csv.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp
   src/synth/starter_sample.cpp

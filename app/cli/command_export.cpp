@@ -8,55 +8,15 @@
 #include "burrow/avatar/surface_mesh.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/io/grain_csv.h"
 #include "burrow/io/lsdem_morphology.h"
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/vdb_export.h"
-#include "burrow/segment/grain_shape.h"
 #include "commands.h"
 #include "terminal_progress.h"
 
 namespace burrow::cli {
-
-namespace {
-
-std::string grains_csv(const Project& p) {
-  const double density = p.parameters.dem.density;
-  std::ostringstream out;
-  out << "id,voxels,volume_mm3,equivalent_radius_mm,radius_mm,x_mm,y_mm,z_mm,"
-         "axis_a_mm,axis_b_mm,axis_c_mm,elongation,flatness,surface_area_mm2,sphericity,"
-         "coordination,removal_frame,flags\n";
-  char line[640];
-  const auto& g = p.grains;
-  for (std::size_t r = 0; r < g.size(); ++r) {
-    const auto shape = segment::shape_descriptors(g.principal_inertia[r], density * g.volume[r]);
-    const int removal = r < p.excavation.removal_frame.size() ? p.excavation.removal_frame[r] : -1;
-    std::snprintf(line, sizeof line,
-                  "%u,%lld,%.6g,%.6g,%.6g,%.6f,%.6f,%.6f,%.6g,%.6g,%.6g,%.4f,%.4f,%.6g,%.4f,%u,%d,"
-                  "%u\n",
-                  g.id[r], static_cast<long long>(g.voxel_count[r]), g.volume[r] * 1e9,
-                  g.equivalent_radius[r] * 1e3, g.radius[r] * 1e3, g.centroid[r][0] * 1e3,
-                  g.centroid[r][1] * 1e3, g.centroid[r][2] * 1e3, shape.axes[0] * 1e3,
-                  shape.axes[1] * 1e3, shape.axes[2] * 1e3, shape.elongation, shape.flatness,
-                  g.surface_area[r] * 1e6, g.sphericity[r], g.coordination[r], removal, g.flags[r]);
-    out << line;
-  }
-  return out.str();
-}
-
-std::string contacts_csv(const Project& p) {
-  std::ostringstream out;
-  out << "grain_a,grain_b,area_mm2\n";
-  char line[128];
-  for (std::size_t c = 0; c < p.contacts.size(); ++c) {
-    std::snprintf(line, sizeof line, "%u,%u,%.6g\n", p.contacts.pairs[c][0], p.contacts.pairs[c][1],
-                  p.contacts.area[c] * 1e6);
-    out << line;
-  }
-  return out.str();
-}
-
-}  // namespace
 
 Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
@@ -100,9 +60,9 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
                               "': has no avatars (run burrow-cli segment without --no-avatars)");
             }
             if (!o->csv.empty())
-              io::write_file_atomically(o->csv, grains_csv(p));
+              io::write_file_atomically(o->csv, io::grains_csv(p));
             if (!o->contacts.empty())
-              io::write_file_atomically(o->contacts, contacts_csv(p));
+              io::write_file_atomically(o->contacts, io::contacts_csv(p.contacts));
             if (!o->stl.empty() || !o->vtp.empty()) {
               progress.begin_step("meshing avatar surfaces");
               const avatar::TriangleMesh mesh = avatar::avatar_surfaces(p.avatars, o->mesh_stride);

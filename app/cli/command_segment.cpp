@@ -70,53 +70,42 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         segment::GrainStageResult stage =
             segment::run_grain_stage(scan, parameters, container, {.build_avatars = !o->no_avatars},
                                      progress.sub_range(0.1, 0.95));
-        segment::SegmentationResult& result = stage.segmentation;
+        const segment::SegmentationResult& result = stage.segmentation;
         if (!o->labels_out.empty())
           io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));
+        const auto markers = result.markers, specks = result.specks_removed;
+        const auto peaks = result.peaks;
+        const double solid_fraction = result.solid_fraction;
+        const std::size_t avatars_failed = stage.avatars_failed;
+        const std::size_t contracted = stage.contraction.contracted.size();
+        const double worst_overlap = stage.contraction.worst_overlap_before;
 
-        Project project;
-        project.name = std::filesystem::path(o->scan).stem().string();
-        project.parameters = parameters;
-        project.container = container;
-        Scan reference;
-        reference.name = std::filesystem::path(o->scan).filename().string();
-        reference.role = ScanRole::reference;
-        reference.volume = std::move(scan);
-        reference.volume.voxels.clear();  // large scans stay in their own files
-        reference.volume.voxels.shrink_to_fit();
-        project.scans.push_back(std::move(reference));
-        project.grains = std::move(result.grains);
-        project.contacts = std::move(stage.contacts);
-        project.avatars = std::move(stage.avatars);
-        project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
-        project.excavation.moved.assign(project.grains.size(), 0);
-        project.set_provenance(
-            make_provenance("segment", parameters, {std::filesystem::absolute(o->scan).string()}));
+        const Project project =
+            segment::make_segmented_project(std::move(stage), scan, o->scan, parameters, container);
         io::save_project(project, o->out, progress.sub_range(0.98, 1.0));
         sink.finish();
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         const nlohmann::json j{{"project", o->out},
                                {"grains", project.grains.size()},
-                               {"markers", result.markers},
-                               {"specks_removed", result.specks_removed},
-                               {"pore_peak", result.peaks.pore},
-                               {"solid_peak", result.peaks.solid},
-                               {"solid_fraction", result.solid_fraction},
+                               {"markers", markers},
+                               {"specks_removed", specks},
+                               {"pore_peak", peaks.pore},
+                               {"solid_peak", peaks.solid},
+                               {"solid_fraction", solid_fraction},
                                {"contacts", project.contacts.size()},
                                {"mean_coordination", mean_coordination(project.grains)},
                                {"avatars", project.avatars.size()},
-                               {"avatars_failed", stage.avatars_failed},
-                               {"contracted", stage.contraction.contracted.size()},
-                               {"worst_overlap_mm", stage.contraction.worst_overlap_before * 1e3},
+                               {"avatars_failed", avatars_failed},
+                               {"contracted", contracted},
+                               {"worst_overlap_mm", worst_overlap * 1e3},
                                {"seconds", seconds}};
         if (o->json) {
           std::cout << j.dump(2) << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {
           std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains, "
-                    << project.avatars.size() << " avatars (" << stage.contraction.contracted.size()
-                    << " contracted), " << project.contacts.size() << " contacts in " << seconds
-                    << " s\n";
+                    << project.avatars.size() << " avatars (" << contracted << " contracted), "
+                    << project.contacts.size() << " contacts in " << seconds << " s\n";
         }
         return 0;
       }};

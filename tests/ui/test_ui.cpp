@@ -8,6 +8,8 @@
 #include <vtkSphereSource.h>
 #include <QApplication>
 #include <QElapsedTimer>
+#include <QFile>
+#include <QFileInfo>
 #include <QMouseEvent>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -17,11 +19,13 @@
 #include <QUndoStack>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/volume_io.h"
 #include "burrow/synth/starter_sample.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
@@ -254,8 +258,62 @@ class UiTest : public QObject {
     window.jobs()->wait_for_idle();
     QCOMPARE(window.project_path(), path);
     QVERIFY(!window.isWindowModified());
-    QCOMPARE(burrow::io::load_project(path.toStdString()), *window.project());
+    // Level sets are stored to 1/1024 of a cell (docs/file-format.md); all else exactly.
+    burrow::Project loaded = burrow::io::load_project(path.toStdString());
+    const burrow::AvatarSet& shown = window.project()->avatars;
+    QCOMPARE(loaded.avatars.phi.size(), shown.phi.size());
+    for (std::size_t a = 0; a < shown.size(); ++a)
+      for (auto i = shown.phi_offset[a]; i < shown.phi_offset[a + 1]; ++i)
+        QVERIFY(std::abs(loaded.avatars.phi[i] - shown.phi[i]) <= shown.grid_spacing[a] / 1000);
+    loaded.avatars.phi = shown.phi;
+    QCOMPARE(loaded, *window.project());
     QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 1);
+  }
+
+  void segmenting_a_scan_and_exporting_run_on_the_worker() {
+    // A ball of radius 10 voxels (0.07 mm) in a noisy 40³ scan: one grain, one avatar.
+    QTemporaryDir dir;
+    burrow::Volume scan =
+        burrow::Volume::allocate({40, 40, 40}, {7e-5, 7e-5, 7e-5}, burrow::VoxelType::uint8);
+    auto voxels = scan.as<std::uint8_t>();
+    std::size_t at = 0;
+    for (int k = 0; k < 40; ++k)
+      for (int j = 0; j < 40; ++j)
+        for (int i = 0; i < 40; ++i, ++at) {
+          const int d2 = (i - 20) * (i - 20) + (j - 20) * (j - 20) + (k - 20) * (k - 20);
+          voxels[at] = static_cast<std::uint8_t>((d2 < 100 ? 200 : 40) + (at * 7919) % 11);
+        }
+    const QString path = dir.filePath("ball.tif");
+    burrow::io::write_volume(scan, path.toStdString());
+    MainWindow window;
+    window.set_interactive(false);
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    window.segment_scan(path, 0);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QCOMPARE(window.project()->grains.size(), std::size_t{1});
+    QCOMPARE(window.project()->avatars.size(), std::size_t{1});
+    QVERIFY(window.project()->provenance_of("segment") != nullptr);
+    QVERIFY(window.project_path().isEmpty());  // new and unsaved
+    window.export_project(MainWindow::ExportFormat::grains_csv, dir.filePath("g.csv"));
+    window.jobs()->wait_for_idle();
+    window.export_project(MainWindow::ExportFormat::stl, dir.filePath("a.stl"));
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QVERIFY(QFileInfo(dir.filePath("a.stl")).size() > 84);
+    QFile csv(dir.filePath("g.csv"));
+    QVERIFY(csv.open(QIODevice::ReadOnly));
+    QCOMPARE(csv.readAll().count('\n'), 2);  // header and one grain
+    // A scan with nothing in it: an error naming the file, the project unchanged.
+    burrow::Volume empty =
+        burrow::Volume::allocate({20, 20, 20}, {7e-5, 7e-5, 7e-5}, burrow::VoxelType::uint8);
+    const QString empty_path = dir.filePath("empty.tif");
+    burrow::io::write_volume(empty, empty_path.toStdString());
+    window.segment_scan(empty_path, 0);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 1);
+    QVERIFY(errors.front().at(0).toString().contains("empty.tif"));
+    QCOMPARE(window.project()->grains.size(), std::size_t{1});
   }
 };
 

@@ -74,4 +74,31 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   return out;
 }
 
+Project make_segmented_project(GrainStageResult&& stage, const Volume& scan,
+                               const std::filesystem::path& scan_path, const Parameters& parameters,
+                               const Container& container) {
+  Project project;
+  project.name = scan_path.stem().string();
+  project.parameters = parameters;
+  project.container = container;
+  Scan reference;
+  reference.name = scan_path.filename().string();
+  reference.role = ScanRole::reference;
+  reference.volume.dims = scan.dims;
+  reference.volume.spacing = scan.spacing;
+  reference.volume.origin = scan.origin;
+  reference.volume.type = scan.type;
+  reference.volume.source_path = scan.source_path;
+  reference.volume.source_checksum = scan.source_checksum;
+  project.scans.push_back(std::move(reference));
+  project.grains = std::move(stage.segmentation.grains);
+  project.contacts = std::move(stage.contacts);
+  project.avatars = std::move(stage.avatars);
+  project.excavation.removal_frame.assign(project.grains.size(), Excavation::never_removed);
+  project.excavation.moved.assign(project.grains.size(), 0);
+  project.set_provenance(
+      make_provenance("segment", parameters, {std::filesystem::absolute(scan_path).string()}));
+  return project;
+}
+
 }  // namespace burrow::segment

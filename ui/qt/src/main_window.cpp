@@ -22,8 +22,17 @@
 #include <QUndoStack>
 #include <cstdio>
 
+#include "burrow/avatar/surface_mesh.h"
+#include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/io/grain_csv.h"
+#include "burrow/io/lsdem_morphology.h"
+#include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/vdb_export.h"
+#include "burrow/io/volume_io.h"
 #include "burrow/scene/project_scene.h"
+#include "burrow/segment/grain_stage.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/vtk_view.h"
 #include "burrow/version.h"
@@ -100,6 +109,43 @@ void MainWindow::build_menus() {
   });
   open->setShortcut(QKeySequence::Open);
   recent_menu_ = file->addMenu(tr("Open &Recent"));
+  file->addAction(tr("Se&gment Scan…"), this, [this] {
+    const QString scan = QFileDialog::getOpenFileName(
+        this, tr("Segment a scan"), {},
+        tr("Scans (*.tif *.tiff *.h5 *.hdf5 *.raw *.json);;All files (*)"));
+    if (scan.isEmpty())
+      return;
+    bool ok = false;
+    const double voxel = QInputDialog::getDouble(
+        this, tr("Voxel size"), tr("Voxel size in mm (0: from the file's metadata):"), 0, 0, 100, 4,
+        &ok);
+    if (ok)
+      segment_scan(scan, voxel);
+  });
+  QMenu* export_menu = file->addMenu(tr("&Export"));
+  const struct {
+    const char* label;
+    const char* filter;
+    ExportFormat format;
+  } exports[] = {
+      {"Grain Table (CSV)…", "CSV (*.csv)", ExportFormat::grains_csv},
+      {"Contacts (CSV)…", "CSV (*.csv)", ExportFormat::contacts_csv},
+      {"Avatar Surfaces (STL)…", "STL (*.stl)", ExportFormat::stl},
+      {"Avatar Surfaces (VTP)…", "VTK PolyData (*.vtp)", ExportFormat::vtp},
+      {"Avatars (OpenVDB)…", "OpenVDB (*.vdb)", ExportFormat::vdb},
+      {"Avatars (LS-DEM Morphologies)…", "", ExportFormat::lsdem},
+  };
+  for (const auto& e : exports) {
+    const QString label = tr(e.label), filter = tr(e.filter);
+    const ExportFormat format = e.format;
+    export_menu->addAction(label, this, [this, label, filter, format] {
+      const QString path = format == ExportFormat::lsdem
+                               ? QFileDialog::getExistingDirectory(this, label)
+                               : QFileDialog::getSaveFileName(this, label, {}, filter);
+      if (!path.isEmpty())
+        export_project(format, path);
+    });
+  }
   save_action_ = file->addAction(tr("&Save"), this, [this] { save_project(); });
   save_action_->setShortcut(QKeySequence::Save);
   save_as_action_ = file->addAction(tr("Save &As…"), this, [this] {
@@ -230,6 +276,66 @@ void MainWindow::open_project(const QString& path) {
       });
 }
 
+void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
+  auto result = std::make_shared<Project>();
+  const std::string file = scan_path.toStdString();
+  const Parameters parameters = project_->parameters;
+  jobs_->start(
+      tr("Segmenting %1").arg(QFileInfo(scan_path).fileName()),
+      [result, file, voxel_size_mm, parameters](Progress progress) {
+        io::ReadOptions read;
+        if (voxel_size_mm > 0)
+          read.voxel_size_mm = voxel_size_mm;
+        const Volume scan = io::read_volume(file, read, progress.sub_range(0, 0.1));
+        segment::GrainStageResult stage =
+            segment::run_grain_stage(scan, parameters, {}, {}, progress.sub_range(0.1, 1.0));
+        *result = segment::make_segmented_project(std::move(stage), scan, file, parameters, {});
+      },
+      [this, result] {
+        set_project(std::move(*result), {});
+        undo_->clear();
+        refresh_title();
+      });
+}
+
+void MainWindow::export_project(ExportFormat format, const QString& path) {
+  std::shared_ptr<const Project> snapshot = project_;
+  const std::string target = path.toStdString();
+  jobs_->start(
+      tr("Exporting %1").arg(QFileInfo(path).fileName()),
+      [snapshot, target, format](Progress progress) {
+        const Project& p = *snapshot;
+        const bool needs_avatars =
+            format != ExportFormat::grains_csv && format != ExportFormat::contacts_csv;
+        if (needs_avatars && p.avatars.size() == 0)
+          throw FileError("the project has no avatars to export (segment a scan first)");
+        switch (format) {
+          case ExportFormat::grains_csv:
+            io::write_file_atomically(target, io::grains_csv(p));
+            break;
+          case ExportFormat::contacts_csv:
+            io::write_file_atomically(target, io::contacts_csv(p.contacts));
+            break;
+          case ExportFormat::stl:
+            io::write_stl(avatar::avatar_surfaces(p.avatars, 2), target);
+            break;
+          case ExportFormat::vtp:
+            io::write_vtp(avatar::avatar_surfaces(p.avatars, 2), target);
+            break;
+          case ExportFormat::vdb:
+            io::write_vdb(p.avatars, target, progress);
+            break;
+          case ExportFormat::lsdem:
+            io::write_lsdem_morphologies(p.avatars, target,
+                                         p.scans.empty() ? p.avatars.grid_spacing.front()
+                                                         : p.scans.front().volume.spacing[0],
+                                         progress);
+            break;
+        }
+      },
+      [] {});
+}
+
 void MainWindow::save_project(const QString& path) {
   const QString target = path.isEmpty() ? path_ : path;
   if (target.isEmpty()) {
@@ -296,6 +402,7 @@ void MainWindow::refresh_views() {
             .arg(s.volume.spacing[0] * 1e3));
   }
   add(root, tr("Grains"), QString::number(p.grains.size()));
+  add(root, tr("Contacts"), QString::number(p.contacts.size()));
   add(root, tr("Avatars"), tr("%1 (%2 nodes)").arg(p.avatars.size()).arg(p.avatars.nodes.size()));
   std::size_t removed = 0;
   for (auto r : p.excavation.removal_frame) {

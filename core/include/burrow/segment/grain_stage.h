@@ -3,6 +3,7 @@
 // (notes/science.md §1). The CLI's `segment`, the app and scripts run this.
 
 #include <cstddef>
+#include <filesystem>
 
 #include "burrow/avatar/contraction.h"
 #include "burrow/model/avatar.h"
@@ -35,6 +36,14 @@ struct GrainStageResult {
                                                const Container& container = {},
                                                GrainStageOptions options = {},
                                                Progress progress = {});
+
+/// A new project of the stage's results: the reference scan's geometry and file (its
+/// voxels stay in the file), grains, contacts, avatars, an excavation with nothing removed,
+/// the parameters, the container and the "segment" provenance naming the scan.
+[[nodiscard]] Project make_segmented_project(GrainStageResult&& stage, const Volume& scan,
+                                             const std::filesystem::path& scan_path,
+                                             const Parameters& parameters,
+                                             const Container& container);
 
 /// Sets grain_touches_container on every grain with a voxel centre closer than
 /// `clearance` (m) to the container's side or bottom (the masked wall included).

@@ -36,6 +36,12 @@ class MainWindow : public QMainWindow {
   void open_project(const QString& path);
   /// Saves on the worker thread (atomically); `path` empty means the current file.
   void save_project(const QString& path = {});
+  /// Runs stage 1 (segment::run_grain_stage) on a scan on the worker thread and shows the
+  /// result as a new, unsaved project. `voxel_size_mm` ≤ 0 takes the file's metadata.
+  void segment_scan(const QString& scan_path, double voxel_size_mm);
+  /// What File ▸ Export writes; runs on the worker thread.
+  enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
+  void export_project(ExportFormat format, const QString& path);
   /// Shows `project` as an unsaved project (used by tests and by stages run in the app).
   void set_project(Project project, const QString& path);
 
