@@ -1,5 +1,7 @@
 #include "burrow/io/project_file.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -119,13 +121,16 @@ void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
     // to 1/1024 cell, and ±64 cells of range (farther samples are clamped; contacts only
     // look within a cell or two of the surface).
     LargeVector<std::int16_t> quantised(a.phi.size());
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const double per_metre = phi_quanta_per_cell / a.grid_spacing[i];
+    tbb::parallel_for(std::size_t{0}, a.size(), [&](std::size_t i) {
+      const auto per_metre = static_cast<float>(phi_quanta_per_cell / a.grid_spacing[i]);
+      const float* phi = a.phi.data();
+      std::int16_t* out = quantised.data();
       for (std::uint64_t s = a.phi_offset[i]; s < a.phi_offset[i + 1]; ++s) {
-        const double q = std::nearbyint(double(a.phi[s]) * per_metre);
-        quantised[s] = static_cast<std::int16_t>(std::clamp(q, -32767.0, 32767.0));
+        // Round half away from zero by hand: std::nearbyint is a libm call here.
+        const float q = std::clamp(phi[s] * per_metre, -32767.0f, 32767.0f);
+        out[s] = static_cast<std::int16_t>(q >= 0 ? q + 0.5f : q - 0.5f);
       }
-    }
+    });
     h5::write(ctx, g.get(), "phi_q", quantised);
     Handle d(H5Dopen2(g.get(), "phi_q", H5P_DEFAULT), H5Dclose);
     h5::write_attribute(ctx, d.get(), "quanta_per_cell", phi_quanta_per_cell);
@@ -417,14 +422,18 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
                "; expected a positive number");
     if (a.grid_spacing.size() + 1 != a.phi_offset.size() || a.phi_offset.back() != quantised.size())
       ctx.fail("/avatars/phi_q disagrees with /avatars/phi_offset");
-    a.phi.resize(quantised.size());
     for (std::size_t i = 0; i + 1 < a.phi_offset.size(); ++i) {
-      const auto metres_per_quantum = static_cast<float>(a.grid_spacing[i] / quanta);
       if (a.phi_offset[i + 1] < a.phi_offset[i])
         ctx.fail("/avatars/phi_offset decreases");
-      for (std::uint64_t s = a.phi_offset[i]; s < a.phi_offset[i + 1]; ++s)
-        a.phi[s] = float(quantised[s]) * metres_per_quantum;
     }
+    a.phi.resize(quantised.size());
+    tbb::parallel_for(std::size_t{0}, a.phi_offset.size() - 1, [&](std::size_t i) {
+      const auto metres_per_quantum = static_cast<float>(a.grid_spacing[i] / quanta);
+      const std::int16_t* in = quantised.data();
+      float* phi = a.phi.data();
+      for (std::uint64_t s = a.phi_offset[i]; s < a.phi_offset[i + 1]; ++s)
+        phi[s] = float(in[s]) * metres_per_quantum;
+    });
   } else {
     a.phi = h5::read<float, LargeVector<float>>(ctx, g->get(), "phi_m");  // files before phi_q
   }
