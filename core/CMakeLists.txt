@@ -32,6 +32,8 @@ add_library(burrow_core SHARED
   src/avatar/surface_mesh.cpp
   src/io/mesh_io.cpp
   src/io/grain_csv.cpp
+  src/tunnel/ks_test.cpp
+  src/tunnel/spline.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp
   src/synth/starter_sample.cpp

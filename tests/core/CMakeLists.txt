@@ -9,6 +9,7 @@ add_executable(burrow_core_tests
   test_evaluate.cpp
   test_avatar.cpp
   test_avatar_io.cpp
+  test_tunnel_math.cpp
 )
 target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
                                                 HDF5::HDF5 Eigen3::Eigen TIFF::TIFF

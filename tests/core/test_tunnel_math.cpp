@@ -1,0 +1,163 @@
+// Checks with known answers for the tunnel analysis (notes/science.md): the two-sample
+// Kolmogorov–Smirnov test, the spline of the tunnel knots and the digging angle.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "burrow/error.h"
+#include "burrow/tunnel/ks_test.h"
+#include "burrow/tunnel/spline.h"
+
+namespace burrow::tunnel {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+TEST(KolmogorovSmirnov, AsymptoticTailHasItsTabulatedValues) {
+  EXPECT_NEAR(kolmogorov_tail(1.36), 0.0495, 5e-5);
+  EXPECT_NEAR(kolmogorov_tail(1.00), 0.2700, 5e-5);
+  EXPECT_EQ(kolmogorov_tail(0), 1.0);
+}
+
+TEST(KolmogorovSmirnov, IdenticalSamplesGiveZeroAndOne) {
+  const std::vector<double> a{3, 1, 4, 1, 5, 9, 2, 6};
+  const KsResult r = ks_two_sample(a, a);
+  EXPECT_EQ(r.statistic, 0);
+  EXPECT_EQ(r.p_value, 1);
+}
+
+TEST(KolmogorovSmirnov, PaperSizedSamplesAtDTwoPercent) {
+  // n₁ = 5,174 removed and n₂ = 50,082 kept grains: D = 0.02 gives p ≈ 0.047. Build two
+  // samples whose empirical distributions differ by exactly that much.
+  std::vector<double> a(5174), b(50082);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    a[i] = (double(i) + 0.5) / double(a.size());
+  for (std::size_t i = 0; i < b.size(); ++i)
+    b[i] = (double(i) + 0.5) / double(b.size()) + 0.02;
+  const KsResult r = ks_two_sample(a, b);
+  EXPECT_FALSE(r.exact);
+  EXPECT_NEAR(r.statistic, 0.02, 2e-4);  // up to one step 1/5174 of the empirical CDF
+  EXPECT_NEAR(r.p_value, 0.047, 0.005);  // dp/dD ≈ −22 here
+}
+
+TEST(KolmogorovSmirnov, ExactSmallSampleValues) {
+  // m = n = 3, completely separated: D = 1, P(D ≥ 1) = 2 / C(6, 3) = 0.1.
+  const std::vector<double> a{1, 2, 3}, b{4, 5, 6};
+  const KsResult r = ks_two_sample(a, b);
+  EXPECT_TRUE(r.exact);
+  EXPECT_DOUBLE_EQ(r.statistic, 1.0);
+  EXPECT_NEAR(r.p_value, 0.1, 1e-12);
+  // m = n = 2 interleaved a b a b: D = 1/2; P(D ≥ 1/2) = 1 (every path reaches 1/2).
+  const std::vector<double> c{1, 3}, d{2, 4};
+  EXPECT_NEAR(ks_two_sample(c, d).p_value, 1.0, 1e-12);
+  // m = 4, n = 5 separated: P = 2 / C(9, 4) = 2/126.
+  const std::vector<double> e{1, 2, 3, 4}, f{5, 6, 7, 8, 9};
+  EXPECT_NEAR(ks_two_sample(e, f).p_value, 2.0 / 126.0, 1e-12);
+}
+
+TEST(KolmogorovSmirnov, RefusesNaN) {
+  const std::vector<double> a{1, std::nan("")}, b{1, 2};
+  EXPECT_THROW((void)ks_two_sample(a, b), ParameterError);
+}
+
+TEST(DiggingAngle, VerticalHorizontalAndHelix) {
+  EXPECT_NEAR(digging_angle({0, 0, -1}), pi / 2, 1e-12);
+  EXPECT_NEAR(digging_angle({0, 0, 1}), pi / 2, 1e-12);
+  EXPECT_NEAR(digging_angle({1, 2, 0}), 0, 1e-12);
+  // Helix (R cos s, R sin s, c s): constant atan(c / R) along it, through the spline.
+  const double R = 3, c = 1.2;
+  std::vector<Vec3> points;
+  std::vector<double> s;
+  for (int i = 0; i <= 400; ++i) {
+    const double u = 4 * pi * i / 400;
+    points.push_back({R * std::cos(u), R * std::sin(u), c * u});
+    s.push_back(i / 400.0);
+  }
+  const auto knots = fit_spline(points, 40, s);
+  const auto samples = sample_by_arc_length(knots, 300);
+  for (std::size_t i = 5; i + 5 < samples.size(); ++i)
+    EXPECT_NEAR(samples[i].digging_angle, std::atan(c / R), 2e-3) << i;
+}
+
+TEST(Spline, ReproducesCubicPolynomialCurvesExactly) {
+  auto cubic = [](double u) {
+    return Vec3{1 + 2 * u - u * u + 0.5 * u * u * u, -3 * u + u * u * u, 2 - u * u};
+  };
+  std::vector<Vec3> points;
+  std::vector<double> t;
+  for (int i = 0; i <= 50; ++i) {
+    t.push_back(i / 50.0);
+    points.push_back(cubic(4 * (i / 50.0) - 1));  // parameter affine in the curve's own
+  }
+  const auto knots = fit_spline(points, 7, t);
+  for (int i = 0; i <= 200; ++i) {
+    const double u = i / 200.0;
+    const Vec3 p = evaluate_spline(knots, u).position, q = cubic(4 * u - 1);
+    for (int d = 0; d < 3; ++d)
+      ASSERT_NEAR(p[d], q[d], 1e-9) << u;
+  }
+}
+
+TEST(Spline, StraightLineHasAConstantTangentAndItsLength) {
+  std::vector<Vec3> points;
+  for (int i = 0; i <= 20; ++i)
+    points.push_back({0.1 * i, 0.2 * i, -0.2 * i});
+  const auto knots = fit_spline(points, 5);
+  const auto samples = sample_by_arc_length(knots, 300);
+  ASSERT_EQ(samples.size(), 300u);
+  EXPECT_NEAR(samples.back().arc_length, 6.0, 1e-9);  // |(2, 4, −4)|
+  for (const auto& s : samples) {
+    EXPECT_NEAR(s.tangent[0], 1.0 / 3, 1e-9);
+    EXPECT_NEAR(s.tangent[1], 2.0 / 3, 1e-9);
+    EXPECT_NEAR(s.tangent[2], -2.0 / 3, 1e-9);
+    EXPECT_NEAR(s.digging_angle, std::asin(2.0 / 3), 1e-9);
+  }
+  // Uniform in arc length.
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const Vec3& a = samples[i - 1].position;
+    const Vec3& b = samples[i].position;
+    EXPECT_NEAR(std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]), 6.0 / 299, 1e-9);
+  }
+}
+
+TEST(Spline, MovingOneKnotChangesOnlyTheSpansItSupports) {
+  std::vector<Vec3> knots;
+  for (int i = 0; i < 10; ++i)
+    knots.push_back({double(i), std::sin(i), 0.3 * i});
+  std::vector<Vec3> moved = knots;
+  const std::size_t k = 4;
+  moved[k][1] += 1.0;
+  const auto [begin, end] = knot_support(knots.size(), k);
+  EXPECT_NEAR(begin, 1.0 / 7, 1e-12);  // 7 spans; knot 4 supports spans 1..4
+  EXPECT_NEAR(end, 5.0 / 7, 1e-12);
+  int changed_inside = 0;
+  for (int i = 0; i <= 700; ++i) {
+    const double t = i / 700.0;
+    const Vec3 a = evaluate_spline(knots, t).position, b = evaluate_spline(moved, t).position;
+    const double change = std::abs(a[1] - b[1]);
+    if (t <= begin || t >= end)
+      EXPECT_LT(change, 1e-12) << t;
+    else if (change > 1e-6)
+      ++changed_inside;
+  }
+  EXPECT_GT(changed_inside, 290);
+  // The ends are the first and last knot.
+  EXPECT_NEAR(evaluate_spline(knots, 0).position[1], knots.front()[1], 1e-12);
+  EXPECT_NEAR(evaluate_spline(knots, 1).position[1], knots.back()[1], 1e-12);
+}
+
+TEST(Spline, RefusesTooFewPointsAndNaN) {
+  const std::vector<Vec3> three{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  EXPECT_THROW((void)fit_spline(three, 4), ParameterError);
+  std::vector<Vec3> bad(6, Vec3{0, 0, 0});
+  for (int i = 0; i < 6; ++i)
+    bad[i][0] = i;
+  bad[3][1] = std::nan("");
+  EXPECT_THROW((void)fit_spline(bad, 4), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow::tunnel
