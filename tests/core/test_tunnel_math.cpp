@@ -161,3 +161,64 @@ TEST(Spline, RefusesTooFewPointsAndNaN) {
 
 }  // namespace
 }  // namespace burrow::tunnel
+
+#include "burrow/tunnel/cross_section.h"
+
+namespace burrow::tunnel {
+namespace {
+
+TEST(CrossSection, CircleGivesItsRadius) {
+  std::vector<Point2> circle;
+  for (int i = 0; i < 720; ++i)
+    circle.push_back({2 + 1.5 * std::cos(2 * pi * i / 720), -1 + 1.5 * std::sin(2 * pi * i / 720)});
+  const CrossSection s = planar_section(circle);
+  EXPECT_NEAR(s.radius, 1.5, 1e-4);  // the 720-gon's own mean distance
+  EXPECT_NEAR(s.centre[0], 2, 1e-12);
+  EXPECT_NEAR(s.centre[1], -1, 1e-12);
+  EXPECT_NEAR(s.eigenvalue_ratio, 1, 1e-9);
+}
+
+TEST(CrossSection, SquareGivesTheArcLengthMean) {
+  // Half-side a: by arc length along the edges the mean distance is
+  // (1/2)(√2 + ln(1 + √2)) a = 1.1478 a (not √2 a over vertices, nor a over edge middles).
+  const double a = 0.7;
+  std::vector<Point2> square{{-a, -a}, {a, -a}, {a, a}, {-a, a}, {0, 0}, {0.1, 0.3}};
+  const CrossSection s = planar_section(square);
+  EXPECT_NEAR(s.radius / a, 0.5 * (std::sqrt(2.0) + std::log(1 + std::sqrt(2.0))), 1e-6);
+  EXPECT_NEAR(s.radius / a, 1.1478, 1e-4);
+  EXPECT_EQ(convex_hull(square).size(), 4u);
+}
+
+TEST(CrossSection, FilledEllipseGivesTheSquaredAxisRatio) {
+  // Points on a fine grid inside x²/a² + y²/b² ≤ 1: covariance a²/4, b²/4.
+  const double a = 3, b = 1.2;
+  std::vector<Point2> ellipse;
+  for (int i = -300; i <= 300; ++i)
+    for (int j = -300; j <= 300; ++j) {
+      const double x = a * i / 300.0, y = b * j / 300.0;
+      if (x * x / (a * a) + y * y / (b * b) <= 1)
+        ellipse.push_back(
+            {x * std::cos(0.3) - y * std::sin(0.3), x * std::sin(0.3) + y * std::cos(0.3)});
+    }
+  EXPECT_NEAR(planar_section(ellipse).eigenvalue_ratio, (a / b) * (a / b), 0.01);
+}
+
+TEST(CrossSection, ProjectsOnlyPointsNearThePlane) {
+  // A vertical tube of radius 2 around the z axis: sections anywhere along it give 2.
+  std::vector<Vec3> tube;
+  for (int k = 0; k < 50; ++k)
+    for (int i = 0; i < 60; ++i)
+      tube.push_back(
+          {2 * std::cos(2 * pi * i / 60 + k), 2 * std::sin(2 * pi * i / 60 + k), 0.2 * k});
+  const CrossSection s = cross_section(tube, {0, 0, 5}, {0, 0, -1}, 0.25);
+  EXPECT_EQ(s.points, 180u);  // three rings within ±0.25
+  EXPECT_NEAR(s.radius, 2, 0.01);
+  EXPECT_NEAR(s.centre[0], 0, 1e-9);
+  // Tilted plane through the same tube: an ellipse, larger mean distance.
+  const CrossSection tilted = cross_section(tube, {0, 0, 5}, {0, 0.6, 0.8}, 0.25);
+  EXPECT_GT(tilted.radius, 2.0);
+  EXPECT_GT(tilted.eigenvalue_ratio, 1.3);
+}
+
+}  // namespace
+}  // namespace burrow::tunnel
