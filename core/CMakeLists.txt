@@ -32,6 +32,7 @@ add_library(burrow_core SHARED
   src/avatar/surface_mesh.cpp
   src/io/mesh_io.cpp
   src/io/grain_csv.cpp
+  src/io/removal_import.cpp
   src/tunnel/ks_test.cpp
   src/tunnel/spline.cpp
   src/tunnel/cross_section.cpp

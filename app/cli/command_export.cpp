@@ -12,6 +12,7 @@
 #include "burrow/io/lsdem_morphology.h"
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/removal_import.h"
 #include "burrow/io/vdb_export.h"
 #include "commands.h"
 #include "terminal_progress.h"
@@ -87,48 +88,76 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
 
 Command add_import_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
-      "import", "make a project from avatars made elsewhere (Caltech LS-DEM morphologies)");
+      "import",
+      "make a project from data made elsewhere: LS-DEM avatars, or removal data for tunnels");
   struct Options {
-    std::string lsdem, out;
+    std::string lsdem, removals, positions, flags, out;
     double voxel_size_mm = 0;
+    std::size_t max_frames = 0;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("--lsdem", o->lsdem, "directory with morph_1.dat, morph_2.dat, …")->required();
+  cmd->add_option("--lsdem", o->lsdem, "directory with morph_1.dat, morph_2.dat, …");
+  cmd->add_option("--removals", o->removals, "CSV id,x,y,z,removed_scan (voxels; −1 never)");
+  cmd->add_option("--positions", o->positions, "the authors' format: x y z per grain (voxels)");
+  cmd->add_option("--flags", o->flags, "the authors' format: 0/1 per grain and scan");
+  cmd->add_option("--max-frames", o->max_frames, "ignore flag columns after this many");
   cmd->add_option("--voxel-size", o->voxel_size_mm, "the files' voxel size in mm")->required();
   cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
   return {cmd, [o, &global] {
             TerminalProgress sink(global.verbosity(), CancelToken{});
             Progress progress = sink.progress();
+            const int sources = (o->lsdem.empty() ? 0 : 1) + (o->removals.empty() ? 0 : 1) +
+                                (o->positions.empty() && o->flags.empty() ? 0 : 1);
+            if (sources != 1)
+              throw ParameterError(
+                  "import: give one of --lsdem DIR, --removals FILE.csv, or --positions FILE "
+                  "--flags FILE");
+            if (!o->positions.empty() != !o->flags.empty())
+              throw ParameterError("import: --positions and --flags go together");
             if (!(o->voxel_size_mm > 0))
               throw ParameterError("import: --voxel-size " + std::to_string(o->voxel_size_mm) +
                                    " mm; expected a positive size");
+            const double voxel = o->voxel_size_mm * 1e-3;
             Project project;
-            project.name = std::filesystem::path(o->lsdem).filename().string();
-            project.avatars = io::read_lsdem_morphologies(o->lsdem, o->voxel_size_mm * 1e-3,
-                                                          progress.sub_range(0, 0.8));
-            // One grain row per avatar, with what the avatar tells.
-            GrainTable& g = project.grains;
-            g.resize(project.avatars.size());
-            const double density = project.parameters.dem.density;
-            for (std::size_t a = 0; a < project.avatars.size(); ++a) {
-              const AvatarView v = project.avatars.view(a);
-              g.id[a] = v.grain_id;
-              g.volume[a] = v.mass / density;
-              g.centroid[a] = v.center_of_mass;
-              g.principal_inertia[a] = v.principal_inertia;
-              g.orientation[a] = v.orientation;
-              g.radius[a] = v.bounding_radius;
-              g.equivalent_radius[a] = std::cbrt(3 * g.volume[a] / (4 * std::numbers::pi));
+            std::string source;
+            if (!o->lsdem.empty()) {
+              source = std::filesystem::absolute(o->lsdem).string() + " (LS-DEM morphologies)";
+              project.name = std::filesystem::path(o->lsdem).filename().string();
+              project.avatars =
+                  io::read_lsdem_morphologies(o->lsdem, voxel, progress.sub_range(0, 0.8));
+              // One grain row per avatar, with what the avatar tells.
+              GrainTable& g = project.grains;
+              g.resize(project.avatars.size());
+              const double density = project.parameters.dem.density;
+              for (std::size_t a = 0; a < project.avatars.size(); ++a) {
+                const AvatarView v = project.avatars.view(a);
+                g.id[a] = v.grain_id;
+                g.volume[a] = v.mass / density;
+                g.centroid[a] = v.center_of_mass;
+                g.principal_inertia[a] = v.principal_inertia;
+                g.orientation[a] = v.orientation;
+                g.radius[a] = v.bounding_radius;
+                g.equivalent_radius[a] = std::cbrt(3 * g.volume[a] / (4 * std::numbers::pi));
+              }
+              project.excavation.removal_frame.assign(g.size(), Excavation::never_removed);
+              project.excavation.moved.assign(g.size(), 0);
+            } else {
+              const io::RemovalData data =
+                  o->removals.empty()
+                      ? io::read_removal_flags(o->positions, o->flags, voxel, o->max_frames)
+                      : io::read_removal_csv(o->removals, voxel);
+              project = io::project_from_removals(data);
+              const std::string first = o->removals.empty() ? o->flags : o->removals;
+              project.name = std::filesystem::path(first).stem().string();
+              source = std::filesystem::absolute(first).string() + " (removal data)";
+              project.set_provenance(make_provenance("track", project.parameters, {source}));
             }
-            project.excavation.removal_frame.assign(g.size(), Excavation::never_removed);
-            project.excavation.moved.assign(g.size(), 0);
-            project.set_provenance(make_provenance(
-                "import", project.parameters,
-                {std::filesystem::absolute(o->lsdem).string() + " (LS-DEM morphologies)"}));
+            project.set_provenance(make_provenance("import", project.parameters, {source}));
             io::save_project(project, o->out, progress.sub_range(0.8, 1.0));
             sink.finish();
             if (global.verbosity() != Verbosity::quiet)
-              std::cout << "wrote " << o->out << ": " << project.avatars.size() << " avatars\n";
+              std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains, "
+                        << project.avatars.size() << " avatars\n";
             return 0;
           }};
 }

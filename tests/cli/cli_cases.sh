@@ -257,6 +257,21 @@ print("voxels labelled alike:", agree)
 assert agree > 0.97, agree
 PY
     ;;
+  real_removals)
+    # The paper's Experiment 1 removal data (tests/data/README.md).
+    data="$(cd "$(dirname "$0")/../data" && pwd)/exp1-removals.csv"
+    [ -f "$data" ] || fail "no $data"
+    "$cli" import --removals "$data" --voxel-size 0.14 --out exp1.burrow -q || fail "import"
+    "$cli" info exp1.burrow --json > exp1.json || fail "info"
+    /usr/bin/python3 - <<'PY' || fail "Experiment 1 counts"
+import json
+d = json.load(open("exp1.json"))
+assert d["grains"] == 12329 and d["removed_grains"] == 5174 and d["frames"] == 53, d
+PY
+    expect_error 1 "give one of --lsdem" "$cli" import --voxel-size 0.14 --out x.burrow -q
+    expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q
+    [ ! -e x.burrow ] || fail "x.burrow written despite the error"
+    ;;
   segment_bad_input)
     # Scans with no grains, a single grain, all solid, NaN; a voxel size of zero.
     /usr/bin/python3 - <<'PY' || fail "writing bad scans"
