@@ -36,6 +36,7 @@ add_library(burrow_core SHARED
   src/tunnel/ks_test.cpp
   src/tunnel/spline.cpp
   src/tunnel/cross_section.cpp
+  src/tunnel/tunnels.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp
   src/synth/starter_sample.cpp

@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -268,6 +268,28 @@ import json
 d = json.load(open("exp1.json"))
 assert d["grains"] == 12329 and d["removed_grains"] == 5174 and d["frames"] == 53, d
 PY
+    "$cli" tunnels --project exp1.burrow --json -q > tunnels.json || fail "tunnels"
+    "$cli" knots --project exp1.burrow --tunnel 1 --move 2 40 40 80 --json -q > knot.json || fail "knots --move"
+    "$cli" info exp1.burrow --json > exp1b.json || fail "info after tunnels"
+    /usr/bin/python3 - <<'PY' || fail "tunnels JSON"
+import json
+d = json.load(open("tunnels.json"))
+assert d["removed_grains"] == 5174 and len(d["tunnels"]) >= 1, {k: v for k, v in d.items() if k != "tunnels"}
+for t in d["tunnels"]:
+    assert t["length_mm"] > 0 and len(t["knots_mm"]) >= 4 and len(t["points"]) == 300, t["id"]
+    for p in t["points"]:
+        assert set(p) == {"s_mm", "x", "y", "z", "digging_angle_deg", "radius_mm", "aspect_ratio"}
+        assert 0 <= p["digging_angle_deg"] <= 90 and p["radius_mm"] >= 0 and p["aspect_ratio"] >= 1
+    s = [p["s_mm"] for p in t["points"]]
+    assert s[0] == 0 and abs(s[-1] - t["length_mm"]) < 1e-6 and s == sorted(s)
+    # Inside the container (about 92 mm tall, 100 mm across).
+    assert all(-5 < p["z"] < 100 for p in t["points"]), t["id"]
+k = json.load(open("knot.json"))["tunnels"][0]
+assert k["id"] == 1 and k["knots_mm"][2] == [40, 40, 80], k["knots_mm"][2]
+info = json.load(open("exp1b.json"))
+assert info["tunnels"] == len(d["tunnels"]) and "tunnels" in info["stages"], info
+PY
+    expect_error 1 "has no tunnel 99" "$cli" knots --project exp1.burrow --tunnel 99 --delete 0 -q
     expect_error 1 "give one of --lsdem" "$cli" import --voxel-size 0.14 --out x.burrow -q
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -218,6 +220,113 @@ TEST(CrossSection, ProjectsOnlyPointsNearThePlane) {
   const CrossSection tilted = cross_section(tube, {0, 0, 5}, {0, 0.6, 0.8}, 0.25);
   EXPECT_GT(tilted.radius, 2.0);
   EXPECT_GT(tilted.eigenvalue_ratio, 1.3);
+}
+
+}  // namespace
+}  // namespace burrow::tunnel
+
+#include "burrow/tunnel/tunnels.h"
+
+namespace burrow::tunnel {
+namespace {
+
+// Grains in two straight tunnels dug over five frames from the surface (z = 60 mm): one at
+// 35° below the horizontal, one vertical, far apart, each a tube of grains of radius 3 mm,
+// plus kept grains around them.
+struct Dig {
+  GrainTable grains;
+  Excavation excavation;
+};
+
+Dig two_tunnels() {
+  Dig d;
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double angle = 35 * pi / 180;
+  const Eigen::Vector3d start_a(0.010, 0.010, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d start_b(0.080, 0.080, 0.060), dir_b(0, 0, -1);
+  for (const auto& [start, dir] : {std::pair{start_a, dir_a}, std::pair{start_b, dir_b}}) {
+    for (int i = 0; i < 400; ++i) {
+      const double s = 0.040 * (i + 0.5) / 400;  // 40 mm long
+      Eigen::Vector3d off(u(rng), u(rng), u(rng));
+      off -= off.dot(dir) * dir;
+      if (off.norm() > 1)
+        off.normalize();
+      const Eigen::Vector3d p = start + s * dir + 0.003 * off;
+      centroid.push_back({p[0], p[1], p[2]});
+      frame.push_back(1 + static_cast<int>(s / 0.008));  // 8 mm per frame
+    }
+  }
+  for (int i = 0; i < 300; ++i) {  // kept grains, away from both tunnels
+    centroid.push_back({0.05 + 0.01 * u(rng), 0.05 + 0.01 * u(rng), 0.03 + 0.01 * u(rng)});
+    frame.push_back(-1);
+  }
+  d.grains.resize(centroid.size());
+  for (std::size_t r = 0; r < centroid.size(); ++r) {
+    d.grains.id[r] = static_cast<std::uint32_t>(r + 1);
+    d.grains.centroid[r] = centroid[r];
+  }
+  for (int f = 0; f <= 5; ++f) {
+    d.excavation.frame_indices.push_back(f);
+    d.excavation.frame_times_minutes.push_back(10.0 * f);
+  }
+  d.excavation.removal_frame = frame;
+  d.excavation.moved.assign(centroid.size(), 0);
+  return d;
+}
+
+TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
+  const Dig d = two_tunnels();
+  DetectionReport report;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {}, &report);
+  EXPECT_EQ(report.removed_grains, 800u);
+  ASSERT_EQ(tunnels.size(), 2u);
+  const double expected[2] = {35 * pi / 180, pi / 2};
+  for (std::size_t t = 0; t < 2; ++t) {
+    const Tunnel& tunnel = tunnels[t];
+    ASSERT_EQ(tunnel.samples.size(), 300u);
+    EXPECT_NEAR(tunnel.samples.back().arc_length, 0.040, 0.006);
+    EXPECT_GT(tunnel.samples.front().position[2], tunnel.samples.back().position[2]);  // mouth up
+    double angle = 0;
+    for (std::size_t i = 30; i < 270; ++i)
+      angle += tunnel.samples[i].digging_angle;
+    EXPECT_NEAR(angle / 240, expected[t], 3 * pi / 180) << "tunnel " << t;
+    // The hull of centroids in a tube of radius 3 mm: between 2 and 3 mm.
+    const double r = tunnel.samples[150].radius;
+    EXPECT_GT(r, 0.0018);
+    EXPECT_LT(r, 0.0031);
+    EXPECT_EQ(tunnel.surface_offsets.size(), d.excavation.frame_indices.size() + 1);
+  }
+}
+
+TEST(TunnelDetection, DoesNotDependOnRowOrder) {
+  Dig d = two_tunnels();
+  const auto first = detect_tunnels(d.grains, d.excavation, {});
+  // Reverse the rows.
+  Dig r = d;
+  const std::size_t n = d.grains.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    r.grains.id[i] = d.grains.id[n - 1 - i];
+    r.grains.centroid[i] = d.grains.centroid[n - 1 - i];
+    r.excavation.removal_frame[i] = d.excavation.removal_frame[n - 1 - i];
+  }
+  const auto second = detect_tunnels(r.grains, r.excavation, {});
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t t = 0; t < first.size(); ++t)
+    EXPECT_EQ(first[t].knots, second[t].knots);
+}
+
+TEST(TunnelDetection, AKnotEditReDerivesTheTunnel) {
+  const Dig d = two_tunnels();
+  std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
+  ASSERT_FALSE(tunnels.empty());
+  Tunnel edited = tunnels[0];
+  edited.knots[1][2] += 0.002;
+  derive_tunnel(edited, d.grains, d.excavation, {});
+  EXPECT_NE(edited.samples[20].position, tunnels[0].samples[20].position);
+  EXPECT_EQ(edited.samples.size(), 300u);
 }
 
 }  // namespace

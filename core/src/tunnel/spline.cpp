@@ -88,7 +88,7 @@ std::pair<double, double> knot_support(std::size_t knot_count, std::size_t k) {
 }
 
 std::vector<Vec3> fit_spline(std::span<const Vec3> points, std::size_t knot_count,
-                             std::optional<std::span<const double>> parameters) {
+                             std::optional<std::span<const double>> parameters, double smoothing) {
   if (knot_count < 4 || points.size() < knot_count)
     throw ParameterError("spline fit: " + std::to_string(points.size()) + " points for " +
                          std::to_string(knot_count) + " knots; expected at least as many " +
@@ -126,7 +126,21 @@ std::vector<Vec3> fit_spline(std::span<const Vec3> points, std::size_t knot_coun
     for (int d = 0; d < 3; ++d)
       P(Eigen::Index(i), d) = points[i][d];
   }
-  const Eigen::MatrixXd X = B.colPivHouseholderQr().solve(P);
+  // Optional second-difference penalty (a P-spline): keeps knots over stretches without
+  // points defined, they then interpolate their neighbours.
+  Eigen::MatrixXd X;
+  if (smoothing > 0) {
+    Eigen::MatrixXd normal = B.transpose() * B;
+    const double weight = smoothing * normal.trace() / double(knot_count);
+    const double d[3] = {1, -2, 1};
+    for (std::size_t k = 1; k + 1 < knot_count; ++k)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          normal(Eigen::Index(k) - 1 + i, Eigen::Index(k) - 1 + j) += weight * d[i] * d[j];
+    X = normal.ldlt().solve(B.transpose() * P);
+  } else {
+    X = B.colPivHouseholderQr().solve(P);
+  }
   std::vector<Vec3> knots(knot_count);
   for (std::size_t k = 0; k < knot_count; ++k)
     knots[k] = {X(Eigen::Index(k), 0), X(Eigen::Index(k), 1), X(Eigen::Index(k), 2)};

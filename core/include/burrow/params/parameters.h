@@ -49,6 +49,11 @@ struct TunnelParameters {
   std::int64_t samples = 300;                ///< spline points, uniform in arc length
   double cross_section_half_width_mm = 2.3;  ///< centroids this close to the plane count
   double surface_distance_mm = 2.8;          ///< kept grains this close are surface grains
+  double cluster_link_mm = 7;   ///< removed grains of one frame closer than this: one cluster
+  double track_link_mm = 12;    ///< a cluster this close to a tunnel's front continues it
+  double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
+  std::int64_t min_grains = 8;  ///< fewer removed grains do not make a tunnel
+  double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
   friend bool operator==(const TunnelParameters&, const TunnelParameters&) = default;
 };
 
@@ -170,6 +175,19 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"tunnel.surface_distance_mm", "mm",
                       "kept grains this close to removed ones are tunnel-surface grains", 0, inf},
         t.surface_distance_mm);
+  visit(ParameterSpec{"tunnel.cluster_link_mm", "mm",
+                      "removed grains of one frame closer than this belong to one cluster", 0, inf},
+        t.cluster_link_mm);
+  visit(ParameterSpec{"tunnel.track_link_mm", "mm",
+                      "a frame's cluster this close to a tunnel's front continues that tunnel", 0,
+                      inf},
+        t.track_link_mm);
+  visit(ParameterSpec{"tunnel.knot_spacing_mm", "mm", "about one knot per this length of tunnel",
+                      1e-3, inf},
+        t.knot_spacing_mm);
+  visit(
+      ParameterSpec{"tunnel.min_grains", "1", "fewer removed grains do not make a tunnel", 1, 1e9},
+      t.min_grains);
   auto& d = p.dem;
   visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
   visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},

@@ -28,11 +28,14 @@ struct CurvePoint {
 
 /// Least-squares knots (`knot_count` ≥ 4, ≤ points) of the spline through ordered
 /// `points`, at the parameters `parameters` (increasing, in [0, 1]) or, without them, at
-/// normalised chord length. A curve that is itself such a spline — a cubic polynomial
-/// curve sampled at parameters affine in its own — is reproduced exactly.
+/// normalised chord length. Without `smoothing` a curve that is itself such a spline — a
+/// cubic polynomial curve sampled at parameters affine in its own — is reproduced exactly;
+/// with it (relative to the normal matrix's mean diagonal) a second-difference penalty
+/// (a P-spline) smooths the curve and keeps knots over stretches without points defined.
 /// Throws ParameterError for too few points, NaN or non-increasing parameters.
 [[nodiscard]] std::vector<Vec3> fit_spline(std::span<const Vec3> points, std::size_t knot_count,
-                                           std::optional<std::span<const double>> parameters = {});
+                                           std::optional<std::span<const double>> parameters = {},
+                                           double smoothing = 0);
 
 /// The digging angle (rad) of a direction: 90° − its angle with the vertical, so a vertical
 /// tunnel digs at π/2 and a horizontal one at 0, whichever way it runs.

@@ -1,0 +1,185 @@
+// tunnels: find and measure the tunnels of a project's removal data; knots: edit them.
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "burrow/error.h"
+#include "burrow/io/project_file.h"
+#include "burrow/io/removal_import.h"
+#include "burrow/tunnel/tunnels.h"
+#include "commands.h"
+#include "terminal_progress.h"
+
+namespace burrow::cli {
+
+namespace {
+
+nlohmann::json tunnels_json(const Project& p) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Tunnel& t : p.tunnels) {
+    nlohmann::json points = nlohmann::json::array();
+    for (const TunnelSample& s : t.samples)
+      points.push_back({{"s_mm", s.arc_length * 1e3},
+                        {"x", s.position[0] * 1e3},
+                        {"y", s.position[1] * 1e3},
+                        {"z", s.position[2] * 1e3},
+                        {"digging_angle_deg", s.digging_angle * 180 / std::numbers::pi},
+                        {"radius_mm", s.radius * 1e3},
+                        {"aspect_ratio", s.aspect_ratio}});
+    nlohmann::json knots = nlohmann::json::array();
+    for (const Vec3& k : t.knots)
+      knots.push_back({k[0] * 1e3, k[1] * 1e3, k[2] * 1e3});
+    const std::size_t frames = t.surface_offsets.size() - 1;
+    list.push_back({{"id", t.id},
+                    {"length_mm", t.samples.empty() ? 0.0 : t.samples.back().arc_length * 1e3},
+                    {"knots_mm", knots},
+                    {"surface_grains_last_frame",
+                     frames > 0 ? t.surface_offsets[frames] - t.surface_offsets[frames - 1] : 0},
+                    {"points", points}});
+  }
+  return {{"tunnels", list}};
+}
+
+void print_summary(const Project& p) {
+  for (const Tunnel& t : p.tunnels) {
+    double angle = 0, radius = 0;
+    for (const TunnelSample& s : t.samples) {
+      angle += s.digging_angle;
+      radius += s.radius;
+    }
+    const double n = double(std::max<std::size_t>(1, t.samples.size()));
+    std::cout << "tunnel " << t.id << ": " << t.samples.back().arc_length * 1e3
+              << " mm, mean digging angle " << angle / n * 180 / std::numbers::pi
+              << " deg, mean radius " << radius / n * 1e3 << " mm, " << t.knots.size()
+              << " knots\n";
+  }
+}
+
+}  // namespace
+
+Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("tunnels", "find and measure the tunnels of removal data");
+  struct Options {
+    std::string project, removed, out;
+    double voxel_size_mm = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--project", o->project, "a project with removal frames (track or import)");
+  cmd->add_option("--removed", o->removed, "or: removal data as CSV id,x,y,z,removed_scan");
+  cmd->add_option("--voxel-size", o->voxel_size_mm, "voxel size in mm of --removed coordinates");
+  cmd->add_option("--out", o->out, "the project to write (default: --project itself)");
+  cmd->add_flag("--json", o->json, "print the tunnels as JSON (mm and degrees)");
+  return {
+      cmd, [o, &global] {
+        if (o->project.empty() == o->removed.empty())
+          throw ParameterError("tunnels: give --project P or --removed FILE.csv");
+        if (!o->removed.empty() && o->out.empty())
+          throw ParameterError("tunnels: --removed needs --out P.burrow");
+        if (!o->removed.empty() && !(o->voxel_size_mm > 0))
+          throw ParameterError("tunnels: --removed needs --voxel-size MM (positive)");
+        TerminalProgress sink(global.verbosity(), CancelToken{});
+        Progress progress = sink.progress();
+        const auto started = std::chrono::steady_clock::now();
+        Project p;
+        std::string input;
+        if (!o->removed.empty()) {
+          p = io::project_from_removals(io::read_removal_csv(o->removed, o->voxel_size_mm * 1e-3));
+          p.name = std::filesystem::path(o->removed).stem().string();
+          input = std::filesystem::absolute(o->removed).string() + " (removal data)";
+          p.set_provenance(make_provenance("track", p.parameters, {input}));
+        } else {
+          p = io::load_project(o->project, progress.sub_range(0, 0.3));
+          input = "stage:track";
+        }
+        progress.begin_step("finding tunnels");
+        tunnel::DetectionReport report;
+        p.tunnels = tunnel::detect_tunnels(p.grains, p.excavation, p.parameters.tunnel, &report);
+        p.set_provenance(make_provenance("tunnels", p.parameters, {input}));
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        io::save_project(p, o->out.empty() ? o->project : o->out, progress.sub_range(0.8, 1));
+        sink.finish();
+        if (o->json) {
+          nlohmann::json j = tunnels_json(p);
+          j["removed_grains"] = report.removed_grains;
+          j["clusters"] = report.clusters;
+          j["unassigned_grains"] = report.unassigned;
+          j["seconds"] = seconds;
+          std::cout << j.dump(1) << "\n";
+        } else if (global.verbosity() != Verbosity::quiet) {
+          print_summary(p);
+        }
+        return 0;
+      }};
+}
+
+Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("knots", "move, insert or delete a tunnel's spline knots");
+  struct Options {
+    std::string project;
+    int tunnel = 0;
+    std::vector<double> move, insert;
+    int remove = -1;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("--project", o->project, "the project (saved in place)")->required();
+  cmd->add_option("--tunnel", o->tunnel, "tunnel id")->required();
+  cmd->add_option("--move", o->move, "K X Y Z: move knot K (from 0) to X Y Z (mm)")->expected(4);
+  cmd->add_option("--insert", o->insert, "K X Y Z: insert a knot before knot K")->expected(4);
+  cmd->add_option("--delete", o->remove, "K: delete knot K (at least 4 remain)");
+  cmd->add_flag("--json", o->json, "print the re-derived tunnel as JSON");
+  return {cmd, [o, &global] {
+            const int edits =
+                (o->move.empty() ? 0 : 1) + (o->insert.empty() ? 0 : 1) + (o->remove >= 0 ? 1 : 0);
+            if (edits != 1)
+              throw ParameterError("knots: give one of --move, --insert, --delete");
+            Project p = io::load_project(o->project);
+            auto it = std::find_if(p.tunnels.begin(), p.tunnels.end(),
+                                   [&](const Tunnel& t) { return t.id == o->tunnel; });
+            if (it == p.tunnels.end())
+              throw ParameterError("knots: '" + o->project + "' has no tunnel " +
+                                   std::to_string(o->tunnel) + " (burrow-cli tunnels lists them)");
+            Tunnel& t = *it;
+            if (t.locked)
+              throw ParameterError("knots: tunnel " + std::to_string(t.id) + " is locked");
+            const auto& edit = o->move.empty() ? o->insert : o->move;
+            const auto n = static_cast<long>(t.knots.size());
+            const long k = static_cast<long>(o->remove >= 0 ? o->remove : std::lround(edit[0]));
+            const long limit = o->insert.empty() ? n - 1 : n;
+            if (k < 0 || k > limit || (!edit.empty() && edit[0] != std::floor(edit[0])))
+              throw ParameterError("knots: knot " + std::to_string(k) + " of tunnel " +
+                                   std::to_string(t.id) + "; expected 0.." + std::to_string(limit));
+            for (std::size_t i = 1; i < edit.size(); ++i)
+              if (!std::isfinite(edit[i]))
+                throw ParameterError("knots: coordinates must be finite (mm)");
+            const Vec3 at =
+                edit.empty() ? Vec3{} : Vec3{edit[1] * 1e-3, edit[2] * 1e-3, edit[3] * 1e-3};
+            if (!o->move.empty())
+              t.knots[static_cast<std::size_t>(k)] = at;
+            else if (!o->insert.empty())
+              t.knots.insert(t.knots.begin() + k, at);
+            else if (n <= 4)
+              throw ParameterError("knots: tunnel " + std::to_string(t.id) +
+                                   " has 4 knots, the fewest a cubic spline needs");
+            else
+              t.knots.erase(t.knots.begin() + k);
+            tunnel::derive_tunnel(t, p.grains, p.excavation, p.parameters.tunnel);
+            io::save_project(p, o->project);
+            if (o->json) {
+              Project one;
+              one.tunnels = {t};
+              std::cout << tunnels_json(one).dump(1) << "\n";
+            } else if (global.verbosity() != Verbosity::quiet) {
+              std::cout << "tunnel " << t.id << ": " << t.knots.size() << " knots, "
+                        << t.samples.back().arc_length * 1e3 << " mm\n";
+            }
+            return 0;
+          }};
+}
+
+}  // namespace burrow::cli

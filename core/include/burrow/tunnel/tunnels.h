@@ -1,0 +1,46 @@
+#pragma once
+// Stage 3: tunnels from which grains were removed when (notes/science.md §3;
+// docs/algorithms.md "Tunnel detection").
+
+#include <cstddef>
+#include <vector>
+
+#include "burrow/model/excavation.h"
+#include "burrow/model/grain_table.h"
+#include "burrow/model/tunnel.h"
+#include "burrow/params/parameters.h"
+
+namespace burrow::tunnel {
+
+/// Re-derives everything below the knots of `tunnel` (at least 4 knots): `p.samples`
+/// samples uniform in arc length with tangent and digging angle; at each, the cross section
+/// of the removed grains' initial centroids (removed by the last frame) within
+/// `p.cross_section_half_width_mm` of the normal plane and within four times that of the
+/// sample point (so that another tunnel crossing the plane does not count); and per frame
+/// of `excavation`, the tunnel-surface grains: kept grains within `p.surface_distance_mm` of
+/// a grain removed by then that lies within four half-widths of the centreline.
+void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
+                   const TunnelParameters& p);
+
+struct DetectionReport {
+  std::size_t removed_grains = 0;
+  std::size_t clusters = 0;    ///< over all frames
+  std::size_t unassigned = 0;  ///< removed grains in groups smaller than p.min_grains
+};
+
+/// Finds the tunnels: per frame, the grains removed in it are clustered (k-means with k the
+/// number of single-linkage groups at `p.cluster_link_mm`, seeded at their means); frame
+/// by frame each cluster continues the tunnel holding a grain within `p.track_link_mm` of
+/// its centroid (the nearest such tunnel) or starts a new one; tunnels of fewer than
+/// `p.min_grains` grains are dropped. A tunnel's backbone is the longest path through the
+/// minimum spanning tree of its clusters' centroids, from its higher end (its principal
+/// axis when that is shorter than a knot spacing); its grains are ordered by their projection onto
+/// the backbone, averaged in bins of that parameter (three per knot span, at least two per knot),
+/// and a smoothed spline with about one knot per `p.knot_spacing_mm` (at least 4) is fitted to the
+/// bin centres. Deterministic, and independent of the order of the grain rows.
+[[nodiscard]] std::vector<Tunnel> detect_tunnels(const GrainTable& grains,
+                                                 const Excavation& excavation,
+                                                 const TunnelParameters& p,
+                                                 DetectionReport* report = nullptr);
+
+}  // namespace burrow::tunnel

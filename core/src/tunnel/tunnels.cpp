@@ -1,0 +1,420 @@
+#include "burrow/tunnel/tunnels.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+#include "burrow/error.h"
+#include "burrow/tunnel/cross_section.h"
+#include "burrow/tunnel/spline.h"
+
+namespace burrow::tunnel {
+
+namespace {
+
+using Eigen::Vector3d;
+
+Vector3d vec(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+
+// A uniform hash grid of points for radius queries.
+class PointGrid {
+ public:
+  PointGrid(double cell) : cell_(cell) {}
+  void insert(std::size_t id, const Vector3d& p) { cells_[key(p, 0, 0, 0)].push_back({id, p}); }
+  template <typename F>
+  void near(const Vector3d& p, F&& visit) const {
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(p, dx, dy, dz));
+          if (it != cells_.end())
+            for (const auto& [id, q] : it->second)
+              visit(id, q);
+        }
+  }
+
+ private:
+  std::uint64_t key(const Vector3d& p, int dx, int dy, int dz) const {
+    const auto ix = static_cast<std::int64_t>(std::floor(p[0] / cell_)) + dx;
+    const auto iy = static_cast<std::int64_t>(std::floor(p[1] / cell_)) + dy;
+    const auto iz = static_cast<std::int64_t>(std::floor(p[2] / cell_)) + dz;
+    return (std::uint64_t(ix & 0x1FFFFF) << 42) | (std::uint64_t(iy & 0x1FFFFF) << 21) |
+           std::uint64_t(iz & 0x1FFFFF);
+  }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::pair<std::size_t, Vector3d>>> cells_;
+};
+
+std::size_t find(std::vector<std::size_t>& parent, std::size_t i) {
+  while (parent[i] != i)
+    i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+struct Cluster {
+  std::vector<std::size_t> rows;
+  Vector3d centre = Vector3d::Zero();
+};
+
+// Single-linkage groups at `link`, then Lloyd's k-means seeded at the groups' means.
+std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const GrainTable& grains,
+                                   double link) {
+  const std::size_t n = rows.size();
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  PointGrid grid(link);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3d p = vec(grains.centroid[rows[i]]);
+    grid.near(p, [&](std::size_t j, const Vector3d& q) {
+      if ((p - q).norm() <= link)
+        parent[find(parent, i)] = find(parent, j);
+    });
+    grid.insert(i, p);
+  }
+  std::vector<Vector3d> centres;
+  std::unordered_map<std::size_t, std::size_t> index_of_root;
+  std::vector<std::size_t> counts;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t r = find(parent, i);
+    auto [it, inserted] = index_of_root.try_emplace(r, centres.size());
+    if (inserted) {
+      centres.push_back(Vector3d::Zero());
+      counts.push_back(0);
+    }
+    centres[it->second] += vec(grains.centroid[rows[i]]);
+    ++counts[it->second];
+  }
+  for (std::size_t c = 0; c < centres.size(); ++c)
+    centres[c] /= double(counts[c]);
+  std::vector<std::size_t> assignment(n, 0);
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector3d p = vec(grains.centroid[rows[i]]);
+      std::size_t best = 0;
+      for (std::size_t c = 1; c < centres.size(); ++c)
+        if ((p - centres[c]).squaredNorm() < (p - centres[best]).squaredNorm())
+          best = c;
+      changed |= iteration == 0 || best != assignment[i];
+      assignment[i] = best;
+    }
+    if (!changed)
+      break;
+    std::vector<Vector3d> sum(centres.size(), Vector3d::Zero());
+    std::vector<std::size_t> count(centres.size(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      sum[assignment[i]] += vec(grains.centroid[rows[i]]);
+      ++count[assignment[i]];
+    }
+    for (std::size_t c = 0; c < centres.size(); ++c)
+      if (count[c] > 0)
+        centres[c] = sum[c] / double(count[c]);
+  }
+  std::vector<Cluster> out(centres.size());
+  for (std::size_t i = 0; i < n; ++i)
+    out[assignment[i]].rows.push_back(rows[i]);
+  std::vector<Cluster> kept;
+  for (std::size_t c = 0; c < out.size(); ++c) {
+    if (out[c].rows.empty())
+      continue;
+    out[c].centre = centres[c];
+    kept.push_back(std::move(out[c]));
+  }
+  // Largest first, ties by smallest grain id: independent of the rows' order.
+  std::sort(kept.begin(), kept.end(), [&](const Cluster& a, const Cluster& b) {
+    return a.rows.size() != b.rows.size() ? a.rows.size() > b.rows.size()
+                                          : grains.id[a.rows.front()] < grains.id[b.rows.front()];
+  });
+  return kept;
+}
+
+// Arc-length position (m) of the projection of p onto a polyline.
+double project_onto(const std::vector<Vector3d>& line, const Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity(), at = 0, walked = 0;
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Vector3d d = line[k + 1] - line[k];
+    const double length = d.norm();
+    const double t =
+        length > 0 ? std::clamp((p - line[k]).dot(d) / (length * length), 0.0, 1.0) : 0;
+    const double distance = (line[k] + t * d - p).squaredNorm();
+    if (distance < best)
+      best = distance, at = walked + t * length;
+    walked += length;
+  }
+  return at;
+}
+
+// The centreline of a cloud of cluster centres: the longest path (by length) through
+// their Euclidean minimum spanning tree, from its higher end. Side branches are dropped.
+std::vector<Vector3d> spine(const std::vector<Vector3d>& nodes) {
+  const std::size_t n = nodes.size();
+  if (n <= 2) {
+    std::vector<Vector3d> out = nodes;
+    if (n == 2 && out[1][2] > out[0][2])
+      std::swap(out[0], out[1]);
+    return out;
+  }
+  // Prim's algorithm, O(n²): n is the number of clusters (hundreds).
+  std::vector<double> best(n, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> from(n, n);
+  std::vector<char> in(n, 0);
+  std::vector<std::vector<std::pair<std::size_t, double>>> adjacent(n);
+  best[0] = 0;
+  for (std::size_t added = 0; added < n; ++added) {
+    std::size_t u = n;
+    for (std::size_t v = 0; v < n; ++v)
+      if (!in[v] && (u == n || best[v] < best[u]))
+        u = v;
+    in[u] = 1;
+    if (from[u] != n) {
+      adjacent[u].push_back({from[u], best[u]});
+      adjacent[from[u]].push_back({u, best[u]});
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      const double d = (nodes[u] - nodes[v]).norm();
+      if (!in[v] && d < best[v])
+        best[v] = d, from[v] = u;
+    }
+  }
+  // The node farthest (along the tree) from `start`, with the path back in `parent`.
+  auto farthest = [&](std::size_t start, std::vector<std::size_t>& parent) {
+    std::vector<double> distance(n, -1);
+    parent.assign(n, n);
+    std::vector<std::size_t> stack{start};
+    distance[start] = 0;
+    while (!stack.empty()) {
+      const std::size_t u = stack.back();
+      stack.pop_back();
+      for (const auto& [v, w] : adjacent[u])
+        if (distance[v] < 0) {
+          distance[v] = distance[u] + w;
+          parent[v] = u;
+          stack.push_back(v);
+        }
+    }
+    return static_cast<std::size_t>(std::max_element(distance.begin(), distance.end()) -
+                                    distance.begin());
+  };
+  std::vector<std::size_t> parent;
+  const std::size_t a = farthest(0, parent);
+  const std::size_t b = farthest(a, parent);
+  std::vector<Vector3d> path;
+  for (std::size_t v = b; v != n; v = parent[v])
+    path.push_back(nodes[v]);
+  if (path.back()[2] > path.front()[2])
+    std::reverse(path.begin(), path.end());
+  return path;
+}
+
+}  // namespace
+
+void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
+                   const TunnelParameters& p) {
+  if (tunnel.knots.size() < 4)
+    throw ParameterError("tunnel " + std::to_string(tunnel.id) + ": " +
+                         std::to_string(tunnel.knots.size()) + " knots; at least 4 expected");
+  tunnel.samples = sample_by_arc_length(tunnel.knots, static_cast<std::size_t>(p.samples));
+  const double half = p.cross_section_half_width_mm * 1e-3;
+  const double reach = 4 * half;
+  std::vector<Vec3> removed;
+  std::vector<std::size_t> removed_rows;
+  for (std::size_t r = 0; r < grains.size(); ++r)
+    if (r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0) {
+      removed.push_back(grains.centroid[r]);
+      removed_rows.push_back(r);
+    }
+  std::vector<Vec3> near;
+  for (TunnelSample& s : tunnel.samples) {
+    near.clear();
+    const Vector3d o = vec(s.position);
+    for (const Vec3& c : removed)
+      if ((vec(c) - o).norm() <= reach)
+        near.push_back(c);
+    const CrossSection section = cross_section(near, s.position, s.tangent, half);
+    s.radius = section.radius;
+    s.aspect_ratio = section.eigenvalue_ratio;
+  }
+  // Removed grains of this tunnel: within the reach of its centreline.
+  std::vector<char> of_tunnel(grains.size(), 0);
+  PointGrid sample_grid(reach);
+  for (std::size_t i = 0; i < tunnel.samples.size(); ++i)
+    sample_grid.insert(i, vec(tunnel.samples[i].position));
+  for (std::size_t k = 0; k < removed.size(); ++k) {
+    bool close = false;
+    sample_grid.near(vec(removed[k]), [&](std::size_t, const Vector3d& q) {
+      close = close || (q - vec(removed[k])).norm() <= reach;
+    });
+    of_tunnel[removed_rows[k]] = close ? 1 : 0;
+  }
+  tunnel.surface_grains.clear();
+  tunnel.surface_offsets.assign(1, 0);
+  // A grain is a surface grain from the first frame at which one of the tunnel's grains
+  // within the surface distance is gone, until it is gone itself: one neighbour query per
+  // grain, then a comparison per frame.
+  const double surface = p.surface_distance_mm * 1e-3;
+  PointGrid dug(std::max(surface, 1e-9));
+  for (std::size_t r = 0; r < grains.size(); ++r)
+    if (of_tunnel[r])
+      dug.insert(r, vec(grains.centroid[r]));
+  constexpr std::int32_t never = std::numeric_limits<std::int32_t>::max();
+  std::vector<std::int32_t> exposed(grains.size(), never);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vector3d c = vec(grains.centroid[r]);
+    dug.near(c, [&](std::size_t q, const Vector3d& x) {
+      if (q != r && (x - c).norm() <= surface)
+        exposed[r] = std::min(exposed[r], excavation.removal_frame[q]);
+    });
+  }
+  for (const std::int32_t frame : excavation.frame_indices) {
+    for (std::size_t r = 0; r < grains.size(); ++r) {
+      const std::int32_t gone = excavation.removal_frame[r];
+      if (exposed[r] <= frame && (gone < 0 || gone > frame))
+        tunnel.surface_grains.push_back(static_cast<std::uint32_t>(r));
+    }
+    tunnel.surface_offsets.push_back(tunnel.surface_grains.size());
+  }
+}
+
+std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& excavation,
+                                   const TunnelParameters& p, DetectionReport* report) {
+  if (excavation.removal_frame.size() != grains.size())
+    throw ParameterError("tunnels: " + std::to_string(excavation.removal_frame.size()) +
+                         " removal frames for " + std::to_string(grains.size()) +
+                         " grains; run burrow-cli track or import removal data first");
+  DetectionReport local;
+  DetectionReport& rep = report != nullptr ? *report : local;
+  rep = {};
+  // Rows by removal frame, each frame's rows sorted by grain id (independent of row order).
+  std::map<std::int32_t, std::vector<std::size_t>> by_frame;
+  for (std::size_t r = 0; r < grains.size(); ++r)
+    if (excavation.removal_frame[r] >= 0)
+      by_frame[excavation.removal_frame[r]].push_back(r);
+  for (auto& [frame, rows] : by_frame) {
+    std::sort(rows.begin(), rows.end(),
+              [&](std::size_t a, std::size_t b) { return grains.id[a] < grains.id[b]; });
+    rep.removed_grains += rows.size();
+  }
+  struct Track {
+    std::vector<std::size_t> rows;
+    std::vector<Vector3d> backbone;
+    PointGrid members;
+    explicit Track(double cell) : members(cell) {}
+  };
+  const double track_link = p.track_link_mm * 1e-3;
+  std::vector<Track> tracks;
+  for (const auto& [frame, rows] : by_frame) {
+    const std::vector<Cluster> clusters = cluster_frame(rows, grains, p.cluster_link_mm * 1e-3);
+    rep.clusters += clusters.size();
+    for (const Cluster& c : clusters) {
+      std::size_t best = tracks.size();
+      double best_distance = track_link;
+      for (std::size_t t = 0; t < tracks.size(); ++t)
+        tracks[t].members.near(c.centre, [&](std::size_t, const Vector3d& q) {
+          const double d = (q - c.centre).norm();
+          if (d <= best_distance)
+            best_distance = d, best = t;
+        });
+      if (best == tracks.size())
+        tracks.emplace_back(track_link);
+      Track& track = tracks[best];
+      for (const std::size_t r : c.rows) {
+        track.rows.push_back(r);
+        track.members.insert(r, vec(grains.centroid[r]));
+      }
+      track.backbone.push_back(c.centre);
+    }
+  }
+  std::vector<Tunnel> tunnels;
+  const double spacing = p.knot_spacing_mm * 1e-3;
+  for (Track& track : tracks) {
+    if (static_cast<std::int64_t>(track.rows.size()) < std::max<std::int64_t>(p.min_grains, 4)) {
+      rep.unassigned += track.rows.size();
+      continue;
+    }
+    std::vector<Vector3d> line = spine(track.backbone);
+    double length = 0;
+    for (std::size_t k = 1; k < line.size(); ++k)
+      length += (line[k] - line[k - 1]).norm();
+    if (length < spacing) {
+      // One place: the principal axis of its grains, from the higher end.
+      Vector3d mean = Vector3d::Zero();
+      for (const std::size_t r : track.rows)
+        mean += vec(grains.centroid[r]);
+      mean /= double(track.rows.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const std::size_t r : track.rows) {
+        const Vector3d d = vec(grains.centroid[r]) - mean;
+        cov += d * d.transpose();
+      }
+      Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+      if (axis[2] > 0)
+        axis = -axis;  // downwards from the mouth
+      double lo = 0, hi = 0;
+      for (const std::size_t r : track.rows) {
+        const double s = (vec(grains.centroid[r]) - mean).dot(axis);
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+      line = {mean + lo * axis, mean + hi * axis};
+      length = hi - lo;
+    }
+    if (!(length > 0))
+      continue;
+    std::vector<std::pair<double, std::size_t>> order;
+    for (const std::size_t r : track.rows)
+      order.push_back({project_onto(line, vec(grains.centroid[r])) / length, r});
+    std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first < b.first : grains.id[a.second] < grains.id[b.second];
+    });
+    std::vector<Vec3> points;
+    std::vector<double> parameters;
+    for (const auto& [t, r] : order) {
+      points.push_back(grains.centroid[r]);
+      parameters.push_back(t);
+    }
+    // Parameters must be increasing for the fit; equal ones are spread by a hair.
+    for (std::size_t i = 1; i < parameters.size(); ++i)
+      parameters[i] = std::max(parameters[i], parameters[i - 1]);
+    // The centreline through the cross sections: the grains' mean position in bins of the
+    // backbone parameter, about three bins per knot span; empty bins are skipped and the
+    // P-spline penalty bridges them.
+    const auto knots_wanted = static_cast<std::size_t>(std::llround(length / spacing)) + 1;
+    const std::size_t knot_count =
+        std::clamp<std::size_t>(knots_wanted, 4, std::max<std::size_t>(4, points.size() / 8));
+    const std::size_t bins = std::max<std::size_t>(3 * (knot_count - 3), 2 * knot_count);
+    std::vector<Vec3> centres;
+    std::vector<double> centre_parameters;
+    for (std::size_t b = 0, i = 0; b < bins; ++b) {
+      const double end = double(b + 1) / double(bins);
+      Vector3d sum = Vector3d::Zero();
+      double t_sum = 0;
+      std::size_t count = 0;
+      for (; i < points.size() && (parameters[i] < end || b + 1 == bins); ++i, ++count) {
+        sum += vec(points[i]);
+        t_sum += parameters[i];
+      }
+      if (count == 0)
+        continue;
+      sum /= double(count);
+      centres.push_back({sum[0], sum[1], sum[2]});
+      centre_parameters.push_back(t_sum / double(count));
+    }
+    if (centres.size() < knot_count)
+      continue;  // too few distinct places along it for a spline
+    Tunnel tunnel;
+    tunnel.id = static_cast<std::int32_t>(tunnels.size() + 1);
+    tunnel.knots =
+        fit_spline(centres, knot_count, std::span<const double>(centre_parameters), p.smoothing);
+    derive_tunnel(tunnel, grains, excavation, p);
+    tunnels.push_back(std::move(tunnel));
+  }
+  return tunnels;
+}
+
+}  // namespace burrow::tunnel
