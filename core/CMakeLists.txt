@@ -46,6 +46,13 @@ add_library(burrow_core SHARED
   src/analysis/evaluate.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
+if(BURROW_SANITIZE)
+  # ITK 5.2's ScanlineFilterCommon (inside SignedMaurerDistanceMap) builds a neighbourhood
+  # iterator on an empty image and offsets a null pointer: undefined behaviour in ITK's
+  # headers, harmless in practice, and not ours to fix. Only that check, only this file.
+  set_source_files_properties(src/segment/segmentation.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
+endif()
 set_target_properties(burrow_core PROPERTIES
   OUTPUT_NAME burrow-core
   VERSION ${PROJECT_VERSION}
