@@ -9,6 +9,7 @@
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/removal_import.h"
+#include "burrow/params/parameters_io.h"
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
 #include "terminal_progress.h"
@@ -63,12 +64,13 @@ void print_summary(const Project& p) {
 Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("tunnels", "find and measure the tunnels of removal data");
   struct Options {
-    std::string project, removed, out;
+    std::string project, removed, out, params;
     double voxel_size_mm = 0;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--project", o->project, "a project with removal frames (track or import)");
+  cmd->add_option("--params", o->params, "TOML parameters (tunnel.*) to use and store");
   cmd->add_option("--removed", o->removed, "or: removal data as CSV id,x,y,z,removed_scan");
   cmd->add_option("--voxel-size", o->voxel_size_mm, "voxel size in mm of --removed coordinates");
   cmd->add_option("--out", o->out, "the project to write (default: --project itself)");
@@ -95,6 +97,8 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
           p = io::load_project(o->project, progress.sub_range(0, 0.3));
           input = "stage:track";
         }
+        if (!o->params.empty())
+          p.parameters = load_parameters(o->params);
         progress.begin_step("finding tunnels");
         tunnel::DetectionReport report;
         p.tunnels = tunnel::detect_tunnels(p.grains, p.excavation, p.parameters.tunnel, &report);

@@ -5,7 +5,8 @@ foreach(case_name version help demo_and_info info_truncated info_foreign params 
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
   set_tests_properties(cli_${case_name} PROPERTIES LABELS cli TIMEOUT 120)
 endforeach()
-# Generating the tiny experiment takes ~6 s in release and several minutes under ASan.
-set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 900)
+# Generating and segmenting the tiny experiment takes ~40 s in release and about 15 minutes
+# under ASan.
+set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 1800)
 # scikit-image needs about 3.5 GB and 30 s for the tiny scan.
 set_tests_properties(cli_crosscheck_skimage PROPERTIES TIMEOUT 900 RESOURCE_LOCK memory)

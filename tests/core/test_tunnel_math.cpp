@@ -280,7 +280,11 @@ Dig two_tunnels() {
 TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
   const Dig d = two_tunnels();
   DetectionReport report;
-  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {}, &report);
+  // No sand above these tunnels: every removed grain would be the top of its column, so
+  // the surface-clearing layer is switched off here (SurfaceLayerIsClearingNotTunnel).
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p, &report);
   EXPECT_EQ(report.removed_grains, 800u);
   ASSERT_EQ(tunnels.size(), 2u);
   const double expected[2] = {35 * pi / 180, pi / 2};
@@ -301,9 +305,47 @@ TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
   }
 }
 
+TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
+  // A flat bed of kept grains with its top at z = 60 mm, a shallow scrape removed from the
+  // top 3 mm over a wide area, and a vertical tunnel below it: the scrape is clearing.
+  GrainTable g;
+  Excavation e;
+  std::vector<Vec3> c;
+  std::vector<std::int32_t> f;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      c.push_back({0.0025 * i, 0.0025 * j, 0.060});  // the top layer: scraped
+      f.push_back(1);
+      c.push_back({0.0025 * i, 0.0025 * j, 0.050});  // below: kept
+      f.push_back(-1);
+    }
+  for (int k = 0; k < 200; ++k) {  // the tunnel, under the middle
+    c.push_back({0.05 + 0.002 * std::cos(k), 0.05 + 0.002 * std::sin(k), 0.054 - 0.0002 * k});
+    f.push_back(2 + k / 50);
+  }
+  g.resize(c.size());
+  for (std::size_t r = 0; r < c.size(); ++r) {
+    g.id[r] = static_cast<std::uint32_t>(r + 1);
+    g.centroid[r] = c[r];
+  }
+  for (int k = 0; k <= 5; ++k) {
+    e.frame_indices.push_back(k);
+    e.frame_times_minutes.push_back(10.0 * k);
+  }
+  e.removal_frame = f;
+  e.moved.assign(c.size(), 0);
+  DetectionReport report;
+  const auto tunnels = detect_tunnels(g, e, {}, &report);
+  EXPECT_EQ(report.surface_clearing, 1600u);
+  ASSERT_EQ(tunnels.size(), 1u);
+  EXPECT_GT(tunnels[0].samples[150].digging_angle, 80 * pi / 180);
+}
+
 TEST(TunnelDetection, DoesNotDependOnRowOrder) {
   Dig d = two_tunnels();
-  const auto first = detect_tunnels(d.grains, d.excavation, {});
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  const auto first = detect_tunnels(d.grains, d.excavation, p);
   // Reverse the rows.
   Dig r = d;
   const std::size_t n = d.grains.size();
@@ -312,7 +354,7 @@ TEST(TunnelDetection, DoesNotDependOnRowOrder) {
     r.grains.centroid[i] = d.grains.centroid[n - 1 - i];
     r.excavation.removal_frame[i] = d.excavation.removal_frame[n - 1 - i];
   }
-  const auto second = detect_tunnels(r.grains, r.excavation, {});
+  const auto second = detect_tunnels(r.grains, r.excavation, p);
   ASSERT_EQ(first.size(), second.size());
   for (std::size_t t = 0; t < first.size(); ++t)
     EXPECT_EQ(first[t].knots, second[t].knots);
@@ -320,11 +362,13 @@ TEST(TunnelDetection, DoesNotDependOnRowOrder) {
 
 TEST(TunnelDetection, AKnotEditReDerivesTheTunnel) {
   const Dig d = two_tunnels();
-  std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
   ASSERT_FALSE(tunnels.empty());
   Tunnel edited = tunnels[0];
   edited.knots[1][2] += 0.002;
-  derive_tunnel(edited, d.grains, d.excavation, {});
+  derive_tunnel(edited, d.grains, d.excavation, p);
   EXPECT_NE(edited.samples[20].position, tunnels[0].samples[20].position);
   EXPECT_EQ(edited.samples.size(), 300u);
 }

@@ -291,14 +291,41 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   DetectionReport& rep = report != nullptr ? *report : local;
   rep = {};
   // Rows by removal frame, each frame's rows sorted by grain id (independent of row order).
+  // The sand's initial surface: the highest centroid within the layer depth horizontally.
+  const double layer = p.surface_layer_mm * 1e-3;
+  std::vector<char> clearing(grains.size(), 0);
+  if (layer > 0) {
+    PointGrid columns(layer);
+    for (std::size_t r = 0; r < grains.size(); ++r) {
+      const Vec3& c = grains.centroid[r];
+      columns.insert(r, {c[0], c[1], 0});
+    }
+    for (std::size_t r = 0; r < grains.size(); ++r) {
+      if (excavation.removal_frame[r] < 0)
+        continue;
+      const Vec3& c = grains.centroid[r];
+      double top = c[2];
+      columns.near({c[0], c[1], 0}, [&](std::size_t q, const Vector3d& x) {
+        if (std::hypot(x[0] - c[0], x[1] - c[1]) <= layer)
+          top = std::max(top, grains.centroid[q][2]);
+      });
+      clearing[r] = c[2] > top - layer ? 1 : 0;
+    }
+  }
   std::map<std::int32_t, std::vector<std::size_t>> by_frame;
-  for (std::size_t r = 0; r < grains.size(); ++r)
-    if (excavation.removal_frame[r] >= 0)
-      by_frame[excavation.removal_frame[r]].push_back(r);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    if (excavation.removal_frame[r] < 0)
+      continue;
+    ++rep.removed_grains;
+    if (clearing[r]) {
+      ++rep.surface_clearing;
+      continue;
+    }
+    by_frame[excavation.removal_frame[r]].push_back(r);
+  }
   for (auto& [frame, rows] : by_frame) {
     std::sort(rows.begin(), rows.end(),
               [&](std::size_t a, std::size_t b) { return grains.id[a] < grains.id[b]; });
-    rep.removed_grains += rows.size();
   }
   struct Track {
     std::vector<std::size_t> rows;

@@ -54,6 +54,7 @@ struct TunnelParameters {
   double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
   std::int64_t min_grains = 8;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
+  double surface_layer_mm = 3;  ///< removed grains this close to the sand surface: clearing
   friend bool operator==(const TunnelParameters&, const TunnelParameters&) = default;
 };
 
@@ -188,6 +189,16 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(
       ParameterSpec{"tunnel.min_grains", "1", "fewer removed grains do not make a tunnel", 1, 1e9},
       t.min_grains);
+  visit(ParameterSpec{"tunnel.smoothing", "1",
+                      "second-difference penalty of the centreline fit, relative to the data "
+                      "(0 = plain least squares)",
+                      0, 1e6},
+        t.smoothing);
+  visit(ParameterSpec{"tunnel.surface_layer_mm", "mm",
+                      "removed grains this close below the sand surface are surface clearing, "
+                      "not tunnels (0 = none)",
+                      0, inf},
+        t.surface_layer_mm);
   auto& d = p.dem;
   visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
   visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},

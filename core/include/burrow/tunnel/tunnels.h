@@ -24,11 +24,15 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
 
 struct DetectionReport {
   std::size_t removed_grains = 0;
-  std::size_t clusters = 0;    ///< over all frames
-  std::size_t unassigned = 0;  ///< removed grains in groups smaller than p.min_grains
+  std::size_t clusters = 0;          ///< over all frames
+  std::size_t unassigned = 0;        ///< removed grains in groups smaller than p.min_grains
+  std::size_t surface_clearing = 0;  ///< removed from the top layer: not tunnels
 };
 
-/// Finds the tunnels: per frame, the grains removed in it are clustered (k-means with k the
+/// Finds the tunnels. Removed grains within `p.surface_layer_mm` of the sand's initial
+/// surface (the highest grain centroid, removed or kept, within that distance
+/// horizontally) are surface clearing, not tunnels, and are left out (0 keeps them). Then
+/// per frame, the grains removed in it are clustered (k-means with k the
 /// number of single-linkage groups at `p.cluster_link_mm`, seeded at their means); frame
 /// by frame each cluster continues the tunnel holding a grain within `p.track_link_mm` of
 /// its centroid (the nearest such tunnel) or starts a new one; tunnels of fewer than
