@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
 
 #include "burrow/error.h"
 #include "burrow/params/parameters_io.h"
@@ -98,6 +101,35 @@ TEST(Parameters, SaveAndLoadFile) {
   EXPECT_EQ(load_parameters(path), p);
   std::filesystem::remove(path);
   EXPECT_THROW((void)load_parameters(path), FileError);
+}
+
+}  // namespace
+}  // namespace burrow
+
+namespace burrow {
+namespace {
+
+// The parameter table of docs/algorithms.md and visit_parameters must name the same keys:
+// a field left out of the visitor (so neither TOML nor the app would see it) or a key left
+// out of the docs fails here.
+TEST(Parameters, EveryParameterIsDocumentedAndEveryDocumentedKeyExists) {
+  std::ifstream docs(BURROW_SOURCE_DIR "/docs/algorithms.md");
+  ASSERT_TRUE(docs) << "docs/algorithms.md not found";
+  std::set<std::string> documented;
+  std::string line;
+  while (std::getline(docs, line)) {
+    if (line.rfind("| `", 0) != 0)
+      continue;
+    const auto end = line.find('`', 3);
+    const std::string key = line.substr(3, end - 3);
+    if (key.find('.') != std::string::npos || key == "seed")
+      documented.insert(key);
+  }
+  std::set<std::string> visited;
+  Parameters p;
+  visit_parameters(
+      p, [&](const ParameterSpec& spec, auto&) { visited.insert(std::string(spec.key)); });
+  EXPECT_EQ(visited, documented);
 }
 
 }  // namespace
