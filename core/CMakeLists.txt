@@ -33,6 +33,7 @@ add_library(burrow_core SHARED
   src/io/mesh_io.cpp
   src/io/grain_csv.cpp
   src/io/removal_import.cpp
+  src/io/tunnel_export.cpp
   src/tunnel/ks_test.cpp
   src/tunnel/spline.cpp
   src/tunnel/cross_section.cpp

@@ -13,6 +13,7 @@
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/removal_import.h"
+#include "burrow/io/tunnel_export.h"
 #include "burrow/io/vdb_export.h"
 #include "commands.h"
 #include "terminal_progress.h"
@@ -23,7 +24,7 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
       "export", "export a project's grains, contacts and avatars (CSV, STL, VTP, VDB, LS-DEM)");
   struct Options {
-    std::string project, csv, contacts, stl, vtp, vdb, lsdem;
+    std::string project, csv, contacts, stl, vtp, vdb, lsdem, tunnels_dir, knots;
     double voxel_size_mm = 0;
     int mesh_stride = 2;
   };
@@ -39,51 +40,60 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--vdb", o->vdb, "avatars as OpenVDB level sets, one grid per grain");
   cmd->add_option("--lsdem", o->lsdem, "a directory of Caltech LS-DEM morphology files");
+  cmd->add_option("--tunnels-csv", o->tunnels_dir, "a directory of tunnel_<id>.csv (mm, degrees)");
+  cmd->add_option("--knots-json", o->knots, "every tunnel's knots (mm) as JSON");
   cmd->add_option("--voxel-size", o->voxel_size_mm,
                   "voxel size in mm for --lsdem (default: the reference scan's)");
-  return {cmd, [o, &global] {
-            if (o->csv.empty() && o->contacts.empty() && o->stl.empty() && o->vtp.empty() &&
-                o->vdb.empty() && o->lsdem.empty()) {
-              throw ParameterError(
-                  "export: nothing to write; give --grains-csv, --contacts-csv, --stl, --vtp, "
-                  "--vdb or --lsdem");
-            }
-            TerminalProgress sink(global.verbosity(), CancelToken{});
-            Progress progress = sink.progress();
-            const Project p = io::load_project(o->project, progress.sub_range(0, 0.2));
-            if (p.grains.size() == 0) {
-              throw FileError("'" + o->project + "': has no grains (run burrow-cli segment first)");
-            }
-            const bool wants_avatars =
-                !o->stl.empty() || !o->vtp.empty() || !o->vdb.empty() || !o->lsdem.empty();
-            if (wants_avatars && p.avatars.size() == 0) {
-              throw FileError("'" + o->project +
-                              "': has no avatars (run burrow-cli segment without --no-avatars)");
-            }
-            if (!o->csv.empty())
-              io::write_file_atomically(o->csv, io::grains_csv(p));
-            if (!o->contacts.empty())
-              io::write_file_atomically(o->contacts, io::contacts_csv(p.contacts));
-            if (!o->stl.empty() || !o->vtp.empty()) {
-              progress.begin_step("meshing avatar surfaces");
-              const avatar::TriangleMesh mesh = avatar::avatar_surfaces(p.avatars, o->mesh_stride);
-              if (!o->stl.empty())
-                io::write_stl(mesh, o->stl);
-              if (!o->vtp.empty())
-                io::write_vtp(mesh, o->vtp);
-            }
-            if (!o->vdb.empty())
-              io::write_vdb(p.avatars, o->vdb, progress.sub_range(0.4, 0.7));
-            if (!o->lsdem.empty()) {
-              double voxel = o->voxel_size_mm * 1e-3;
-              if (o->voxel_size_mm == 0 && !p.scans.empty())
-                voxel = p.scans.front().volume.spacing[0];
-              io::write_lsdem_morphologies(p.avatars, o->lsdem, voxel,
-                                           progress.sub_range(0.7, 1.0));
-            }
-            sink.finish();
-            return 0;
-          }};
+  return {
+      cmd, [o, &global] {
+        if (o->csv.empty() && o->contacts.empty() && o->stl.empty() && o->vtp.empty() &&
+            o->vdb.empty() && o->lsdem.empty() && o->tunnels_dir.empty() && o->knots.empty()) {
+          throw ParameterError(
+              "export: nothing to write; give --grains-csv, --contacts-csv, --stl, --vtp, "
+              "--vdb, --lsdem, --tunnels-csv or --knots-json");
+        }
+        TerminalProgress sink(global.verbosity(), CancelToken{});
+        Progress progress = sink.progress();
+        const Project p = io::load_project(o->project, progress.sub_range(0, 0.2));
+        const bool wants_tunnels = !o->tunnels_dir.empty() || !o->knots.empty();
+        if (wants_tunnels && p.tunnels.empty())
+          throw FileError("'" + o->project + "': has no tunnels (run burrow-cli tunnels first)");
+        if (!o->tunnels_dir.empty())
+          io::write_tunnel_csvs(p.tunnels, o->tunnels_dir);
+        if (!o->knots.empty())
+          io::write_file_atomically(o->knots, io::knots_json(p.tunnels));
+        if (p.grains.size() == 0) {
+          throw FileError("'" + o->project + "': has no grains (run burrow-cli segment first)");
+        }
+        const bool wants_avatars =
+            !o->stl.empty() || !o->vtp.empty() || !o->vdb.empty() || !o->lsdem.empty();
+        if (wants_avatars && p.avatars.size() == 0) {
+          throw FileError("'" + o->project +
+                          "': has no avatars (run burrow-cli segment without --no-avatars)");
+        }
+        if (!o->csv.empty())
+          io::write_file_atomically(o->csv, io::grains_csv(p));
+        if (!o->contacts.empty())
+          io::write_file_atomically(o->contacts, io::contacts_csv(p.contacts));
+        if (!o->stl.empty() || !o->vtp.empty()) {
+          progress.begin_step("meshing avatar surfaces");
+          const avatar::TriangleMesh mesh = avatar::avatar_surfaces(p.avatars, o->mesh_stride);
+          if (!o->stl.empty())
+            io::write_stl(mesh, o->stl);
+          if (!o->vtp.empty())
+            io::write_vtp(mesh, o->vtp);
+        }
+        if (!o->vdb.empty())
+          io::write_vdb(p.avatars, o->vdb, progress.sub_range(0.4, 0.7));
+        if (!o->lsdem.empty()) {
+          double voxel = o->voxel_size_mm * 1e-3;
+          if (o->voxel_size_mm == 0 && !p.scans.empty())
+            voxel = p.scans.front().volume.spacing[0];
+          io::write_lsdem_morphologies(p.avatars, o->lsdem, voxel, progress.sub_range(0.7, 1.0));
+        }
+        sink.finish();
+        return 0;
+      }};
 }
 
 Command add_import_command(CLI::App& app, const GlobalOptions& global) {

@@ -290,6 +290,15 @@ info = json.load(open("exp1b.json"))
 assert info["tunnels"] == len(d["tunnels"]) and "tunnels" in info["stages"], info
 PY
     expect_error 1 "has no tunnel 99" "$cli" knots --project exp1.burrow --tunnel 99 --delete 0 -q
+    "$cli" export --project exp1.burrow --tunnels-csv tunnel-tables --knots-json knots.json -q || fail "export tunnels"
+    /usr/bin/python3 - <<'PY' || fail "tunnel exports"
+import csv, json
+k = json.load(open("knots.json"))["tunnels"]
+assert k[0]["id"] == 1 and k[0]["knots_mm"][2] == [40, 40, 80], k[0]
+rows = list(csv.DictReader(open("tunnel-tables/tunnel_1.csv")))
+assert len(rows) == 300 and float(rows[0]["s_mm"]) == 0, len(rows)
+assert set(rows[0]) == {"s_mm", "x_mm", "y_mm", "z_mm", "digging_angle_deg", "radius_mm", "aspect_ratio"}
+PY
     expect_error 1 "give one of --lsdem" "$cli" import --voxel-size 0.14 --out x.burrow -q
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
