@@ -74,10 +74,11 @@ void reinitialise(LevelSetGrid& grid, std::vector<float>& scratch) {
   const auto [nx, ny, nz] = grid.dims;
   const std::size_t count = grid.phi.size();
   assert(static_cast<std::int64_t>(count) == nx * ny * nz);
-  // Per sample: closest surface point (cell coordinates) and squared distance (cells²).
-  scratch.assign(4 * count, 0.0f);
+  // Per sample: closest point (3), squared distance (1) and its refinement (1).
+  scratch.assign(5 * count, 0.0f);
   float* cp = scratch.data();
   float* d2 = scratch.data() + 3 * count;
+  float* refined = scratch.data() + 4 * count;
   constexpr float far = std::numeric_limits<float>::infinity();
   std::fill(d2, d2 + count, far);
   const float* phi = grid.phi.data();
@@ -206,7 +207,7 @@ void reinitialise(LevelSetGrid& grid, std::vector<float>& scratch) {
                       f.gradient[2] * f.gradient[2];
     return f.inside && std::abs(f.phi) <= 1e-3 * std::sqrt(g2);
   };
-  std::vector<float> refined(d2, d2 + count);
+  std::copy(d2, d2 + count, refined);
   for (std::int64_t k = 0; k < nz; ++k) {
     for (std::int64_t j = 0; j < ny; ++j) {
       for (std::int64_t i = 0; i < nx; ++i) {
@@ -242,7 +243,7 @@ void reinitialise(LevelSetGrid& grid, std::vector<float>& scratch) {
   }
 
   const double h = grid.spacing;
-  d2 = refined.data();
+  d2 = refined;
   for (std::size_t at = 0; at < count; ++at) {
     const double distance = std::sqrt(double(d2[at])) * h;
     grid.phi[at] = static_cast<float>(inside_solid(grid.phi[at]) ? -distance : distance);
