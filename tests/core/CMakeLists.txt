@@ -14,7 +14,7 @@ add_executable(burrow_core_tests
 )
 target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
                                                 HDF5::HDF5 Eigen3::Eigen TIFF::TIFF
-                                                OpenVDB::openvdb)
+                                                OpenVDB::openvdb TBB::tbb)
 target_compile_definitions(burrow_core_tests PRIVATE BURROW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(burrow_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 

@@ -2,6 +2,7 @@
 // inertia (docs/algorithms.md "Avatars" states the bounds).
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -337,6 +338,14 @@ TEST(Avatar, ResultDoesNotDependOnTheThreadCountOrOrder) {
   EXPECT_EQ(x.mass, y.mass);
   EXPECT_TRUE(std::equal(x.phi.begin(), x.phi.end(), y.phi.begin(), y.phi.end()));
   EXPECT_TRUE(std::equal(x.nodes.begin(), x.nodes.end(), y.nodes.begin(), y.nodes.end()));
+  // And on one thread, the same bits as on all.
+  avatar::AvatarBuild serial;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    serial = build(labels);
+  }
+  EXPECT_EQ(serial.avatars, both.avatars);
+  EXPECT_EQ(serial.surface_area, both.surface_area);
 }
 
 TEST(Avatar, RefusesLabelsThatAreNotUint32) {
