@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <iostream>
-#include <numbers>
 #include <sstream>
 
 #include "burrow/avatar/surface_mesh.h"
@@ -132,25 +131,9 @@ Command add_import_command(CLI::App& app, const GlobalOptions& global) {
             std::string source;
             if (!o->lsdem.empty()) {
               source = std::filesystem::absolute(o->lsdem).string() + " (LS-DEM morphologies)";
+              project = io::project_from_avatars(
+                  io::read_lsdem_morphologies(o->lsdem, voxel, progress.sub_range(0, 0.8)));
               project.name = std::filesystem::path(o->lsdem).filename().string();
-              project.avatars =
-                  io::read_lsdem_morphologies(o->lsdem, voxel, progress.sub_range(0, 0.8));
-              // One grain row per avatar, with what the avatar tells.
-              GrainTable& g = project.grains;
-              g.resize(project.avatars.size());
-              const double density = project.parameters.dem.density;
-              for (std::size_t a = 0; a < project.avatars.size(); ++a) {
-                const AvatarView v = project.avatars.view(a);
-                g.id[a] = v.grain_id;
-                g.volume[a] = v.mass / density;
-                g.centroid[a] = v.center_of_mass;
-                g.principal_inertia[a] = v.principal_inertia;
-                g.orientation[a] = v.orientation;
-                g.radius[a] = v.bounding_radius;
-                g.equivalent_radius[a] = std::cbrt(3 * g.volume[a] / (4 * std::numbers::pi));
-              }
-              project.excavation.removal_frame.assign(g.size(), Excavation::never_removed);
-              project.excavation.moved.assign(g.size(), 0);
             } else {
               const io::RemovalData data =
                   o->removals.empty()

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -282,6 +283,27 @@ AvatarSet read_lsdem_morphologies(const std::filesystem::path& directory, double
   }
   progress.update(1.0);
   return set;
+}
+
+Project project_from_avatars(AvatarSet avatars) {
+  Project project;
+  project.avatars = std::move(avatars);
+  GrainTable& g = project.grains;
+  g.resize(project.avatars.size());
+  const double density = project.parameters.dem.density;
+  for (std::size_t a = 0; a < project.avatars.size(); ++a) {
+    const AvatarView v = project.avatars.view(a);
+    g.id[a] = v.grain_id;
+    g.volume[a] = v.mass / density;
+    g.centroid[a] = v.center_of_mass;
+    g.principal_inertia[a] = v.principal_inertia;
+    g.orientation[a] = v.orientation;
+    g.radius[a] = v.bounding_radius;
+    g.equivalent_radius[a] = std::cbrt(3 * g.volume[a] / (4 * std::numbers::pi));
+  }
+  project.excavation.removal_frame.assign(g.size(), Excavation::never_removed);
+  project.excavation.moved.assign(g.size(), 0);
+  return project;
 }
 
 }  // namespace burrow::io

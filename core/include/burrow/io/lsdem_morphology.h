@@ -19,6 +19,7 @@
 #include <filesystem>
 
 #include "burrow/model/avatar.h"
+#include "burrow/model/project.h"
 #include "burrow/progress.h"
 
 namespace burrow::io {
@@ -38,5 +39,10 @@ void write_lsdem_morphologies(const AvatarSet& avatars, const std::filesystem::p
 /// (counts that disagree, non-numbers, NaN, non-positive mass or dimensions).
 [[nodiscard]] AvatarSet read_lsdem_morphologies(const std::filesystem::path& directory,
                                                 double voxel_size, Progress progress = {});
+
+/// A project of imported avatars: one grain row per avatar with what the avatar tells (id,
+/// volume = mass / density (default density), centre of mass, principal inertia and
+/// orientation, bounding radius as the radius, equivalent radius), nothing removed.
+[[nodiscard]] Project project_from_avatars(AvatarSet avatars);
 
 }  // namespace burrow::io
