@@ -22,6 +22,7 @@ struct NormalisationParameters {
 struct SegmentationParameters {
   double h_maxima_voxels = 1.5;         ///< h of the h-maxima markers on the distance map
   std::int64_t min_grain_voxels = 200;  ///< smaller labels are specks and are removed
+  // Non-local means (not built yet: these two are read and stored but have no effect).
   std::int64_t denoise_patch_radius_voxels = 1;
   std::int64_t denoise_search_radius_voxels = 3;
   friend bool operator==(const SegmentationParameters&, const SegmentationParameters&) = default;
