@@ -12,9 +12,12 @@ find_package(TBB REQUIRED)
 # Debian ships OpenVDB's find module (and the modules it needs) in its own folder.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
-# Only the modules segmentation uses; ITK stays inside core/src/segment/segmentation.cpp.
+# Only the modules segmentation and registration use; ITK stays inside
+# core/src/segment/segmentation.cpp and core/src/track/registration.cpp.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKDistanceMap ITKMathematicalMorphology
-                                        ITKWatersheds ITKConnectedComponents ITKLabelMap)
+                                        ITKWatersheds ITKConnectedComponents ITKLabelMap
+                                        ITKRegistrationMethodsv4 ITKMetricsv4 ITKOptimizersv4
+                                        ITKTransform)
 
 if(BURROW_BUILD_UI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)

@@ -45,6 +45,11 @@ add_library(burrow_core SHARED
   src/synth/granular_sample.cpp
   src/synth/experiment.cpp
   src/analysis/evaluate.cpp
+  src/track/reference_model.cpp
+  src/track/frame_image.cpp
+  src/track/registration.cpp
+  src/track/removal_detection.cpp
+  src/track/track_stage.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)

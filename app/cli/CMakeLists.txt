@@ -8,6 +8,7 @@ add_executable(burrow-cli
   command_evaluate.cpp
   command_segment.cpp
   command_export.cpp
+  command_track.cpp
   command_tunnels.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11

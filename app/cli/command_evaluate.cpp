@@ -86,6 +86,7 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
                                {"segmentation", nullptr},
                                {"grains", nullptr},
                                {"removal", nullptr},
+                               {"registration", nullptr},
                                {"tunnels", nullptr}};
             if (!o->labels.empty()) {
               TerminalProgress sink(global.verbosity(), CancelToken{});
@@ -99,6 +100,13 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
               if (project.provenance_of("track") != nullptr) {
                 out["removal"] =
                     to_json(analysis::evaluate_removal(project.grains, project.excavation, truth));
+                const analysis::RegistrationMetrics r =
+                    analysis::evaluate_registration(project.scans, truth);
+                if (r.frames > 0)
+                  out["registration"] = {{"frames", r.frames},
+                                         {"mean_error_voxels", r.mean_error_voxels},
+                                         {"max_error_voxels", r.max_error_voxels},
+                                         {"error_voxels", r.error_voxels}};
               }
               if (project.provenance_of("tunnels") != nullptr) {
                 out["tunnels"] = to_json(analysis::evaluate_tunnels(project.tunnels, truth,

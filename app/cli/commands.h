@@ -37,6 +37,7 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global);
 Command add_segment_command(CLI::App& app, const GlobalOptions& global);
 Command add_export_command(CLI::App& app, const GlobalOptions& global);
 Command add_import_command(CLI::App& app, const GlobalOptions& global);
+Command add_track_command(CLI::App& app, const GlobalOptions& global);
 Command add_tunnels_command(CLI::App& app, const GlobalOptions& global);
 Command add_knots_command(CLI::App& app, const GlobalOptions& global);
 

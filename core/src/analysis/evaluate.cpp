@@ -1,5 +1,6 @@
 #include "burrow/analysis/evaluate.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -217,6 +218,48 @@ RemovalMetrics evaluate_removal(const GrainTable& grains, const Excavation& exca
   m.off_by_one_fraction = double(off_by_one) / removed;
   m.missed_fraction = double(missed) / removed;
   m.false_removal_fraction = kept > 0 ? double(m.false_removals) / double(kept) : 0;
+  return m;
+}
+
+RegistrationMetrics evaluate_registration(const std::vector<Scan>& scans,
+                                          const synth::ExperimentTruth& truth) {
+  RegistrationMetrics m;
+  const auto apply = [](const RigidTransform& t, const Vec3& x) {
+    const Eigen::Quaterniond q(t.rotation[0], t.rotation[1], t.rotation[2], t.rotation[3]);
+    return Eigen::Vector3d(q.normalized() * Eigen::Vector3d(x[0], x[1], x[2]) +
+                           Eigen::Vector3d(t.translation[0], t.translation[1], t.translation[2]));
+  };
+  for (const Scan& scan : scans) {
+    if (scan.role != ScanRole::frame)
+      continue;
+    const auto it =
+        std::find(truth.frame_indices.begin(), truth.frame_indices.end(), scan.frame_index);
+    const auto k = static_cast<std::size_t>(it - truth.frame_indices.begin());
+    if (it == truth.frame_indices.end() || k >= truth.frame_to_reference.size() ||
+        truth.grains.size() == 0)
+      continue;
+    // Both transforms map frame coordinates to the reference; compare them at the grains
+    // (expressed in the frame through the true transform's inverse).
+    const RigidTransform& true_t = truth.frame_to_reference[k];
+    const Eigen::Quaterniond tq(true_t.rotation[0], true_t.rotation[1], true_t.rotation[2],
+                                true_t.rotation[3]);
+    double sum = 0;
+    for (const Vec3& c : truth.grains.centroid) {
+      const Eigen::Vector3d x_frame =
+          tq.normalized().conjugate() *
+          (Eigen::Vector3d(c[0], c[1], c[2]) -
+           Eigen::Vector3d(true_t.translation[0], true_t.translation[1], true_t.translation[2]));
+      const Vec3 xf{x_frame.x(), x_frame.y(), x_frame.z()};
+      sum += (apply(scan.to_reference, xf) - apply(true_t, xf)).squaredNorm();
+    }
+    const double error = std::sqrt(sum / double(truth.grains.size())) / truth.lr_voxel;
+    m.error_voxels.push_back(error);
+    m.max_error_voxels = std::max(m.max_error_voxels, error);
+    m.mean_error_voxels += error;
+    ++m.frames;
+  }
+  if (m.frames > 0)
+    m.mean_error_voxels /= double(m.frames);
   return m;
 }
 

@@ -51,6 +51,18 @@ struct RemovalMetrics {
                                               const Excavation& excavation,
                                               const synth::ExperimentTruth& truth);
 
+/// The frames' registrations against the truth's: per frame matched by index, the RMS
+/// over the truth grains' centroids of the distance between where the two transforms put
+/// them, in low-resolution voxels.
+struct RegistrationMetrics {
+  std::size_t frames = 0;  ///< frames present in both
+  double mean_error_voxels = 0, max_error_voxels = 0;
+  std::vector<double> error_voxels;  ///< per matched frame, in frame order
+};
+
+[[nodiscard]] RegistrationMetrics evaluate_registration(const std::vector<Scan>& scans,
+                                                        const synth::ExperimentTruth& truth);
+
 /// Grains and avatars of a project against the truth's grains (matched by nearest
 /// centroid within half the truth radius). Volumes are compared with the truth labels'
 /// voxel volumes, centres with their centroids, bounding radii with the truth's

@@ -43,6 +43,7 @@ struct RemovalParameters {
   double grey_threshold = 128;           ///< removed when the mean core grey falls below
   std::int64_t core_erosion_voxels = 1;  ///< erosion of the grain before averaging
   bool confirm_next_frame = false;       ///< require the next frame to agree
+  double frame_interval_minutes = 10;    ///< time between frames (the paper's scans)
   friend bool operator==(const RemovalParameters&, const RemovalParameters&) = default;
 };
 
@@ -167,6 +168,9 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"removal.confirm_next_frame", "",
                       "require the next frame to confirm a removal"},
         r.confirm_next_frame);
+  visit(ParameterSpec{"removal.frame_interval_minutes", "min",
+                      "time between two frames of the series, for frame times", 0, inf},
+        r.frame_interval_minutes);
   auto& t = p.tunnel;
   visit(ParameterSpec{"tunnel.samples", "1", "points along each spline, uniform in arc length", 2,
                       100'000},
