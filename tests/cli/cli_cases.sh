@@ -220,6 +220,35 @@ assert imp["avatars"] == seg["avatars"] and imp["grains"] == seg["avatars"], imp
 with h5py.File("imported.burrow") as p:
     assert np.allclose(p["avatars/mass_kg"][:], mass, rtol=1e-7)
 PY
+    # track: the frames against the segmented grains; then the same series with a gap.
+    "$cli" track --project seg.burrow --frames exp/frames --out tracked.burrow --json -q > track.json || fail "track"
+    "$cli" evaluate --truth exp/truth.h5 --project tracked.burrow --json eval5.json -q || fail "evaluate track"
+    mkdir -p gap && cp exp/frames/frame-001.tif exp/frames/frame-003.tif exp/frames/frame-004.tif gap/
+    "$cli" track --project seg.burrow --frames 'gap/frame-*.tif' --out gap.burrow --json -q > gap.json || fail "track with a gap"
+    /usr/bin/python3 - <<'PY' || fail "removal detection"
+import json, h5py, numpy as np
+t = json.load(open("track.json"))
+assert [f["index"] for f in t["frames"]] == [1, 2, 3, 4] and t["missing_frames"] == [], t
+for f in t["frames"]:
+    assert f["correlation"] > 0.7 and f["residual_voxels"] < 0.3, f
+    assert f["pore_grey"] < f["solid_grey"], f
+e = json.load(open("eval5.json"))
+r, reg = e["removal"], e["registration"]
+assert r["truth_removed"] > 0 and r["exact_fraction"] >= 0.99 and r["false_removal_fraction"] <= 0.002, r
+assert reg["frames"] == 4 and reg["max_error_voxels"] < 0.25, reg
+g = json.load(open("gap.json"))
+assert g["missing_frames"] == [2] and [f["index"] for f in g["frames"]] == [1, 3, 4], g
+with h5py.File("tracked.burrow") as a, h5py.File("gap.burrow") as b:
+    full, gap = a["excavation/removal_frame"][:], b["excavation/removal_frame"][:]
+    assert list(b["excavation/frame_indices"][:]) == [1, 3, 4]
+# Without frame 2, what went at 2 is first seen gone at 3; nothing else changes.
+assert (gap == np.where(full == 2, 3, full)).all(), (full, gap)
+PY
+    expect_error 1 "no frame files" "$cli" track --project seg.burrow --frames 'exp/frames/none-*.tif'
+    mkdir -p bad && printf 'II*\0garbage' > bad/frame-001.tif
+    expect_error 1 "frame-001.tif" "$cli" track --project seg.burrow --frames bad --out bad.burrow -q
+    [ ! -e bad.burrow ] || fail "bad.burrow written despite the error"
+    expect_error 1 "voxel-size 0.*positive" "$cli" track --project seg.burrow --frames exp/frames --voxel-size 0 --out none.burrow -q
     expect_error 1 "voxel size 0" "$cli" segment --scan exp/scan-hr.tif --voxel-size 0 --out x.burrow
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5

@@ -15,8 +15,8 @@ namespace burrow::track {
 
 struct RegistrationOptions {
   int levels = 3;                         ///< pyramid levels, each half the resolution of the next
-  std::size_t points_per_level = 60'000;  ///< fixed sample points per level
-  int iterations_per_level = 60;
+  std::size_t points_per_level = 20'000;  ///< fixed sample points per level
+  int iterations_per_level = 40;
 };
 
 struct RegistrationResult {
