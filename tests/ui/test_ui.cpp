@@ -26,7 +26,9 @@
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/synth/experiment.h"
 #include "burrow/synth/starter_sample.h"
+#include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
 #include "burrow/ui/vtk_view.h"
@@ -314,6 +316,52 @@ class UiTest : public QObject {
     QCOMPARE(errors.count(), 1);
     QVERIFY(errors.front().at(0).toString().contains("empty.tif"));
     QCOMPARE(window.project()->grains.size(), std::size_t{1});
+  }
+
+  void tracking_and_tunnels_are_undoable_worker_jobs() {
+    // A 60-grain synthetic experiment; the project holds the truth's grains (as spheres).
+    QTemporaryDir dir;
+    burrow::synth::ExperimentOptions options = burrow::synth::experiment_preset("tiny");
+    options.grains = 60;
+    const std::filesystem::path exp = dir.filePath("exp").toStdString();
+    burrow::synth::write_experiment(options, exp);
+    const burrow::synth::ExperimentTruth truth = burrow::synth::read_truth(exp / "truth.h5");
+    burrow::Project project;
+    project.name = "tracked";
+    project.grains = truth.grains;
+    MainWindow window;
+    window.set_interactive(false);
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    window.set_project(project, {});
+    window.track_frames(QString::fromStdString((exp / "frames").string()), 0);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QVERIFY(window.project()->provenance_of("track") != nullptr);
+    QCOMPARE(window.project()->excavation.removal_frame, truth.removal_frame);
+    QCOMPARE(window.project()->scans.size(), std::size_t{4});  // the four frames
+    window.find_tunnels();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    // The app's tunnels are what the core gives for the same removals (60 grains make few).
+    QVERIFY(window.project()->provenance_of("tunnels") != nullptr);
+    QCOMPARE(window.project()->tunnels.size(),
+             burrow::tunnel::detect_tunnels(window.project()->grains, window.project()->excavation,
+                                            window.project()->parameters.tunnel)
+                 .size());
+    QCOMPARE(window.undo_stack()->count(), 2);
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->provenance_of("tunnels") == nullptr);
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->provenance_of("track") == nullptr);
+    QVERIFY(window.project()->scans.empty());
+    window.undo_stack()->redo();
+    QCOMPARE(window.project()->excavation.removal_frame, truth.removal_frame);
+    // Frames that are not there: an error naming the folder, the project unchanged.
+    window.track_frames(dir.filePath("nothing"), 0);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 1);
+    QVERIFY(errors.front().at(0).toString().contains("nothing"));
+    QCOMPARE(window.project()->excavation.removal_frame, truth.removal_frame);
   }
 };
 

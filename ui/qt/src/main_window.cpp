@@ -33,6 +33,8 @@
 #include "burrow/io/volume_io.h"
 #include "burrow/scene/project_scene.h"
 #include "burrow/segment/grain_stage.h"
+#include "burrow/track/track_stage.h"
+#include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/vtk_view.h"
 #include "burrow/version.h"
@@ -59,6 +61,20 @@ class RenameProjectCommand : public QUndoCommand {
   MainWindow* window_;
   QString before_;
   QString after_;
+};
+
+/// A stage's result as an edit: the whole project before and after (shared, not copied).
+class ReplaceProjectCommand : public QUndoCommand {
+ public:
+  ReplaceProjectCommand(MainWindow* window, const QString& text, std::shared_ptr<Project> before,
+                        std::shared_ptr<Project> after)
+      : QUndoCommand(text), window_(window), before_(std::move(before)), after_(std::move(after)) {}
+  void undo() override { window_->apply_project(before_); }
+  void redo() override { window_->apply_project(after_); }
+
+ private:
+  MainWindow* window_;
+  std::shared_ptr<Project> before_, after_;
 };
 
 MainWindow::MainWindow(QWidget* parent)
@@ -178,6 +194,22 @@ void MainWindow::build_menus() {
     }
   });
 
+  QMenu* analysis = menuBar()->addMenu(tr("&Analysis"));
+  analysis->setObjectName("analysisMenu");
+  analysis->addAction(tr("&Track Frames…"), this, [this] {
+    const QString folder =
+        QFileDialog::getExistingDirectory(this, tr("Folder of low-resolution frames"));
+    if (folder.isEmpty())
+      return;
+    bool ok = false;
+    const double voxel = QInputDialog::getDouble(
+        this, tr("Voxel size"), tr("Frame voxel size in mm (0: from the files' metadata):"), 0, 0,
+        100, 4, &ok);
+    if (ok)
+      track_frames(folder, voxel);
+  });
+  analysis->addAction(tr("Find T&unnels"), this, [this] { find_tunnels(); });
+
   QMenu* view = menuBar()->addMenu(tr("&View"));
   view->setObjectName("viewMenu");
   QAction* reset = view->addAction(tr("&Reset Camera"), this, [this] { view_->reset_camera(); });
@@ -296,6 +328,60 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
         undo_->clear();
         refresh_title();
       });
+}
+
+void MainWindow::track_frames(const QString& frames, double voxel_size_mm) {
+  std::shared_ptr<Project> before = project_;
+  auto after = std::make_shared<Project>();
+  const std::string pattern = frames.toStdString();
+  jobs_->start(
+      tr("Tracking %1").arg(QFileInfo(frames).fileName()),
+      [before, after, pattern, voxel_size_mm](Progress progress) {
+        const track::FrameSeries series = track::find_frames(pattern);
+        track::TrackOptions options;
+        if (voxel_size_mm > 0)
+          options.voxel_size_mm = voxel_size_mm;
+        track::TrackResult result =
+            track::run_track_stage(*before, series, before->parameters, options, progress);
+        *after = *before;
+        track::apply_track_result(*after, std::move(result), before->parameters);
+      },
+      [this, before, after] {
+        undo_->push(new ReplaceProjectCommand(this, tr("Track frames"), before, after));
+      });
+}
+
+void MainWindow::find_tunnels() {
+  std::shared_ptr<Project> before = project_;
+  auto after = std::make_shared<Project>();
+  jobs_->start(
+      tr("Finding tunnels"),
+      [before, after](Progress progress) {
+        if (before->provenance_of("track") == nullptr)
+          throw ParameterError(
+              "the project has no removal data: track frames (or import removals) first");
+        progress.begin_step("finding tunnels");
+        *after = *before;
+        after->tunnels =
+            tunnel::detect_tunnels(after->grains, after->excavation, after->parameters.tunnel);
+        after->set_provenance(make_provenance("tunnels", after->parameters, {"stage:track"}));
+        progress.update(1.0);
+      },
+      [this, before, after] {
+        undo_->push(new ReplaceProjectCommand(this, tr("Find tunnels"), before, after));
+      });
+}
+
+void MainWindow::apply_project(std::shared_ptr<Project> project) {
+  project_ = std::move(project);
+  scene_->show(*project_);
+  if (container_action_ != nullptr && scene_->container_actor() != nullptr) {
+    scene_->container_actor()->SetVisibility(container_action_->isChecked());
+  }
+  view_->request_render();
+  refresh_views();
+  refresh_title();
+  Q_EMIT project_changed();
 }
 
 void MainWindow::export_project(ExportFormat format, const QString& path) {

@@ -39,6 +39,12 @@ class MainWindow : public QMainWindow {
   /// Runs stage 1 (segment::run_grain_stage) on a scan on the worker thread and shows the
   /// result as a new, unsaved project. `voxel_size_mm` ≤ 0 takes the file's metadata.
   void segment_scan(const QString& scan_path, double voxel_size_mm);
+  /// Runs stage 2 (track::run_track_stage) on the frames in a folder or matching a pattern
+  /// on the worker thread; the result replaces the project's removals as one undoable
+  /// edit. `voxel_size_mm` ≤ 0 takes the frames' metadata.
+  void track_frames(const QString& frames, double voxel_size_mm);
+  /// Runs stage 3 (tunnel::detect_tunnels) on the worker thread; one undoable edit.
+  void find_tunnels();
   /// What File ▸ Export writes; runs on the worker thread.
   enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
   void export_project(ExportFormat format, const QString& path);
@@ -79,6 +85,9 @@ class MainWindow : public QMainWindow {
   void report_error(const QString& message);
   void on_job_finished(const QString& name, bool ok, bool cancelled, const QString& message);
   void apply_name(const QString& name);
+  friend class ReplaceProjectCommand;
+  /// Shows `project` in place of the current one, keeping the file path.
+  void apply_project(std::shared_ptr<Project> project);
 
   std::shared_ptr<Project> project_;
   QString path_;
