@@ -107,7 +107,7 @@ TEST(Track, ReferenceModelOfSpheresHasTheirCoresAndPores) {
     const double n = double(m.core_offset[r + 1] - m.core_offset[r]);
     EXPECT_NEAR(n, expected, 0.05 * expected);
     for (std::size_t p = m.core_offset[r]; p < m.core_offset[r + 1]; ++p) {
-      const auto& x = m.core_points[p];
+      const auto x = m.point(m.core_points[p]);
       const double d =
           std::hypot(x[0] - g.centroid[r][0], x[1] - g.centroid[r][1], x[2] - g.centroid[r][2]);
       ASSERT_LT(d, sphere_radius - voxel + 1e-9);
@@ -127,13 +127,15 @@ TEST(Track, RegistrationRecoversAKnownMisalignment) {
   const FrameImage frame = render(g, all, truth, 1.1, 7);
   const RegistrationOptions options;
   const ReferencePyramid pyramid = make_reference_pyramid(m, options);
-  const RegistrationResult r = register_frame(pyramid, frame, RigidTransform{}, options, "test");
+  FramePyramid scratch;
+  const RegistrationResult r =
+      register_frame(pyramid, frame, RigidTransform{}, options, "test", scratch);
   EXPECT_LT(rms_error_voxels(g, r.frame_to_reference, truth), 0.1);
   EXPECT_GT(rms_error_voxels(g, RigidTransform{}, truth), 1.0);  // there was something to find
   EXPECT_GT(r.correlation, 0.8);
   // Deterministic: the same inputs give the same transform, bit for bit.
   const RegistrationResult again =
-      register_frame(pyramid, frame, RigidTransform{}, options, "test");
+      register_frame(pyramid, frame, RigidTransform{}, options, "test", scratch);
   EXPECT_EQ(again.frame_to_reference, r.frame_to_reference);
 }
 

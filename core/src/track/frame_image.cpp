@@ -1,37 +1,74 @@
 #include "burrow/track/frame_image.h"
 
-#include <tbb/parallel_for.h>
-
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstring>
+#include <span>
 
 #include "burrow/error.h"
 #include "burrow/io/volume_io.h"
 
 namespace burrow::track {
 
+namespace {
+
+template <typename T>
+void convert_slice(std::span<const std::byte> bytes, float* out) {
+  const std::size_t n = bytes.size() / sizeof(T);
+  for (std::size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
+    out[i] = static_cast<float>(v);
+  }
+}
+
+}  // namespace
+
 FrameImage load_frame_image(const std::filesystem::path& path,
                             std::optional<double> voxel_size_mm) {
+  FrameImage image;
+  load_frame_image(path, voxel_size_mm, image);
+  return image;
+}
+
+void load_frame_image(const std::filesystem::path& path, std::optional<double> voxel_size_mm,
+                      FrameImage& image) {
   io::ReadOptions options;
   options.voxel_size_mm = voxel_size_mm;
-  const Volume volume = io::read_volume(path, options);
-  const Vec3& s = volume.spacing;
+  const std::unique_ptr<io::VolumeReader> reader = io::open_volume(path, options);
+  const io::VolumeInfo& info = reader->info();
+  if (!info.spacing)
+    throw ParameterError("'" + path.string() +
+                         "': the file does not say its voxel size; give it (--voxel-size MM)");
+  const Vec3& s = *info.spacing;
   if (std::abs(s[0] - s[1]) > 1e-6 * s[0] || std::abs(s[0] - s[2]) > 1e-6 * s[0])
     throw ParameterError("'" + path.string() + "': voxels of " + std::to_string(s[0] * 1e3) +
                          " × " + std::to_string(s[1] * 1e3) + " × " + std::to_string(s[2] * 1e3) +
                          " mm; expected cubic voxels");
-  FrameImage image;
-  image.dims = volume.dims;
+  image.dims = info.dims;
   image.spacing = s[0];
-  image.origin = volume.origin;
-  image.grey.resize(static_cast<std::size_t>(volume.voxel_count()));
-  tbb::parallel_for(
-      std::size_t{0}, image.grey.size(), std::size_t{1} << 16, [&](std::size_t begin) {
-        const std::size_t end = std::min(image.grey.size(), begin + (std::size_t{1} << 16));
-        for (std::size_t i = begin; i < end; ++i)
-          image.grey[i] = static_cast<float>(volume.value(i));
-      });
-  return image;
+  image.origin = info.origin;
+  const auto plane = static_cast<std::size_t>(info.dims[0] * info.dims[1]);
+  image.grey.resize(plane * static_cast<std::size_t>(info.dims[2]));
+  std::vector<std::byte> slice(info.slice_bytes());
+  for (std::int64_t z = 0; z < info.dims[2]; ++z) {
+    reader->read_slice(z, slice);
+    float* out = image.grey.data() + static_cast<std::size_t>(z) * plane;
+    switch (info.type) {
+      case VoxelType::uint8:
+        convert_slice<std::uint8_t>(slice, out);
+        break;
+      case VoxelType::uint16:
+        convert_slice<std::uint16_t>(slice, out);
+        break;
+      case VoxelType::float32:
+        convert_slice<float>(slice, out);
+        break;
+      case VoxelType::uint32:
+        convert_slice<std::uint32_t>(slice, out);
+        break;
+    }
+  }
 }
 
 FrameSampler::FrameSampler(const FrameImage& image, const RigidTransform& frame_to_reference)

@@ -142,6 +142,10 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
     lattice.origin[a] = first;
     lattice.dims[a] = static_cast<std::int64_t>(std::ceil((hi[a] + near + h - first) / h)) + 1;
   }
+  for (int a = 0; a < 3; ++a)
+    if (lattice.dims[a] > 65535)
+      throw ParameterError("reference model: " + std::to_string(lattice.dims[a]) +
+                           " frame voxels across the sample; expected at most 65,535");
   const std::int64_t plane = lattice.dims[0] * lattice.dims[1];
   model.nearest_phi.assign(static_cast<std::size_t>(lattice.count()), static_cast<float>(near));
 
@@ -184,12 +188,17 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
   // Cores: the lattice points at least core_erosion inside the grain. A grain too small
   // for that keeps the points half as deep, then any inside point, then its centre.
   progress.begin_step("collecting grain cores");
-  std::vector<std::vector<std::array<float, 3>>> cores(shapes.size());
+  using Packed = ReferenceModel::PackedPoint;
+  std::vector<std::vector<Packed>> cores(shapes.size());
   std::vector<std::uint8_t> thin(shapes.size(), 0);
+  const auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    return Packed{static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j),
+                  static_cast<std::uint16_t>(k)};
+  };
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, shapes.size(), 64),
       [&](const tbb::blocked_range<std::size_t>& range) {
-        std::vector<std::pair<float, std::array<float, 3>>> candidates;
+        std::vector<std::pair<float, Packed>> candidates;
         for (std::size_t r = range.begin(); r != range.end(); ++r) {
           const GrainShape& s = shapes[r];
           const Box b = lattice_box(lattice, s.center, s.bounding_radius + h);
@@ -200,7 +209,7 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
                 const auto x = lattice.point(i, j, k);
                 const double phi = s.phi({x[0], x[1], x[2]});
                 if (phi < 0)
-                  candidates.push_back({static_cast<float>(phi), x});
+                  candidates.push_back({static_cast<float>(phi), pack(i, j, k)});
               }
           for (const double depth : {options.core_erosion, 0.5 * options.core_erosion, 0.0}) {
             for (const auto& [phi, x] : candidates)
@@ -211,15 +220,25 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
             cores[r].clear();
             thin[r] = 1;
           }
-          if (cores[r].empty())
-            cores[r].push_back({static_cast<float>(s.center.x()), static_cast<float>(s.center.y()),
-                                static_cast<float>(s.center.z())});
+          if (cores[r].empty()) {
+            // The lattice point nearest the centre (inside the lattice by construction).
+            Index3 c{};
+            for (int a = 0; a < 3; ++a)
+              c[a] = std::clamp<std::int64_t>(std::llround((s.center[a] - lattice.origin[a]) / h),
+                                              0, lattice.dims[a] - 1);
+            cores[r].push_back(pack(c[0], c[1], c[2]));
+          }
         }
       });
+  std::size_t total = 0;
+  for (const auto& c : cores)
+    total += c.size();
+  model.core_points.reserve(total);
   for (std::size_t r = 0; r < shapes.size(); ++r) {
     model.core_points.insert(model.core_points.end(), cores[r].begin(), cores[r].end());
     model.core_offset.push_back(model.core_points.size());
     model.grains_with_thin_core += thin[r];
+    std::vector<Packed>().swap(cores[r]);
   }
   progress.update(0.8);
 

@@ -23,39 +23,47 @@ using Metric = itk::CorrelationImageToImageMetricv4<Image, Image>;
 using Optimizer = itk::RegularStepGradientDescentOptimizerv4<double>;
 using Scales = itk::RegistrationParameterScalesFromPhysicalShift<Metric>;
 
-// Averages 2 × 2 × 2 blocks (partial blocks at the far edges average what they have).
-// The new point (i, j, k) sits at the centre of its block.
-Lattice half_lattice(const Lattice& l) {
-  Lattice h;
-  h.spacing = 2 * l.spacing;
+// The lattice of `factor` × `factor` × `factor` block averages of `l`: each point at the
+// centre of its block.
+Lattice block_lattice(const Lattice& l, int factor) {
+  Lattice b;
+  b.spacing = factor * l.spacing;
   for (int a = 0; a < 3; ++a) {
-    h.dims[a] = (l.dims[a] + 1) / 2;
-    h.origin[a] = l.origin[a] + 0.5 * l.spacing;
+    b.dims[a] = (l.dims[a] + factor - 1) / factor;
+    b.origin[a] = l.origin[a] + 0.5 * (factor - 1) * l.spacing;
   }
-  return h;
+  return b;
 }
 
-std::vector<float> half_image(const std::vector<float>& v, const Index3& n) {
-  const Index3 m{(n[0] + 1) / 2, (n[1] + 1) / 2, (n[2] + 1) / 2};
-  std::vector<float> out(static_cast<std::size_t>(m[0] * m[1] * m[2]));
+// Block averages of value(p) over the points of `n` (partial blocks at the far edges
+// average what they have), into `out`, whose buffer is reused.
+template <typename Value>
+void block_average(const Index3& n, int factor, Value value, std::vector<float>& out) {
+  const Index3 m{(n[0] + factor - 1) / factor, (n[1] + factor - 1) / factor,
+                 (n[2] + factor - 1) / factor};
+  out.resize(static_cast<std::size_t>(m[0] * m[1] * m[2]));
   tbb::parallel_for(std::int64_t{0}, m[2], [&](std::int64_t k) {
     for (std::int64_t j = 0; j < m[1]; ++j)
       for (std::int64_t i = 0; i < m[0]; ++i) {
         double sum = 0;
         int count = 0;
-        for (std::int64_t dz = 0; dz < 2; ++dz)
-          for (std::int64_t dy = 0; dy < 2; ++dy)
-            for (std::int64_t dx = 0; dx < 2; ++dx) {
-              const std::int64_t x = 2 * i + dx, y = 2 * j + dy, z = 2 * k + dz;
-              if (x < n[0] && y < n[1] && z < n[2]) {
-                sum += v[static_cast<std::size_t>(x + n[0] * (y + n[1] * z))];
-                ++count;
-              }
+        for (std::int64_t z = factor * k; z < std::min(n[2], factor * (k + 1)); ++z)
+          for (std::int64_t y = factor * j; y < std::min(n[1], factor * (j + 1)); ++y)
+            for (std::int64_t x = factor * i; x < std::min(n[0], factor * (i + 1)); ++x) {
+              sum += value(static_cast<std::size_t>(x + n[0] * (y + n[1] * z)));
+              ++count;
             }
         out[static_cast<std::size_t>(i + m[0] * (j + m[1] * k))] = static_cast<float>(sum / count);
       }
   });
-  return out;
+}
+
+std::vector<int> block_factors(const RegistrationOptions& options) {
+  std::vector<int> factors;  // coarsest first
+  const int finest = std::max(1, options.finest_block);
+  for (int l = std::max(1, options.levels) - 1; l >= 0; --l)
+    factors.push_back(finest << l);
+  return factors;
 }
 
 // An ITK image that views `values` without copying them (ITK only reads it).
@@ -80,67 +88,74 @@ Image::Pointer view_image(const std::vector<float>& values, const Index3& dims, 
 
 ReferencePyramid make_reference_pyramid(const ReferenceModel& model,
                                         const RegistrationOptions& options) {
-  const int levels = std::max(1, options.levels);
-  std::vector<ReferencePyramid::Level> fine_first(static_cast<std::size_t>(levels));
-  std::vector<float> near(model.nearest_phi.size());
-  fine_first[0].lattice = model.lattice;
-  fine_first[0].solid.resize(model.nearest_phi.size());
-  for (std::size_t p = 0; p < near.size(); ++p) {
-    fine_first[0].solid[p] = model.solid(p);
-    near[p] = model.nearest_phi[p] < static_cast<float>(model.near_distance) ? 1.0f : 0.0f;
-  }
-  std::vector<std::vector<float>> near_levels{near};
-  for (int l = 1; l < levels; ++l) {
-    const auto& finer = fine_first[static_cast<std::size_t>(l - 1)];
-    fine_first[static_cast<std::size_t>(l)].lattice = half_lattice(finer.lattice);
-    fine_first[static_cast<std::size_t>(l)].solid = half_image(finer.solid, finer.lattice.dims);
-    near_levels.push_back(half_image(near_levels.back(), finer.lattice.dims));
-  }
-  // Sample points: the lattice points in the sample, thinned with an even stride.
-  for (int l = 0; l < levels; ++l) {
-    auto& level = fine_first[static_cast<std::size_t>(l)];
-    const std::vector<float>& mask = near_levels[static_cast<std::size_t>(l)];
-    const std::size_t inside = static_cast<std::size_t>(
-        std::count_if(mask.begin(), mask.end(), [](float m) { return m > 0.5f; }));
-    const std::size_t stride =
-        std::max<std::size_t>(1, inside / std::max<std::size_t>(1, options.points_per_level));
-    std::size_t seen = 0;
+  ReferencePyramid pyramid;
+  const Lattice& fine = model.lattice;
+  const auto near = static_cast<float>(model.near_distance);
+  for (const int factor : block_factors(options)) {
+    ReferencePyramid::Level level;
+    level.lattice = block_lattice(fine, factor);
+    block_average(
+        fine.dims, factor, [&](std::size_t p) { return model.solid(p); }, level.solid);
+    // Sample points: the level's points whose block centre lies in the sample, thinned with
+    // an even stride.
     const Lattice& t = level.lattice;
+    const auto in_sample = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
+      const std::int64_t x = std::min(fine.dims[0] - 1, factor * i + factor / 2);
+      const std::int64_t y = std::min(fine.dims[1] - 1, factor * j + factor / 2);
+      const std::int64_t z = std::min(fine.dims[2] - 1, factor * k + factor / 2);
+      return model
+                 .nearest_phi[static_cast<std::size_t>(x + fine.dims[0] * (y + fine.dims[1] * z))] <
+             near;
+    };
+    std::size_t inside = 0;
     for (std::int64_t k = 0; k < t.dims[2]; ++k)
       for (std::int64_t j = 0; j < t.dims[1]; ++j)
         for (std::int64_t i = 0; i < t.dims[0]; ++i)
-          if (mask[static_cast<std::size_t>(i + t.dims[0] * (j + t.dims[1] * k))] > 0.5f &&
-              seen++ % stride == 0)
+          inside += in_sample(i, j, k) ? 1 : 0;
+    const std::size_t stride =
+        std::max<std::size_t>(1, inside / std::max<std::size_t>(1, options.points_per_level));
+    std::size_t seen = 0;
+    for (std::int64_t k = 0; k < t.dims[2]; ++k)
+      for (std::int64_t j = 0; j < t.dims[1]; ++j)
+        for (std::int64_t i = 0; i < t.dims[0]; ++i)
+          if (in_sample(i, j, k) && seen++ % stride == 0)
             level.sample_points.push_back({t.origin[0] + double(i) * t.spacing,
                                            t.origin[1] + double(j) * t.spacing,
                                            t.origin[2] + double(k) * t.spacing});
+    pyramid.levels.push_back(std::move(level));
   }
-  ReferencePyramid pyramid;
-  pyramid.levels.assign(std::make_move_iterator(fine_first.rbegin()),
-                        std::make_move_iterator(fine_first.rend()));
   return pyramid;
 }
 
 RegistrationResult register_frame(const ReferencePyramid& reference, const FrameImage& frame,
                                   const RigidTransform& initial, const RegistrationOptions& options,
-                                  const std::string& frame_name, Progress progress) {
+                                  const std::string& frame_name, FramePyramid& scratch,
+                                  Progress progress) {
   progress.begin_step("registering " + frame_name);
-  const std::size_t levels = reference.levels.size();
-  // The frame's pyramid, finest first.
-  std::vector<std::vector<float>> frame_levels;
-  std::vector<Index3> frame_dims{frame.dims};
-  std::vector<double> frame_spacing{frame.spacing};
-  std::vector<Vec3> frame_origin{frame.origin};
-  for (std::size_t l = 1; l < levels; ++l) {
-    const std::vector<float>& finer = l == 1 ? frame.grey : frame_levels.back();
-    frame_levels.push_back(half_image(finer, frame_dims.back()));
-    const Index3& n = frame_dims.back();
-    frame_dims.push_back({(n[0] + 1) / 2, (n[1] + 1) / 2, (n[2] + 1) / 2});
-    Vec3 o = frame_origin.back();
-    for (double& c : o)
-      c += 0.5 * frame_spacing.back();
-    frame_origin.push_back(o);
-    frame_spacing.push_back(2 * frame_spacing.back());
+  const std::vector<int> factors = block_factors(options);
+  const std::size_t levels = factors.size();
+  if (reference.levels.size() != levels)
+    throw ParameterError("registration: the reference pyramid has " +
+                         std::to_string(reference.levels.size()) + " levels; the options ask for " +
+                         std::to_string(levels));
+  // The frame's pyramid, in the reused scratch (level 1 of a 1-block level is the frame).
+  scratch.levels.resize(levels);
+  std::vector<Index3> frame_dims(levels);
+  std::vector<double> frame_spacing(levels);
+  std::vector<Vec3> frame_origin(levels);
+  for (std::size_t l = 0; l < levels; ++l) {
+    const int factor = factors[l];
+    Lattice source;
+    source.dims = frame.dims;
+    source.spacing = frame.spacing;
+    source.origin = frame.origin;
+    const Lattice b = block_lattice(source, factor);
+    frame_dims[l] = b.dims;
+    frame_spacing[l] = b.spacing;
+    frame_origin[l] = b.origin;
+    if (factor > 1)
+      block_average(
+          frame.dims, factor, [&](std::size_t p) { return frame.grey[p]; }, scratch.levels[l]);
   }
 
   // ITK's transform maps reference (fixed) points to frame (moving) points: the inverse
@@ -180,12 +195,9 @@ RegistrationResult register_frame(const ReferencePyramid& reference, const Frame
     for (std::size_t l = 0; l < levels; ++l) {
       progress.check_cancelled();
       const auto& ref = reference.levels[l];
-      const std::size_t frame_level = levels - 1 - l;  // frame_levels are finest first
-      const std::vector<float>& moving_values =
-          frame_level == 0 ? frame.grey : frame_levels[frame_level - 1];
+      const std::vector<float>& moving_values = factors[l] > 1 ? scratch.levels[l] : frame.grey;
       auto fixed = view_image(ref.solid, ref.lattice.dims, ref.lattice.spacing, ref.lattice.origin);
-      auto moving = view_image(moving_values, frame_dims[frame_level], frame_spacing[frame_level],
-                               frame_origin[frame_level]);
+      auto moving = view_image(moving_values, frame_dims[l], frame_spacing[l], frame_origin[l]);
       auto points = Metric::FixedSampledPointSetType::New();
       points->Initialize();
       for (std::size_t p = 0; p < ref.sample_points.size(); ++p) {

@@ -36,7 +36,7 @@ std::vector<float> core_means(const ReferenceModel& model, const FrameSampler& f
                         const std::size_t begin = model.core_offset[r],
                                           end = model.core_offset[r + 1];
                         for (std::size_t p = begin; p < end; ++p) {
-                          const float g = frame.at(model.core_points[p]);
+                          const float g = frame.at(model.point(model.core_points[p]));
                           if (!std::isnan(g)) {
                             sum += g;
                             ++inside;

@@ -137,6 +137,8 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
   std::vector<std::vector<float>> normalised;
   std::vector<std::int32_t> indices;
   RigidTransform initial;
+  FrameImage image;  // reused with its pyramid: one frame's memory for the whole series
+  FramePyramid frame_pyramid;
   const std::size_t count = series.frames.size();
   for (std::size_t f = 0; f < count; ++f) {
     const auto frame_start = std::chrono::steady_clock::now();
@@ -146,14 +148,15 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     p.begin_step("frame " + std::to_string(file.index) + " (" + std::to_string(f + 1) + " of " +
                  std::to_string(count) + ")");
     p.check_cancelled();
-    const FrameImage image = load_frame_image(file.path, options.voxel_size_mm);
+    load_frame_image(file.path, options.voxel_size_mm, image);
     if (std::abs(image.spacing - voxel) > 1e-6 * voxel)
       throw FileError("'" + file.path.string() + "': voxels of " +
                       std::to_string(image.spacing * 1e3) + " mm; expected " +
                       std::to_string(voxel * 1e3) + " mm like the first frame");
     p.update(0.2);
-    const RegistrationResult registration = register_frame(
-        pyramid, image, initial, options.registration, file.path.string(), p.sub_range(0.2, 0.8));
+    const RegistrationResult registration =
+        register_frame(pyramid, image, initial, options.registration, file.path.string(),
+                       frame_pyramid, p.sub_range(0.2, 0.8));
     // Frames drift slowly: the next registration starts where this one ended, unless it
     // looks doubtful.
     initial = registration.correlation > 0.5 ? registration.frame_to_reference : RigidTransform{};

@@ -29,6 +29,10 @@ struct FrameImage {
 /// and none is given, or when its voxels are not cubes.
 [[nodiscard]] FrameImage load_frame_image(const std::filesystem::path& path,
                                           std::optional<double> voxel_size_mm = {});
+/// The same, streaming slice by slice into `image`, whose buffer is reused: a series of
+/// frames of one size then costs no fresh allocation (and no page zeroing) per frame.
+void load_frame_image(const std::filesystem::path& path, std::optional<double> voxel_size_mm,
+                      FrameImage& image);
 
 /// Frame voxel coordinates (fractional: 0 is the centre of voxel 0).
 using VoxelPoint = std::array<double, 3>;

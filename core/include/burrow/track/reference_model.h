@@ -36,10 +36,16 @@ struct ReferenceModel {
   /// inside a grain, clamped above at `near_distance`.
   std::vector<float> nearest_phi;
   double near_distance = 0;  ///< m
+  /// Lattice indices (i, j, k), packed: 6 bytes where a world point would take 12, which
+  /// at 60,000 grains of 1,400 core points each is half a gigabyte saved.
+  using PackedPoint = std::array<std::uint16_t, 3>;
   /// Per grain row r: the lattice points of its core (the grain eroded by the core
-  /// erosion), world m, in core_points[core_offset[r] .. core_offset[r + 1]).
+  /// erosion), in core_points[core_offset[r] .. core_offset[r + 1]).
   std::vector<std::uint64_t> core_offset{0};
-  std::vector<std::array<float, 3>> core_points;
+  std::vector<PackedPoint> core_points;
+  [[nodiscard]] std::array<float, 3> point(const PackedPoint& p) const {
+    return lattice.point(p[0], p[1], p[2]);
+  }
   /// Lattice points in the pores: at least 1.5 spacings outside every grain and within
   /// near_distance of one (and inside the container when it is known), thinned evenly.
   std::vector<std::array<float, 3>> pore_points;

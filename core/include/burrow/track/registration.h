@@ -14,7 +14,12 @@
 namespace burrow::track {
 
 struct RegistrationOptions {
-  int levels = 3;                         ///< pyramid levels, each half the resolution of the next
+  /// Pyramid levels, each half the resolution of the next. The coarsest (blocks of 8 at
+  /// the defaults, about a grain) sees the sample's shape rather than its grains, which
+  /// keeps the optimiser out of the local optima one grain spacing apart; the finest, at
+  /// full resolution, takes the error to a small fraction of a voxel.
+  int levels = 4;
+  int finest_block = 1;  ///< the finest level averages blocks of this many voxels a side
   std::size_t points_per_level = 20'000;  ///< fixed sample points per level
   int iterations_per_level = 40;
 };
@@ -39,12 +44,21 @@ struct ReferencePyramid {
 [[nodiscard]] ReferencePyramid make_reference_pyramid(const ReferenceModel& model,
                                                       const RegistrationOptions& options);
 
+/// A frame's pyramid: scratch that register_frame fills and that is reused from frame to
+/// frame, so that a series allocates it once.
+struct FramePyramid {
+  std::vector<std::vector<float>> levels;  ///< coarsest first, like ReferencePyramid
+};
+
 /// Finds the rigid transform that best aligns `frame` with the reference, starting from
 /// `initial`. The correlation metric makes it insensitive to the frame's brightness and
 /// contrast. Deterministic for a given thread count. Throws FileError naming
 /// `frame_name` when ITK fails (for instance when the frame does not overlap the sample).
-[[nodiscard]] RegistrationResult register_frame(
-    const ReferencePyramid& reference, const FrameImage& frame, const RigidTransform& initial,
-    const RegistrationOptions& options, const std::string& frame_name, Progress progress = {});
+[[nodiscard]] RegistrationResult register_frame(const ReferencePyramid& reference,
+                                                const FrameImage& frame,
+                                                const RigidTransform& initial,
+                                                const RegistrationOptions& options,
+                                                const std::string& frame_name,
+                                                FramePyramid& scratch, Progress progress = {});
 
 }  // namespace burrow::track
