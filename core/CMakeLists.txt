@@ -38,6 +38,8 @@ add_library(burrow_core SHARED
   src/tunnel/spline.cpp
   src/tunnel/cross_section.cpp
   src/tunnel/tunnels.cpp
+  src/tunnel/straight_segments.cpp
+  src/tunnel/statistics.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp
   src/synth/starter_sample.cpp

@@ -55,7 +55,9 @@ nlohmann::json to_json(const analysis::TunnelMetrics& m) {
           {"invented", m.invented},
           {"centreline_rms_mm", m.centreline_rms_mm},
           {"digging_angle_error_deg", m.digging_angle_error_deg},
-          {"radius_error", m.radius_error}};
+          {"radius_error", m.radius_error},
+          {"moment_radius_error", m.moment_radius_error},
+          {"degenerate_sections", m.degenerate_sections}};
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
       "export", "export a project's grains, contacts and avatars (CSV, STL, VTP, VDB, LS-DEM)");
   struct Options {
-    std::string project, csv, contacts, stl, vtp, vdb, lsdem, tunnels_dir, knots;
+    std::string project, csv, contacts, stl, vtp, vdb, lsdem, tunnels_dir, knots, tunnels_vtp;
     double voxel_size_mm = 0;
     int mesh_stride = 2;
   };
@@ -41,26 +41,32 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--lsdem", o->lsdem, "a directory of Caltech LS-DEM morphology files");
   cmd->add_option("--tunnels-csv", o->tunnels_dir, "a directory of tunnel_<id>.csv (mm, degrees)");
   cmd->add_option("--knots-json", o->knots, "every tunnel's knots (mm) as JSON");
+  cmd->add_option("--tunnels-vtp", o->tunnels_vtp,
+                  "the tunnel splines and knots as VTK PolyData (m, angle and radius per point)");
   cmd->add_option("--voxel-size", o->voxel_size_mm,
                   "voxel size in mm for --lsdem (default: the reference scan's)");
   return {
       cmd, [o, &global] {
         if (o->csv.empty() && o->contacts.empty() && o->stl.empty() && o->vtp.empty() &&
-            o->vdb.empty() && o->lsdem.empty() && o->tunnels_dir.empty() && o->knots.empty()) {
+            o->vdb.empty() && o->lsdem.empty() && o->tunnels_dir.empty() && o->knots.empty() &&
+            o->tunnels_vtp.empty()) {
           throw ParameterError(
               "export: nothing to write; give --grains-csv, --contacts-csv, --stl, --vtp, "
-              "--vdb, --lsdem, --tunnels-csv or --knots-json");
+              "--vdb, --lsdem, --tunnels-csv, --knots-json or --tunnels-vtp");
         }
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         const Project p = io::load_project(o->project, progress.sub_range(0, 0.2));
-        const bool wants_tunnels = !o->tunnels_dir.empty() || !o->knots.empty();
+        const bool wants_tunnels =
+            !o->tunnels_dir.empty() || !o->knots.empty() || !o->tunnels_vtp.empty();
         if (wants_tunnels && p.tunnels.empty())
           throw FileError("'" + o->project + "': has no tunnels (run burrow-cli tunnels first)");
         if (!o->tunnels_dir.empty())
           io::write_tunnel_csvs(p.tunnels, o->tunnels_dir);
         if (!o->knots.empty())
           io::write_file_atomically(o->knots, io::knots_json(p.tunnels));
+        if (!o->tunnels_vtp.empty())
+          io::write_file_atomically(o->tunnels_vtp, io::tunnels_vtp(p.tunnels));
         if (p.grains.size() == 0) {
           throw FileError("'" + o->project + "': has no grains (run burrow-cli segment first)");
         }

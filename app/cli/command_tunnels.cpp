@@ -10,6 +10,7 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/removal_import.h"
 #include "burrow/params/parameters_io.h"
+#include "burrow/tunnel/statistics.h"
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
 #include "terminal_progress.h"
@@ -29,7 +30,16 @@ nlohmann::json tunnels_json(const Project& p) {
                         {"z", s.position[2] * 1e3},
                         {"digging_angle_deg", s.digging_angle * 180 / std::numbers::pi},
                         {"radius_mm", s.radius * 1e3},
+                        {"moment_radius_mm", s.moment_radius * 1e3},
+                        {"surface_grains", s.surface_grain_count},
                         {"aspect_ratio", s.aspect_ratio}});
+    nlohmann::json segments = nlohmann::json::array();
+    for (const TunnelSegment& g : t.segments)
+      segments.push_back({{"start_mm", g.start_arc_length * 1e3},
+                          {"end_mm", g.end_arc_length * 1e3},
+                          {"length_mm", (g.end_arc_length - g.start_arc_length) * 1e3},
+                          {"digging_angle_deg", g.digging_angle * 180 / std::numbers::pi},
+                          {"max_deviation_mm", g.max_deviation * 1e3}});
     nlohmann::json knots = nlohmann::json::array();
     for (const Vec3& k : t.knots)
       knots.push_back({k[0] * 1e3, k[1] * 1e3, k[2] * 1e3});
@@ -39,9 +49,51 @@ nlohmann::json tunnels_json(const Project& p) {
                     {"knots_mm", knots},
                     {"surface_grains_last_frame",
                      frames > 0 ? t.surface_offsets[frames] - t.surface_offsets[frames - 1] : 0},
+                    {"segments", segments},
                     {"points", points}});
   }
   return {{"tunnels", list}};
+}
+
+nlohmann::json distribution_json(const tunnel::Distribution& d, double scale) {
+  return {{"count", d.count},
+          {"mean", d.mean * scale},
+          {"p10", d.p10 * scale},
+          {"median", d.median * scale},
+          {"p90", d.p90 * scale}};
+}
+
+nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
+  constexpr double deg = 180 / std::numbers::pi;
+  nlohmann::json tunnels = nlohmann::json::array();
+  for (const tunnel::TunnelSummary& t : s.tunnels) {
+    nlohmann::json angles = nlohmann::json::array();
+    for (const double a : t.segment_angles)
+      angles.push_back(a * deg);
+    tunnels.push_back({{"id", t.id},
+                       {"length_mm", t.length * 1e3},
+                       {"removed_grains", t.removed_grains},
+                       {"removed_volume_mm3", t.removed_volume * 1e9},
+                       {"digging_angle_deg", distribution_json(t.digging_angle, deg)},
+                       {"radius_mm", distribution_json(t.radius, 1e3)},
+                       {"moment_radius_mm", distribution_json(t.moment_radius, 1e3)},
+                       {"segment_angles_deg", angles}});
+  }
+  nlohmann::json ks = nullptr;
+  if (s.volumes_known && s.removed > 0 && s.kept > 0)
+    ks = {{"statistic", s.volume_ks.statistic},
+          {"p_value", s.volume_ks.p_value},
+          {"exact", s.volume_ks.exact},
+          {"median_removed_volume_mm3", s.median_removed_volume * 1e9},
+          {"median_kept_volume_mm3", s.median_kept_volume * 1e9}};
+  return {{"removed_grains", s.removed},
+          {"kept_grains", s.kept},
+          {"volumes_known", s.volumes_known},
+          {"volume_ks", ks},
+          {"digging_angle_deg", distribution_json(s.digging_angle, deg)},
+          {"radius_mm", distribution_json(s.radius, 1e3)},
+          {"moment_radius_mm", distribution_json(s.moment_radius, 1e3)},
+          {"tunnels", tunnels}};
 }
 
 void print_summary(const Project& p) {
@@ -113,6 +165,7 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
           j["clusters"] = report.clusters;
           j["unassigned_grains"] = report.unassigned;
           j["seconds"] = seconds;
+          j["statistics"] = statistics_json(tunnel::tunnel_statistics(p));
           std::cout << j.dump(1) << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {
           print_summary(p);

@@ -5,7 +5,8 @@
 //
 // The grains are spheres (the stage's cost per frame does not depend on the avatars; their
 // level sets are sampled once, for the reference model). The frame is the reference model
-// rendered through a 0.3° rotation with noise, written once as a uint16 TIFF; the series is
+// rendered through a 0.3° rotation with noise, written once as uint16 HDF5 (which, unlike
+// TIFF, keeps the origin); the series is
 // that file linked under FRAMES names, so the figures include reading every frame.
 
 #include <benchmark/benchmark.h>
@@ -93,11 +94,11 @@ void BM_TrackPaperScale(benchmark::State& state) {
               static_cast<std::uint16_t>(
                   std::clamp(12000.0f + 24000.0f * s + noise(rng), 0.0f, 65535.0f));
         }
-    burrow::io::write_volume(frame, dir / "frame-001.tif");
+    burrow::io::write_volume(frame, dir / "frame-001.h5");  // HDF5 keeps the origin
     for (int f = 2; f <= frames; ++f) {
       char name[32];
-      std::snprintf(name, sizeof name, "frame-%03d.tif", f);
-      fs::create_symlink(dir / "frame-001.tif", dir / name);
+      std::snprintf(name, sizeof name, "frame-%03d.h5", f);
+      fs::create_symlink(dir / "frame-001.h5", dir / name);
     }
   }
   const burrow::track::FrameSeries series = burrow::track::find_frames(dir);

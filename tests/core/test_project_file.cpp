@@ -8,6 +8,7 @@
 
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
+#include "burrow/tunnel/straight_segments.h"
 
 namespace burrow {
 namespace {
@@ -109,7 +110,12 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   tunnel.id = 4;
   tunnel.locked = true;
   tunnel.knots = {v3(), v3(), v3()};
-  tunnel.samples = {{0, v3(), v3(), 0.5, 0.002, 1.5}, {0.01, v3(), v3(), 0.7, 0.003, 2.5}};
+  tunnel.samples = {{0, v3(), v3(), 0.5, 0.002, 1.5, 0.0021, 3},
+                    {0.01, v3(), v3(), 0.7, 0.003, 2.5, 0.0032, 0}};
+  // Straight stretches are derived from the samples when a project is read.
+  tunnel.segments =
+      tunnel::straight_segments(tunnel.samples, p.parameters.tunnel.straight_tolerance_mm * 1e-3,
+                                p.parameters.tunnel.min_straight_mm * 1e-3);
   tunnel.surface_grains = {1, 2, 3};
   tunnel.surface_offsets = {0, 1, 3};
   p.tunnels = {tunnel, Tunnel{}};

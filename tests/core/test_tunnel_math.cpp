@@ -375,3 +375,120 @@ TEST(TunnelDetection, AKnotEditReDerivesTheTunnel) {
 
 }  // namespace
 }  // namespace burrow::tunnel
+
+#include "burrow/tunnel/statistics.h"
+#include "burrow/tunnel/straight_segments.h"
+
+namespace burrow::tunnel {
+namespace {
+
+TEST(CrossSection, MomentRadiusOfUniformDiscPointsIsTheRadiusEvenWhenFew) {
+  // Many points: the moment radius and the hull radius both give R.
+  const double r = 1.4;
+  std::vector<Point2> dense;
+  for (int i = -100; i <= 100; ++i)
+    for (int j = -100; j <= 100; ++j)
+      if (i * i + j * j <= 100 * 100)
+        dense.push_back({r * i / 100.0, r * j / 100.0});
+  EXPECT_NEAR(planar_section(dense).moment_radius, r, 0.01 * r);
+  // Three points at a time (a one-grain-wide tunnel): averaged over many draws the moment
+  // radius stays near R (its square is unbiased) while the hull's falls far below it.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  double moment = 0, hull = 0;
+  const int draws = 20000;
+  for (int d = 0; d < draws; ++d) {
+    std::vector<Point2> three;
+    while (three.size() < 3) {
+      const double x = unit(rng), y = unit(rng);
+      if (x * x + y * y <= 1)
+        three.push_back({r * x, r * y});
+    }
+    const CrossSection s = planar_section(three);
+    moment += s.moment_radius * s.moment_radius;
+    hull += s.radius;
+  }
+  EXPECT_NEAR(std::sqrt(moment / draws), r, 0.02 * r);
+  EXPECT_LT(hull / draws, 0.6 * r);
+}
+
+std::vector<TunnelSample> polyline_samples(const std::vector<Eigen::Vector3d>& corners,
+                                           int per_leg) {
+  std::vector<TunnelSample> out;
+  double s = 0;
+  for (std::size_t c = 0; c + 1 < corners.size(); ++c)
+    for (int i = (c == 0 ? 0 : 1); i <= per_leg; ++i) {
+      const Eigen::Vector3d p = corners[c] + (corners[c + 1] - corners[c]) * (double(i) / per_leg);
+      if (!out.empty())
+        s += (p - Eigen::Vector3d(out.back().position[0], out.back().position[1],
+                                  out.back().position[2]))
+                 .norm();
+      TunnelSample t;
+      t.arc_length = s;
+      t.position = {p.x(), p.y(), p.z()};
+      out.push_back(t);
+    }
+  return out;
+}
+
+TEST(StraightSegments, ALineIsOneStretchAndABentPathTwoWithTheirAngles) {
+  const double deg = pi / 180;
+  // One stretch descending at 35°.
+  const auto line =
+      polyline_samples({{0, 0, 0}, {40 * std::cos(35 * deg), 0, -40 * std::sin(35 * deg)}}, 100);
+  const auto one = straight_segments(line, 1e-3 * 40, 5);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0].digging_angle, 35 * deg, 1e-9);
+  // 30 mm at 30°, then 30 mm at 60° (m): two stretches, each with its angle, the cut at
+  // the bend.
+  const Eigen::Vector3d bend(0.03 * std::cos(30 * deg), 0, -0.03 * std::sin(30 * deg));
+  const Eigen::Vector3d end =
+      bend + Eigen::Vector3d(0, 0.03 * std::cos(60 * deg), -0.03 * std::sin(60 * deg));
+  const auto bent = polyline_samples({{0, 0, 0}, bend, end}, 150);
+  const auto two = straight_segments(bent, 0.5e-3, 5e-3);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_NEAR(two[0].digging_angle, 30 * deg, 1e-6);
+  EXPECT_NEAR(two[1].digging_angle, 60 * deg, 1e-6);
+  EXPECT_NEAR(two[0].end_arc_length, 0.03, 1e-9);
+  EXPECT_LT(two[0].max_deviation, 1e-9);
+  // A wiggle shorter than min_length is merged away; a tolerance above the bend's
+  // deviation keeps one stretch.
+  EXPECT_EQ(straight_segments(bent, 0.5e-3, 0.04).size(), 1u);
+  EXPECT_EQ(straight_segments(bent, 0.02, 5e-3).size(), 1u);
+}
+
+TEST(TunnelStatistics, DistributionsAndGrainSizeSelection) {
+  const Distribution d = distribution({5, 1, 4, 2, 3, std::nan("")});
+  EXPECT_EQ(d.count, 5u);
+  EXPECT_DOUBLE_EQ(d.mean, 3);
+  EXPECT_DOUBLE_EQ(d.median, 3);
+  EXPECT_DOUBLE_EQ(d.p10, 1.4);  // NumPy: percentile([1..5], 10) = 1.4
+  EXPECT_DOUBLE_EQ(d.p90, 4.6);
+  // Removed grains all smaller than kept ones: D = 1, and p tiny; the same sizes: D = 0.
+  Project p;
+  p.grains.resize(40);
+  p.excavation.removal_frame.assign(40, -1);
+  for (std::size_t r = 0; r < 40; ++r) {
+    p.grains.volume[r] = 1e-9 * double(1 + r);
+    if (r < 10)
+      p.excavation.removal_frame[r] = 1;
+  }
+  TunnelStatistics s = tunnel_statistics(p);
+  EXPECT_TRUE(s.volumes_known);
+  EXPECT_EQ(s.removed, 10u);
+  EXPECT_DOUBLE_EQ(s.volume_ks.statistic, 1.0);
+  EXPECT_LT(s.volume_ks.p_value, 1e-6);
+  EXPECT_TRUE(s.volume_ks.exact);
+  // Interleaved: every fourth grain removed, sizes alike.
+  for (std::size_t r = 0; r < 40; ++r)
+    p.excavation.removal_frame[r] = r % 4 == 0 ? 1 : -1;
+  s = tunnel_statistics(p);
+  EXPECT_LT(s.volume_ks.statistic, 0.2);
+  EXPECT_GT(s.volume_ks.p_value, 0.5);
+  // Centroids only (imported removal data): no volumes, no test.
+  std::fill(p.grains.volume.begin(), p.grains.volume.end(), 0.0);
+  EXPECT_FALSE(tunnel_statistics(p).volumes_known);
+}
+
+}  // namespace
+}  // namespace burrow::tunnel

@@ -1,4 +1,5 @@
 #include "burrow/io/project_file.h"
+#include "burrow/tunnel/straight_segments.h"
 
 #include <tbb/parallel_for.h>
 
@@ -166,7 +167,9 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
     h5::write_attribute(ctx, g.get(), "id", std::int64_t{t.id});
     h5::write_attribute(ctx, g.get(), "locked", std::int64_t{t.locked ? 1 : 0});
     h5::write(ctx, g.get(), "knots_m", t.knots);
-    std::vector<double> s(t.samples.size()), angle(s.size()), radius(s.size()), aspect(s.size());
+    std::vector<double> s(t.samples.size()), angle(s.size()), radius(s.size()), aspect(s.size()),
+        moment(s.size());
+    std::vector<std::uint32_t> surface(s.size());
     std::vector<Vec3> position(s.size()), tangent(s.size());
     for (std::size_t k = 0; k < s.size(); ++k) {
       const TunnelSample& p = t.samples[k];
@@ -176,6 +179,8 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
       angle[k] = p.digging_angle;
       radius[k] = p.radius;
       aspect[k] = p.aspect_ratio;
+      moment[k] = p.moment_radius;
+      surface[k] = p.surface_grain_count;
     }
     h5::write(ctx, g.get(), "arc_length_m", s);
     h5::write(ctx, g.get(), "position_m", position);
@@ -183,6 +188,8 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
     h5::write(ctx, g.get(), "digging_angle_rad", angle);
     h5::write(ctx, g.get(), "radius_m", radius);
     h5::write(ctx, g.get(), "aspect_ratio", aspect);
+    h5::write(ctx, g.get(), "moment_radius_m", moment);
+    h5::write(ctx, g.get(), "surface_grain_count", surface);
     h5::write(ctx, g.get(), "surface_grains", t.surface_grains);
     h5::write(ctx, g.get(), "surface_offsets", t.surface_offsets);
   }
@@ -517,6 +524,19 @@ std::vector<Tunnel> read_tunnels(const Context& ctx, hid_t file) {
     for (std::size_t k = 0; k < s.size(); ++k) {
       t.samples[k] = {s[k], position[k], tangent[k], angle[k], radius[k], aspect[k]};
     }
+    // Added in schema 1 after the first tunnel files: optional on read.
+    if (h5::exists(g->get(), "moment_radius_m")) {
+      const auto moment = h5::read<double>(ctx, g->get(), "moment_radius_m");
+      require_rows(ctx, moment, s.size(), where + "/moment_radius_m");
+      for (std::size_t k = 0; k < s.size(); ++k)
+        t.samples[k].moment_radius = moment[k];
+    }
+    if (h5::exists(g->get(), "surface_grain_count")) {
+      const auto surface = h5::read<std::uint32_t>(ctx, g->get(), "surface_grain_count");
+      require_rows(ctx, surface, s.size(), where + "/surface_grain_count");
+      for (std::size_t k = 0; k < s.size(); ++k)
+        t.samples[k].surface_grain_count = surface[k];
+    }
     t.surface_grains = h5::read<std::uint32_t>(ctx, g->get(), "surface_grains");
     t.surface_offsets = h5::read<std::uint64_t>(ctx, g->get(), "surface_offsets");
     if (t.surface_offsets.empty() || t.surface_offsets.back() != t.surface_grains.size()) {
@@ -717,6 +737,11 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
              " rows but /grains has " + std::to_string(p.grains.size()));
   }
   p.tunnels = read_tunnels(ctx, f);
+  // Straight stretches are derived from the stored samples, not stored.
+  for (Tunnel& t : p.tunnels)
+    t.segments =
+        tunnel::straight_segments(t.samples, p.parameters.tunnel.straight_tolerance_mm * 1e-3,
+                                  p.parameters.tunnel.min_straight_mm * 1e-3);
   progress.update(0.7);
   Progress sim_progress = progress.sub_range(0.7, 1.0);
   p.simulation_frames = read_simulation(ctx, f, sim_progress);

@@ -69,6 +69,9 @@ CrossSection planar_section(std::span<const Point2> points) {
     const Eigen::Vector2d eigen =
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance).eigenvalues();
     out.eigenvalue_ratio = eigen[0] > 1e-300 * eigen[1] && eigen[0] > 0 ? eigen[1] / eigen[0] : 1;
+    // E|x − x̄|² over a uniform disc is R²/2; n/(n−1) undoes the sample mean's bias.
+    const double n = double(points.size());
+    out.moment_radius = std::sqrt(2 * covariance.trace() / (n - 1));
   }
   const std::vector<Point2> hull = convex_hull(points);
   if (hull.size() < 3)

@@ -1,4 +1,5 @@
 #include "burrow/tunnel/tunnels.h"
+#include "burrow/tunnel/straight_segments.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -239,7 +240,10 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
     const CrossSection section = cross_section(near, s.position, s.tangent, half);
     s.radius = section.radius;
     s.aspect_ratio = section.eigenvalue_ratio;
+    s.moment_radius = section.moment_radius;
   }
+  tunnel.segments =
+      straight_segments(tunnel.samples, p.straight_tolerance_mm * 1e-3, p.min_straight_mm * 1e-3);
   // Removed grains of this tunnel: within the reach of its centreline.
   std::vector<char> of_tunnel(grains.size(), 0);
   PointGrid sample_grid(reach);
@@ -278,6 +282,21 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
         tunnel.surface_grains.push_back(static_cast<std::uint32_t>(r));
     }
     tunnel.surface_offsets.push_back(tunnel.surface_grains.size());
+  }
+  // Per sample: the last frame's surface grains in its cross section's slab.
+  const std::size_t frames = tunnel.surface_offsets.size() - 1;
+  PointGrid last(reach);
+  if (frames > 0)
+    for (std::uint64_t k = tunnel.surface_offsets[frames - 1]; k < tunnel.surface_offsets[frames];
+         ++k)
+      last.insert(tunnel.surface_grains[k], vec(grains.centroid[tunnel.surface_grains[k]]));
+  for (TunnelSample& s : tunnel.samples) {
+    const Vector3d o = vec(s.position), t = vec(s.tangent);
+    std::uint32_t count = 0;
+    last.near(o, [&](std::size_t, const Vector3d& x) {
+      count += (x - o).norm() <= reach && std::abs((x - o).dot(t)) <= half ? 1 : 0;
+    });
+    s.surface_grain_count = count;
   }
 }
 

@@ -86,7 +86,11 @@ struct TunnelMetrics {
   std::size_t truth_tunnels = 0, project_tunnels = 0, found = 0, invented = 0;
   double centreline_rms_mm = 0;        ///< mean over found tunnels
   double digging_angle_error_deg = 0;  ///< mean |angle − truth segment angle| over samples
-  double radius_error = 0;             ///< mean |r − r_truth| / r_truth over found tunnels
+  /// Mean over found tunnels of |r − r_truth| / r_truth, r the mean hull radius over the
+  /// samples whose section has a hull (three or more points not in a line).
+  double radius_error = 0;
+  double moment_radius_error = 0;  ///< the same for the second-moment radius
+  double degenerate_sections = 0;  ///< fraction of samples without a hull
 };
 
 [[nodiscard]] TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,

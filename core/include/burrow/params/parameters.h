@@ -57,6 +57,8 @@ struct TunnelParameters {
   std::int64_t min_grains = 8;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
   double surface_layer_mm = 3;  ///< removed grains this close to the sand surface: clearing
+  double straight_tolerance_mm = 1.15;  ///< a straight stretch keeps its samples this close
+  double min_straight_mm = 5;           ///< shorter stretches merge into a neighbour
   friend bool operator==(const TunnelParameters&, const TunnelParameters&) = default;
 };
 
@@ -204,6 +206,13 @@ void visit_parameters(P& p, Visitor&& visit) {
                       "not tunnels (0 = none)",
                       0, inf},
         t.surface_layer_mm);
+  visit(
+      ParameterSpec{"tunnel.straight_tolerance_mm", "mm",
+                    "straight stretches keep every spline point within this of their line", 0, inf},
+      t.straight_tolerance_mm);
+  visit(ParameterSpec{"tunnel.min_straight_mm", "mm",
+                      "straight stretches shorter than this merge into a neighbour", 0, inf},
+        t.min_straight_mm);
   auto& d = p.dem;
   visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
   visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},

@@ -24,6 +24,10 @@ struct CrossSection {
   /// the boundary: r = (1/P) ∮ |x − c| ds. A circle of radius r gives r; a square of
   /// half-side a gives 1.1478 a.
   double radius = 0;
+  /// Burrow's second estimate, for sparse sections: √(2 n/(n−1) · mean |x − x̄|²) over the
+  /// n projected points, which for points spread uniformly over a disc of radius R is R
+  /// whatever n (the hull of a few such points lies well inside the disc). 0 for n < 2.
+  double moment_radius = 0;
   /// Ratio of the largest to the smallest eigenvalue of the covariance of the projected
   /// points (PCA); a filled ellipse of semi-axes a > b gives (a/b)². Its square root is the
   /// ratio of the axes. 1 when degenerate.
