@@ -307,26 +307,45 @@ assert d["removed_grains"] == 5174 and len(d["tunnels"]) >= 1, {k: v for k, v in
 for t in d["tunnels"]:
     assert t["length_mm"] > 0 and len(t["knots_mm"]) >= 4 and len(t["points"]) == 300, t["id"]
     for p in t["points"]:
-        assert set(p) == {"s_mm", "x", "y", "z", "digging_angle_deg", "radius_mm", "aspect_ratio"}
+        assert set(p) == {"s_mm", "x", "y", "z", "digging_angle_deg", "radius_mm", "aspect_ratio",
+                          "moment_radius_mm", "surface_grains"}
         assert 0 <= p["digging_angle_deg"] <= 90 and p["radius_mm"] >= 0 and p["aspect_ratio"] >= 1
+        assert p["moment_radius_mm"] >= 0 and p["surface_grains"] >= 0
+    # Straight stretches tile the tunnel.
+    seg = t["segments"]
+    assert seg and seg[0]["start_mm"] == 0 and abs(seg[-1]["end_mm"] - t["length_mm"]) < 1e-6, seg
+    assert all(abs(a["end_mm"] - b["start_mm"]) < 1e-9 for a, b in zip(seg, seg[1:]))
+    assert all(0 <= g["digging_angle_deg"] <= 90 for g in seg)
     s = [p["s_mm"] for p in t["points"]]
     assert s[0] == 0 and abs(s[-1] - t["length_mm"]) < 1e-6 and s == sorted(s)
     # Inside the container (about 92 mm tall, 100 mm across).
     assert all(-5 < p["z"] < 100 for p in t["points"]), t["id"]
 k = json.load(open("knot.json"))["tunnels"][0]
 assert k["id"] == 1 and k["knots_mm"][2] == [40, 40, 80], k["knots_mm"][2]
+st = d["statistics"]
+assert st["removed_grains"] == 5174 and st["volume_ks"] is None and not st["volumes_known"], st
+assert len(st["tunnels"]) == len(d["tunnels"]) and st["digging_angle_deg"]["count"] == 300 * len(d["tunnels"])
 info = json.load(open("exp1b.json"))
 assert info["tunnels"] == len(d["tunnels"]) and "tunnels" in info["stages"], info
 PY
     expect_error 1 "has no tunnel 99" "$cli" knots --project exp1.burrow --tunnel 99 --delete 0 -q
-    "$cli" export --project exp1.burrow --tunnels-csv tunnel-tables --knots-json knots.json -q || fail "export tunnels"
+    "$cli" export --project exp1.burrow --tunnels-csv tunnel-tables --knots-json knots.json --tunnels-vtp tunnels.vtp -q || fail "export tunnels"
+    # SciPy rebuilds the splines from the knots and the sections from the removed centroids.
+    /usr/bin/python3 "$(dirname "$0")/../crosscheck/scipy_tunnels.py" "$data" 0.14 knots.json tunnel-tables 2.3 || fail "SciPy cross-check"
     /usr/bin/python3 - <<'PY' || fail "tunnel exports"
 import csv, json
 k = json.load(open("knots.json"))["tunnels"]
 assert k[0]["id"] == 1 and k[0]["knots_mm"][2] == [40, 40, 80], k[0]
 rows = list(csv.DictReader(open("tunnel-tables/tunnel_1.csv")))
 assert len(rows) == 300 and float(rows[0]["s_mm"]) == 0, len(rows)
-assert set(rows[0]) == {"s_mm", "x_mm", "y_mm", "z_mm", "digging_angle_deg", "radius_mm", "aspect_ratio"}
+assert set(rows[0]) == {"s_mm", "x_mm", "y_mm", "z_mm", "digging_angle_deg", "radius_mm", "aspect_ratio",
+                        "moment_radius_mm", "surface_grains"}
+import xml.etree.ElementTree as ET
+piece = ET.parse("tunnels.vtp").getroot().find("PolyData/Piece")
+assert int(piece.get("NumberOfLines")) == len(k) and int(piece.get("NumberOfVerts")) == sum(len(t["knots_mm"]) for t in k)
+assert int(piece.get("NumberOfPoints")) == 300 * len(k) + int(piece.get("NumberOfVerts"))
+names = {a.get("Name") for a in piece.find("PointData")}
+assert {"tunnel_id", "is_knot", "digging_angle_deg", "radius_m", "moment_radius_m"} <= names, names
 PY
     expect_error 1 "give one of --lsdem" "$cli" import --voxel-size 0.14 --out x.burrow -q
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q

@@ -12,21 +12,24 @@ double cross(const Point2& o, const Point2& a, const Point2& b) {
   return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
 }
 
-// ∫ |x − c| ds along the segment p → q, by 8-point Gauss–Legendre (the integrand is
-// smooth unless c lies on the segment, where it is still accurate to ~1e-6).
+// ∫ |x − c| ds along the segment p → q, in closed form: with u the position along the
+// segment measured from the foot of the perpendicular from c and h that perpendicular's
+// length, ∫ √(u² + h²) du = ½ (u √(u² + h²) + h² asinh(u / h)). (A quadrature rule is
+// not enough here: when c lies near the segment's line the integrand bends sharply, and
+// eight Gauss points were off by 10⁻³ against SciPy on real sections.)
 double distance_integral(const Point2& p, const Point2& q, const Point2& c) {
-  static constexpr std::array<double, 4> x{0.1834346424956498, 0.5255324099163290,
-                                           0.7966664774136267, 0.9602898564975363};
-  static constexpr std::array<double, 4> w{0.3626837833783620, 0.3137066458778873,
-                                           0.2223810344533745, 0.1012285362903763};
-  const double length = std::hypot(q[0] - p[0], q[1] - p[1]);
-  double sum = 0;
-  for (int i = 0; i < 4; ++i)
-    for (const double s : {-x[i], x[i]}) {
-      const double t = 0.5 * (1 + s);
-      sum += w[i] * std::hypot(p[0] + t * (q[0] - p[0]) - c[0], p[1] + t * (q[1] - p[1]) - c[1]);
-    }
-  return 0.5 * sum * length;
+  const double dx = q[0] - p[0], dy = q[1] - p[1];
+  const double length = std::hypot(dx, dy);
+  if (!(length > 0))
+    return 0;
+  const double ux = dx / length, uy = dy / length;
+  const double along = (c[0] - p[0]) * ux + (c[1] - p[1]) * uy;  // foot of c along p → q
+  const double h = std::abs((c[0] - p[0]) * uy - (c[1] - p[1]) * ux);
+  const auto primitive = [h](double u) {
+    const double r = std::hypot(u, h);
+    return 0.5 * (u * r + (h > 0 ? h * h * std::asinh(u / h) : 0.0));
+  };
+  return primitive(length - along) - primitive(-along);
 }
 
 }  // namespace

@@ -168,12 +168,21 @@ std::vector<TunnelSample> sample_by_arc_length(std::span<const Vec3> knots, std:
     const Vec3 d = evaluate_spline(knots, t).derivative;
     return std::hypot(d[0], d[1], d[2]);
   };
+  // Composite over four pieces: a knot dragged far off the tunnel makes the speed vary
+  // sharply within a span, and one 16-point rule per span was then off by 6·10⁻⁶ of the
+  // length against SciPy (tests/crosscheck/scipy_tunnels.py).
   auto length_between = [&](double a, double b) {
-    const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    constexpr int pieces = 4;
     double sum = 0;
-    for (int i = 0; i < 8; ++i)
-      sum += w[i] * (speed(mid - half * x[i]) + speed(mid + half * x[i]));
-    return sum * half;
+    for (int k = 0; k < pieces; ++k) {
+      const double lo = a + (b - a) * k / pieces, hi = a + (b - a) * (k + 1) / pieces;
+      const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+      double piece = 0;
+      for (int i = 0; i < 8; ++i)
+        piece += w[i] * (speed(mid - half * x[i]) + speed(mid + half * x[i]));
+      sum += piece * half;
+    }
+    return sum;
   };
   std::vector<double> cumulative(spans + 1, 0.0);
   for (std::size_t s = 0; s < spans; ++s)
@@ -190,12 +199,12 @@ std::vector<TunnelSample> sample_by_arc_length(std::span<const Vec3> knots, std:
     const double a = double(s) / double(spans), b = double(s + 1) / double(spans);
     // Bisection to a good bracket, then Newton on L(t) − target.
     double lo = a, hi = b;
-    for (int iteration = 0; iteration < 20; ++iteration) {
+    for (int iteration = 0; iteration < 10; ++iteration) {
       const double mid = 0.5 * (lo + hi);
       (cumulative[s] + length_between(a, mid) < target ? lo : hi) = mid;
     }
     double t = 0.5 * (lo + hi);
-    for (int iteration = 0; iteration < 3; ++iteration) {
+    for (int iteration = 0; iteration < 4; ++iteration) {
       const double v = speed(t);
       if (!(v > 0))
         break;
