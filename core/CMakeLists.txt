@@ -51,6 +51,7 @@ add_library(burrow_core SHARED
   src/track/frame_image.cpp
   src/track/registration.cpp
   src/track/removal_detection.cpp
+  src/track/moved_grains.cpp
   src/track/track_stage.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)

@@ -77,6 +77,7 @@ Command add_track_command(CLI::App& app, const GlobalOptions& global) {
             nlohmann::json j{{"project", o->out.empty() ? o->project : o->out},
                              {"grains", project.grains.size()},
                              {"removed", result.removed},
+                             {"moved", result.moved},
                              {"missing_frames", result.missing_frames},
                              {"grains_as_spheres", result.grains_as_spheres},
                              {"grains_with_thin_core", result.grains_with_thin_core},

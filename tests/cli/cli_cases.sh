@@ -229,6 +229,7 @@ PY
 import json, h5py, numpy as np
 t = json.load(open("track.json"))
 assert [f["index"] for f in t["frames"]] == [1, 2, 3, 4] and t["missing_frames"] == [], t
+assert t["moved"] == 0, t  # no grain moves in the synthetic experiments
 for f in t["frames"]:
     assert f["correlation"] > 0.7 and f["residual_voxels"] < 0.3, f
     assert f["pore_grey"] < f["solid_grey"], f

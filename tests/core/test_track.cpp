@@ -12,6 +12,7 @@
 #include <random>
 
 #include "burrow/error.h"
+#include "burrow/track/moved_grains.h"
 #include "burrow/track/track_stage.h"
 
 namespace burrow::track {
@@ -47,7 +48,8 @@ RigidTransform misalignment() {
 // Renders the present spheres as a scanner would see them through `to_reference`:
 // partial volume over one voxel, grey gain and offset, Gaussian noise.
 FrameImage render(const GrainTable& g, const std::vector<std::uint8_t>& present,
-                  const RigidTransform& to_reference, double gain, std::uint32_t seed) {
+                  const RigidTransform& to_reference, double gain, std::uint32_t seed,
+                  const std::vector<Eigen::Vector3d>& shift = {}) {
   FrameImage f;
   f.spacing = voxel;
   f.dims = {80, 80, 60};
@@ -66,9 +68,11 @@ FrameImage render(const GrainTable& g, const std::vector<std::uint8_t>& present,
         for (std::size_t r = 0; r < g.size(); ++r) {
           if (!present[r])
             continue;
-          const double d =
-              (x - Eigen::Vector3d(g.centroid[r][0], g.centroid[r][1], g.centroid[r][2])).norm();
-          cover = std::max(cover, std::clamp(0.5 - (d - sphere_radius) / voxel, 0.0, 1.0));
+          const Eigen::Vector3d c =
+              Eigen::Vector3d(g.centroid[r][0], g.centroid[r][1], g.centroid[r][2]) +
+              (shift.empty() ? Eigen::Vector3d::Zero() : shift[r]);
+          const double d = (x - c).norm();
+          cover = std::max(cover, std::clamp(0.5 - (d - g.equivalent_radius[r]) / voxel, 0.0, 1.0));
         }
         f.grey[static_cast<std::size_t>(i + 80 * (j + 80 * k))] =
             static_cast<float>(gain * (pore + (solid - pore) * cover) + gauss(rng));
@@ -175,6 +179,49 @@ TEST(Track, NormalisationAndCoreMeansTellRemovedFromKept) {
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("blank.tif"), std::string::npos) << e.what();
   }
+}
+
+TEST(Track, AGrainThatSlidIntoAVacatedPlaceIsFoundMovedOthersNot) {
+  // Grain 17 slides 1.3 mm along x into the place of grain 18, which was dug out (18 is
+  // smaller, so the two explanations "17 moved" and "18 moved" are not alike); grain 3 is
+  // simply gone.
+  GrainTable g = spheres();
+  g.equivalent_radius[18] = g.radius[18] = 0.8e-3;
+  const ReferenceModel m = model_of(g);
+  std::vector<std::uint8_t> present(48, 1);
+  present[18] = present[3] = 0;
+  std::vector<Eigen::Vector3d> shift(48, Eigen::Vector3d::Zero());
+  shift[17] = {1.3e-3, 0, 0};
+  const RigidTransform truth = misalignment();
+  const FrameImage frame = render(g, present, truth, 1.0, 5, shift);
+  const FrameSampler sampler(frame, truth);
+  const std::vector<float> raw = core_means(m, sampler);
+  const GreyLevels levels = measure_grey_levels(m, sampler, raw, "test");
+  const NormalisationParameters targets;
+  std::vector<std::size_t> dark;
+  std::vector<std::uint8_t> bright(48, 0);
+  for (std::size_t r = 0; r < 48; ++r) {
+    bright[r] = normalise_grey(raw[r], levels, targets) >= 128 ? 1 : 0;
+    if (!bright[r])
+      dark.push_back(r);
+  }
+  ASSERT_EQ(dark, (std::vector<std::size_t>{3, 17, 18}));  // 17's old core is mostly empty
+  const std::vector<std::uint8_t> moved =
+      moved_grains(g, AvatarSet{}, m, sampler, levels, targets, 128, dark, bright);
+  EXPECT_EQ(moved, (std::vector<std::uint8_t>{0, 1, 0}));
+  // The same slide into a place still held by a full-sized grain 18 is not a move: a
+  // third of 17's core would land inside it.
+  const GrainTable full = spheres();
+  const ReferenceModel m2 = model_of(full);
+  present[18] = 1;
+  const FrameImage crowded = render(full, present, truth, 1.0, 5, shift);
+  const FrameSampler crowded_sampler(crowded, truth);
+  std::vector<std::uint8_t> held(48, 1);
+  held[3] = held[17] = 0;
+  const std::vector<std::size_t> only17{17};
+  EXPECT_EQ(
+      moved_grains(full, AvatarSet{}, m2, crowded_sampler, levels, targets, 128, only17, held),
+      (std::vector<std::uint8_t>{0}));
 }
 
 TEST(Track, RemovalRuleFirstFrameBelowThresholdAndStaysRemoved) {

@@ -9,6 +9,7 @@
 #include "burrow/error.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/track/frame_image.h"
+#include "burrow/track/moved_grains.h"
 #include "burrow/track/reference_model.h"
 
 namespace burrow::track {
@@ -139,6 +140,8 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
   RigidTransform initial;
   FrameImage image;  // reused with its pyramid: one frame's memory for the whole series
   FramePyramid frame_pyramid;
+  std::vector<std::uint8_t> dark_before(project.grains.size(), 0),
+      moved_when_dark(project.grains.size(), 0);
   const std::size_t count = series.frames.size();
   for (std::size_t f = 0; f < count; ++f) {
     const auto frame_start = std::chrono::steady_clock::now();
@@ -183,6 +186,18 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
       means[r] = static_cast<float>(normalise_grey(means[r], levels, parameters.normalisation));
       present[r] = means[r] >= parameters.removal.grey_threshold ? 1 : 0;
     }
+    // Grains whose core went dark for the first time: moved, or carried off?
+    std::vector<std::size_t> candidates;
+    for (std::size_t r = 0; r < means.size(); ++r)
+      if (!std::isnan(means[r]) && !present[r] && !dark_before[r]) {
+        candidates.push_back(r);
+        dark_before[r] = 1;
+      }
+    const std::vector<std::uint8_t> moved = moved_grains(
+        project.grains, project.avatars, model, sampler, levels, parameters.normalisation,
+        parameters.removal.grey_threshold, candidates, present);
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      moved_when_dark[candidates[c]] = moved[c];
     p.update(0.9);
     tracked.residual_voxels = residual_misalignment_voxels(model, sampler, project.grains, present);
     normalised.push_back(std::move(means));
@@ -197,6 +212,11 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
   progress.begin_step("deciding removals");
   result.excavation.removal_frame = removal_frames(indices, normalised, parameters.removal);
   result.excavation.moved.assign(project.grains.size(), 0);
+  for (std::size_t r = 0; r < project.grains.size(); ++r)
+    if (result.excavation.removal_frame[r] != Excavation::never_removed && moved_when_dark[r]) {
+      result.excavation.moved[r] = 1;
+      ++result.moved;
+    }
   for (const FrameFile& file : series.frames) {
     result.excavation.frame_indices.push_back(file.index);
     result.excavation.frame_times_minutes.push_back(double(file.index) *

@@ -57,6 +57,9 @@ struct TrackResult {
   std::size_t grains_as_spheres = 0;  ///< grains without an avatar, modelled as spheres
   std::size_t grains_with_thin_core = 0;
   std::size_t removed = 0;
+  /// Removed grains flagged as moved (Excavation::moved): found again nearby in the frame
+  /// where their core first went dark (track::moved_grains).
+  std::size_t moved = 0;
   double seconds = 0;
 };
 
