@@ -151,15 +151,34 @@ double project_onto(const std::vector<Vector3d>& line, const Vector3d& p) {
   return at;
 }
 
-// The centreline of a cloud of cluster centres: the longest path (by length) through
-// their Euclidean minimum spanning tree, from its higher end. Side branches are dropped.
-std::vector<Vector3d> spine(const std::vector<Vector3d>& nodes) {
+// Distance (m) from p to a polyline.
+double distance_to(const std::vector<Vector3d>& line, const Vector3d& p) {
+  if (line.size() == 1)
+    return (line[0] - p).norm();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Vector3d d = line[k + 1] - line[k];
+    const double length2 = d.squaredNorm();
+    const double t = length2 > 0 ? std::clamp((p - line[k]).dot(d) / length2, 0.0, 1.0) : 0;
+    best = std::min(best, (line[k] + t * d - p).norm());
+  }
+  return best;
+}
+
+// The centrelines of a cloud of cluster centres, through their Euclidean minimum spanning
+// tree. The first is the longest path, from its higher end (one tunnel: its length).
+// Then, while a node lies at least `min_branch` (along the tree) from every centreline so
+// far, the path to the farthest such node is one more: from where it leaves the others
+// (a branch), or from the highest node when it leaves them within `min_branch` of it (two
+// tunnels dug side by side from nearby mouths share their upper part and are told apart
+// below). Shorter side branches are dropped.
+std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch) {
   const std::size_t n = nodes.size();
   if (n <= 2) {
     std::vector<Vector3d> out = nodes;
     if (n == 2 && out[1][2] > out[0][2])
       std::swap(out[0], out[1]);
-    return out;
+    return {out};
   }
   // Prim's algorithm, O(n²): n is the number of clusters (hundreds).
   std::vector<double> best(n, std::numeric_limits<double>::infinity());
@@ -183,12 +202,13 @@ std::vector<Vector3d> spine(const std::vector<Vector3d>& nodes) {
         best[v] = d, from[v] = u;
     }
   }
-  // The node farthest (along the tree) from `start`, with the path back in `parent`.
-  auto farthest = [&](std::size_t start, std::vector<std::size_t>& parent) {
+  // Tree distances from a set of sources, with the way back in `parent`.
+  auto walk = [&](const std::vector<std::size_t>& sources, std::vector<std::size_t>& parent) {
     std::vector<double> distance(n, -1);
     parent.assign(n, n);
-    std::vector<std::size_t> stack{start};
-    distance[start] = 0;
+    std::vector<std::size_t> stack = sources;
+    for (const std::size_t s : sources)
+      distance[s] = 0;
     while (!stack.empty()) {
       const std::size_t u = stack.back();
       stack.pop_back();
@@ -199,18 +219,58 @@ std::vector<Vector3d> spine(const std::vector<Vector3d>& nodes) {
           stack.push_back(v);
         }
     }
+    return distance;
+  };
+  auto farthest = [](const std::vector<double>& distance) {
     return static_cast<std::size_t>(std::max_element(distance.begin(), distance.end()) -
                                     distance.begin());
   };
+  const auto top = static_cast<std::size_t>(
+      std::max_element(nodes.begin(), nodes.end(),
+                       [](const Vector3d& p, const Vector3d& q) { return p[2] < q[2]; }) -
+      nodes.begin());
   std::vector<std::size_t> parent;
-  const std::size_t a = farthest(0, parent);
-  const std::size_t b = farthest(a, parent);
-  std::vector<Vector3d> path;
-  for (std::size_t v = b; v != n; v = parent[v])
-    path.push_back(nodes[v]);
-  if (path.back()[2] > path.front()[2])
-    std::reverse(path.begin(), path.end());
-  return path;
+  const std::size_t a = farthest(walk({0}, parent));
+  std::size_t b = farthest(walk({a}, parent));
+  // The longest path, unless the highest node (the mouth) lies far from both its ends —
+  // two tunnels from nearby mouths make such a path from one bottom to the other; then
+  // the first centreline runs from the highest node to the node farthest from it.
+  const std::size_t higher = nodes[a][2] > nodes[b][2] ? a : b;
+  std::vector<std::size_t> from_top;
+  const std::vector<double> depth = walk({top}, from_top);
+  if (depth[higher] > min_branch) {
+    b = farthest(depth);
+    parent = from_top;
+  }
+  std::vector<std::vector<Vector3d>> out(1);
+  std::vector<std::size_t> on_paths;
+  for (std::size_t v = b; v != n; v = parent[v]) {
+    out[0].push_back(nodes[v]);
+    on_paths.push_back(v);
+  }
+  if (out[0].back()[2] > out[0].front()[2])
+    std::reverse(out[0].begin(), out[0].end());
+  for (;;) {
+    std::vector<std::size_t> back;
+    const std::vector<double> away = walk(on_paths, back);
+    const std::size_t leaf = farthest(away);
+    if (away[leaf] < min_branch)
+      break;
+    // The branch leaves the centrelines at `junction`. Near the top it is a tunnel of its
+    // own from the top down (nearby mouths); deeper down, a branch from the junction.
+    std::size_t junction = leaf;
+    while (back[junction] != n)
+      junction = back[junction];
+    const std::vector<std::size_t>& way = depth[junction] <= min_branch ? from_top : back;
+    std::vector<Vector3d> path;
+    for (std::size_t v = leaf; v != n; v = way[v]) {
+      path.push_back(nodes[v]);
+      on_paths.push_back(v);
+    }
+    std::reverse(path.begin(), path.end());  // from the top (or the junction) to the leaf
+    out.push_back(std::move(path));
+  }
+  return out;
 }
 
 }  // namespace
@@ -230,13 +290,17 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
       removed.push_back(grains.centroid[r]);
       removed_rows.push_back(r);
     }
+  PointGrid removed_grid(reach);
+  for (std::size_t k = 0; k < removed.size(); ++k)
+    removed_grid.insert(k, vec(removed[k]));
   std::vector<Vec3> near;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
     const Vector3d o = vec(s.position);
-    for (const Vec3& c : removed)
-      if ((vec(c) - o).norm() <= reach)
-        near.push_back(c);
+    removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
+      if ((q - o).norm() <= reach)
+        near.push_back(removed[k]);
+    });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);
     s.radius = section.radius;
     s.aspect_ratio = section.eigenvalue_ratio;
@@ -350,7 +414,14 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     std::vector<std::size_t> rows;
     std::vector<Vector3d> backbone;
     PointGrid members;
+    std::vector<std::int32_t> frames;  // distinct frames in which it grew, ascending
     explicit Track(double cell) : members(cell) {}
+    // Its front: grains removed in its last `window` active frames.
+    [[nodiscard]] std::int32_t front_since(std::int64_t window) const {
+      const auto n = static_cast<std::int64_t>(frames.size());
+      return frames[static_cast<std::size_t>(
+          std::max<std::int64_t>(0, n - std::max<std::int64_t>(1, window)))];
+    }
   };
   const double track_link = p.track_link_mm * 1e-3;
   std::vector<Track> tracks;
@@ -360,12 +431,17 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     for (const Cluster& c : clusters) {
       std::size_t best = tracks.size();
       double best_distance = track_link;
-      for (std::size_t t = 0; t < tracks.size(); ++t)
-        tracks[t].members.near(c.centre, [&](std::size_t, const Vector3d& q) {
+      for (std::size_t t = 0; t < tracks.size(); ++t) {
+        // Only the front continues a tunnel: a new tunnel may start near an old one's
+        // mouth without joining it (ants dig tunnels side by side from the surface).
+        const std::int32_t since = p.front_frames > 0 ? tracks[t].front_since(p.front_frames)
+                                                      : std::numeric_limits<std::int32_t>::min();
+        tracks[t].members.near(c.centre, [&](std::size_t q_row, const Vector3d& q) {
           const double d = (q - c.centre).norm();
-          if (d <= best_distance)
+          if (d <= best_distance && excavation.removal_frame[q_row] >= since)
             best_distance = d, best = t;
         });
+      }
       if (best == tracks.size())
         tracks.emplace_back(track_link);
       Track& track = tracks[best];
@@ -374,16 +450,46 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
         track.members.insert(r, vec(grains.centroid[r]));
       }
       track.backbone.push_back(c.centre);
+      if (track.frames.empty() || track.frames.back() != frame)
+        track.frames.push_back(frame);
     }
   }
   std::vector<Tunnel> tunnels;
   const double spacing = p.knot_spacing_mm * 1e-3;
+  struct Branch {
+    std::vector<std::size_t> rows;
+    std::vector<Vector3d> line;
+  };
+  std::vector<Branch> branches;
   for (Track& track : tracks) {
     if (static_cast<std::int64_t>(track.rows.size()) < std::max<std::int64_t>(p.min_grains, 4)) {
       rep.unassigned += track.rows.size();
       continue;
     }
-    std::vector<Vector3d> line = spine(track.backbone);
+    const std::vector<std::vector<Vector3d>> lines = spines(track.backbone, p.min_branch_mm * 1e-3);
+    if (lines.size() == 1) {
+      branches.push_back({track.rows, lines[0]});
+      continue;
+    }
+    // Each grain goes with the centrelines nearest it (all of them along a shared part).
+    std::vector<Branch> split(lines.size());
+    for (std::size_t k = 0; k < lines.size(); ++k)
+      split[k].line = lines[k];
+    for (const std::size_t r : track.rows) {
+      std::vector<double> d(lines.size());
+      for (std::size_t k = 0; k < lines.size(); ++k)
+        d[k] = distance_to(lines[k], vec(grains.centroid[r]));
+      const double nearest = *std::min_element(d.begin(), d.end());
+      for (std::size_t k = 0; k < lines.size(); ++k)
+        if (d[k] <= nearest + 1e-9)
+          split[k].rows.push_back(r);
+    }
+    for (Branch& b : split)
+      if (static_cast<std::int64_t>(b.rows.size()) >= std::max<std::int64_t>(p.min_grains, 4))
+        branches.push_back(std::move(b));
+  }
+  for (Branch& track : branches) {
+    std::vector<Vector3d> line = std::move(track.line);
     double length = 0;
     for (std::size_t k = 1; k < line.size(); ++k)
       length += (line[k] - line[k - 1]).norm();

@@ -51,8 +51,11 @@ struct TunnelParameters {
   std::int64_t samples = 300;                ///< spline points, uniform in arc length
   double cross_section_half_width_mm = 2.3;  ///< centroids this close to the plane count
   double surface_distance_mm = 2.8;          ///< kept grains this close are surface grains
-  double cluster_link_mm = 7;   ///< removed grains of one frame closer than this: one cluster
-  double track_link_mm = 12;    ///< a cluster this close to a tunnel's front continues it
+  double cluster_link_mm = 7;  ///< removed grains of one frame closer than this: one cluster
+  double track_link_mm = 12;   ///< a cluster this close to a tunnel's front continues it
+  /// A tunnel's front: its grains removed in its last this many active frames (0: all).
+  std::int64_t front_frames = 3;
+  double min_branch_mm = 15;    ///< a branch of a tunnel's tree this long is a tunnel of its own
   double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
   std::int64_t min_grains = 8;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
@@ -190,6 +193,16 @@ void visit_parameters(P& p, Visitor&& visit) {
                       "a frame's cluster this close to a tunnel's front continues that tunnel", 0,
                       inf},
         t.track_link_mm);
+  visit(ParameterSpec{"tunnel.front_frames", "1",
+                      "a tunnel's front is its grains of its last this many active frames "
+                      "(0: all its grains)",
+                      0, 1'000'000},
+        t.front_frames);
+  visit(ParameterSpec{"tunnel.min_branch_mm", "mm",
+                      "a branch of a tunnel this long (below where it leaves another) is a "
+                      "tunnel of its own",
+                      0, inf},
+        t.min_branch_mm);
   visit(ParameterSpec{"tunnel.knot_spacing_mm", "mm", "about one knot per this length of tunnel",
                       1e-3, inf},
         t.knot_spacing_mm);

@@ -34,10 +34,14 @@ struct DetectionReport {
 /// horizontally) are surface clearing, not tunnels, and are left out (0 keeps them). Then
 /// per frame, the grains removed in it are clustered (k-means with k the
 /// number of single-linkage groups at `p.cluster_link_mm`, seeded at their means); frame
-/// by frame each cluster continues the tunnel holding a grain within `p.track_link_mm` of
-/// its centroid (the nearest such tunnel) or starts a new one; tunnels of fewer than
+/// by frame each cluster continues the tunnel whose front — its grains removed in its last
+/// `p.front_frames` active frames — holds a grain within `p.track_link_mm` of the cluster's
+/// centroid (the nearest such tunnel), or starts a new one; tunnels of fewer than
 /// `p.min_grains` grains are dropped. A tunnel's backbone is the longest path through the
-/// minimum spanning tree of its clusters' centroids, from its higher end (its principal
+/// minimum spanning tree of its clusters' centroids, from its higher end; a branch of that
+/// tree reaching at least `p.min_branch_mm` from it becomes a tunnel of its own, from the
+/// tree's highest node down (its grains: those nearest its backbone; a shared upper part
+/// goes with both) (its principal
 /// axis when that is shorter than a knot spacing); its grains are ordered by their projection onto
 /// the backbone, averaged in bins of that parameter (three per knot span, at least two per knot),
 /// and a smoothed spline with about one knot per `p.knot_spacing_mm` (at least 4) is fitted to the
