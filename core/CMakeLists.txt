@@ -50,6 +50,7 @@ add_library(burrow_core SHARED
   src/track/reference_model.cpp
   src/track/frame_image.cpp
   src/track/registration.cpp
+  src/track/rigid_math.cpp
   src/track/removal_detection.cpp
   src/track/moved_grains.cpp
   src/track/track_stage.cpp

@@ -7,11 +7,11 @@
 #include <itkVersorRigid3DTransform.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
 #include "burrow/error.h"
+#include "track/rigid_math.h"
 
 namespace burrow::track {
 
@@ -161,14 +161,9 @@ RegistrationResult register_frame(const ReferencePyramid& reference, const Frame
   // ITK's transform maps reference (fixed) points to frame (moving) points: the inverse
   // of frame_to_reference. It rotates about the sample's centre, which keeps rotation and
   // translation nearly independent for the optimiser.
-  const Eigen::Quaterniond q0(initial.rotation[0], initial.rotation[1], initial.rotation[2],
-                              initial.rotation[3]);
-  const Eigen::Matrix3d r0 = q0.normalized().toRotationMatrix();
-  const Eigen::Vector3d t0(initial.translation[0], initial.translation[1], initial.translation[2]);
-  const Eigen::Matrix3d m0 = r0.transpose();
-  const Eigen::Vector3d o0 = -r0.transpose() * t0;
+  const Affine start = reference_to_frame(initial);
   const Lattice& finest = reference.levels.back().lattice;
-  Eigen::Vector3d centre;
+  double centre[3];
   for (int a = 0; a < 3; ++a)
     centre[a] = finest.origin[a] + 0.5 * double(finest.dims[a] - 1) * finest.spacing;
   auto transform = Transform::New();
@@ -176,17 +171,17 @@ RegistrationResult register_frame(const ReferencePyramid& reference, const Frame
     Transform::MatrixType m;
     for (unsigned r = 0; r < 3; ++r)
       for (unsigned c = 0; c < 3; ++c)
-        m(r, c) = m0(r, c);
+        m(r, c) = start.m[r][c];
     Transform::InputPointType c;
     for (unsigned a = 0; a < 3; ++a)
       c[a] = centre[a];
     transform->SetCenter(c);
     transform->SetMatrix(m, 1e-6);
     // x_frame = M (x − c) + c + T  ⇔  T = M c + o − c
-    const Eigen::Vector3d shift = m0 * centre + o0 - centre;
     Transform::OutputVectorType tv;
     for (unsigned a = 0; a < 3; ++a)
-      tv[a] = shift[a];
+      tv[a] = start.m[a][0] * centre[0] + start.m[a][1] * centre[1] + start.m[a][2] * centre[2] +
+              start.o[a] - centre[a];
     transform->SetTranslation(tv);
   }
 
@@ -247,15 +242,13 @@ RegistrationResult register_frame(const ReferencePyramid& reference, const Frame
 
   const auto m = transform->GetMatrix();
   const auto off = transform->GetOffset();
-  Eigen::Matrix3d me;
-  for (unsigned r = 0; r < 3; ++r)
+  Affine found{};
+  for (unsigned r = 0; r < 3; ++r) {
     for (unsigned c = 0; c < 3; ++c)
-      me(r, c) = m(r, c);
-  const Eigen::Vector3d oe(off[0], off[1], off[2]);
-  // x_frame = M x_ref + o  ⇒  x_ref = Mᵀ x_frame − Mᵀ o
-  const Eigen::Quaterniond q(me.transpose());
-  const Eigen::Vector3d t = -me.transpose() * oe;
-  result.frame_to_reference = {{q.w(), q.x(), q.y(), q.z()}, {t.x(), t.y(), t.z()}};
+      found.m[r][c] = m(r, c);
+    found.o[r] = off[r];
+  }
+  result.frame_to_reference = frame_to_reference_of(found);
   return result;
 }
 
