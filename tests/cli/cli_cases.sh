@@ -250,6 +250,9 @@ PY
     expect_error 1 "frame-001.tif" "$cli" track --project seg.burrow --frames bad --out bad.burrow -q
     [ ! -e bad.burrow ] || fail "bad.burrow written despite the error"
     expect_error 1 "voxel-size 0.*positive" "$cli" track --project seg.burrow --frames exp/frames --voxel-size 0 --out none.burrow -q
+    # Ten times the real voxel size: the frame cannot be matched to the grains.
+    expect_error 1 "frame-001.tif" "$cli" track --project seg.burrow --frames exp/frames --voxel-size 1.4 --out none.burrow -q
+    [ ! -e none.burrow ] || fail "none.burrow written despite the errors"
     expect_error 1 "voxel size 0" "$cli" segment --scan exp/scan-hr.tif --voxel-size 0 --out x.burrow
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     expect_error 1 "give --project, --labels" "$cli" evaluate --truth exp/truth.h5

@@ -31,8 +31,8 @@ struct GrainShape {
     const double h = avatars->grid_spacing[avatar];
     const Vec3& o = avatars->grid_origin[avatar];
     const double gx = (p.x() - o[0]) / h, gy = (p.y() - o[1]) / h, gz = (p.z() - o[2]) / h;
-    // Outside the grid the point is at least the grid's margin away: report the
-    // distance to the grid's box plus that margin's lower bound, which is positive.
+    // Outside its grid a point is outside the grain (the grid has a margin around the
+    // surface): a positive lower bound of the distance, at least one cell.
     if (!(gx >= 0 && gy >= 0 && gz >= 0 && gx <= double(n[0] - 1) && gy <= double(n[1] - 1) &&
           gz <= double(n[2] - 1)))
       return std::max((x - center).norm() - bounding_radius, h);

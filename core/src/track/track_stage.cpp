@@ -160,6 +160,14 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     const RegistrationResult registration =
         register_frame(pyramid, image, initial, options.registration, file.path.string(),
                        frame_pyramid, p.sub_range(0.2, 0.8));
+    // A frame that correlates this poorly with the grains at its best alignment is not a
+    // frame of this sample at this voxel size; measuring it would only invent removals.
+    if (!(registration.correlation >= 0.3))
+      throw FileError(
+          "'" + file.path.string() + "': correlation " + std::to_string(registration.correlation) +
+          " with the project's grains after registration; expected at least 0.3 "
+          "(is the voxel size right, " +
+          std::to_string(image.spacing * 1e3) + " mm, and is it a frame of this sample?)");
     // Frames drift slowly: the next registration starts where this one ended, unless it
     // looks doubtful.
     initial = registration.correlation > 0.5 ? registration.frame_to_reference : RigidTransform{};
