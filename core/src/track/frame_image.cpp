@@ -48,6 +48,7 @@ void load_frame_image(const std::filesystem::path& path, std::optional<double> v
   image.dims = info.dims;
   image.spacing = s[0];
   image.origin = info.origin;
+  image.type = info.type;
   const auto plane = static_cast<std::size_t>(info.dims[0] * info.dims[1]);
   image.grey.resize(plane * static_cast<std::size_t>(info.dims[2]));
   std::vector<std::byte> slice(info.slice_bytes());

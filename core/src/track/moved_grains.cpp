@@ -69,10 +69,8 @@ std::vector<std::uint8_t> moved_grains(const GrainTable& grains, const AvatarSet
   std::vector<std::uint8_t> moved(candidates.size(), 0);
   if (candidates.empty())
     return moved;
-  const std::vector<GrainShape> shapes = [&] {
-    // Only the candidates' shapes are needed; building all is a cheap loop over rows.
-    return make_grain_shapes(grains, avatars);
-  }();
+  // Only the candidates' shapes are used; building all rows' is a cheap loop.
+  const std::vector<GrainShape> shapes = make_grain_shapes(grains, avatars);
   const PresentGrains occupancy(grains, present);
   const double h = model.lattice.spacing;
   tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t c) {

@@ -180,7 +180,7 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     tracked.geometry.dims = image.dims;
     tracked.geometry.spacing = {image.spacing, image.spacing, image.spacing};
     tracked.geometry.origin = image.origin;
-    tracked.geometry.type = io::probe_volume(file.path).type;
+    tracked.geometry.type = image.type;
     tracked.geometry.source_path = fs::absolute(file.path).string();
     tracked.frame_to_reference = registration.frame_to_reference;
     tracked.correlation = registration.correlation;

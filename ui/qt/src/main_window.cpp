@@ -443,16 +443,8 @@ void MainWindow::save_project(const QString& path) {
 }
 
 void MainWindow::set_project(Project project, const QString& path) {
-  project_ = std::make_shared<Project>(std::move(project));
   path_ = path;
-  scene_->show(*project_);
-  if (container_action_ != nullptr && scene_->container_actor() != nullptr) {
-    scene_->container_actor()->SetVisibility(container_action_->isChecked());
-  }
-  view_->request_render();
-  refresh_views();
-  refresh_title();
-  Q_EMIT project_changed();
+  apply_project(std::make_shared<Project>(std::move(project)));
 }
 
 void MainWindow::rename_project(const QString& name) {

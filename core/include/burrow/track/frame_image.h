@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "burrow/model/types.h"
+#include "burrow/model/volume.h"
 
 namespace burrow::track {
 
@@ -18,8 +19,9 @@ namespace burrow::track {
 /// frame's own world frame), x fastest.
 struct FrameImage {
   Index3 dims{0, 0, 0};
-  double spacing = 0;  ///< m
-  Vec3 origin{};       ///< m
+  double spacing = 0;                 ///< m
+  Vec3 origin{};                      ///< m
+  VoxelType type{VoxelType::uint16};  ///< the type the file stores (grey is float whatever it is)
   std::vector<float> grey;
 };
 
