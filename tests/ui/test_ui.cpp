@@ -329,6 +329,9 @@ class UiTest : public QObject {
     burrow::Project project;
     project.name = "tracked";
     project.grains = truth.grains;
+    // Few grains: let the removals near the surface and small groups make tunnels too.
+    project.parameters.tunnel.surface_layer_mm = 0;
+    project.parameters.tunnel.min_grains = 4;
     MainWindow window;
     window.set_interactive(false);
     QSignalSpy errors(&window, &MainWindow::error_reported);
@@ -342,12 +345,12 @@ class UiTest : public QObject {
     window.find_tunnels();
     window.jobs()->wait_for_idle();
     QCOMPARE(errors.count(), 0);
-    // The app's tunnels are what the core gives for the same removals (60 grains make few).
+    // The app's tunnels are the core's for the same removals and parameters.
     QVERIFY(window.project()->provenance_of("tunnels") != nullptr);
-    QCOMPARE(window.project()->tunnels.size(),
-             burrow::tunnel::detect_tunnels(window.project()->grains, window.project()->excavation,
-                                            window.project()->parameters.tunnel)
-                 .size());
+    QVERIFY(!window.project()->tunnels.empty());
+    QVERIFY(window.project()->tunnels ==
+            burrow::tunnel::detect_tunnels(window.project()->grains, window.project()->excavation,
+                                           window.project()->parameters.tunnel));
     QCOMPARE(window.undo_stack()->count(), 2);
     window.undo_stack()->undo();
     QVERIFY(window.project()->provenance_of("tunnels") == nullptr);
