@@ -54,6 +54,14 @@ add_library(burrow_core SHARED
   src/track/removal_detection.cpp
   src/track/moved_grains.cpp
   src/track/track_stage.cpp
+  src/dem/model.cpp
+  src/dem/shapes.cpp
+  src/dem/broad_phase.cpp
+  src/dem/contact_kernel.cpp
+  src/dem/bond_kernel.cpp
+  src/dem/simulation.cpp
+  src/dem/checkpoint.cpp
+  src/dem/verification.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)

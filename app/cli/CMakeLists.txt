@@ -10,6 +10,7 @@ add_executable(burrow-cli
   command_export.cpp
   command_track.cpp
   command_tunnels.cpp
+  command_verify.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

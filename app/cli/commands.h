@@ -40,5 +40,6 @@ Command add_import_command(CLI::App& app, const GlobalOptions& global);
 Command add_track_command(CLI::App& app, const GlobalOptions& global);
 Command add_tunnels_command(CLI::App& app, const GlobalOptions& global);
 Command add_knots_command(CLI::App& app, const GlobalOptions& global);
+Command add_verify_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace burrow::cli

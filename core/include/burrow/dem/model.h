@@ -1,0 +1,89 @@
+#pragma once
+// The immutable part of an LS-DEM simulation (docs/algorithms.md "Simulation"): bodies
+// with their level-set shapes and mass properties, the contact and bond laws, the walls,
+// gravity, damping and the time step. What changes while the simulation runs lives in
+// DemState and in the Simulation itself (the split MuJoCo makes between mjModel and
+// mjData), so one model can drive many runs and checkpoints hold only the changing part.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "burrow/model/avatar.h"
+#include "burrow/model/types.h"
+
+namespace burrow::dem {
+
+/// Per-node contact law between grains and between a grain and a wall.
+struct ContactLaw {
+  double normal_stiffness = 3e4;   ///< kn, N/m per node
+  double shear_stiffness = 2.4e4;  ///< ks, N/m per node
+  double friction = 0.45;          ///< Coulomb μ
+  double restitution = 0.4;        ///< e of the normal dashpot, 0 < e ≤ 1 (1: no dashpot)
+  /// Caltech's stability device: a pair with more nodes in contact than this has its force
+  /// scaled by cap / count. 0 turns it off (the default).
+  std::int64_t max_contact_nodes = 0;
+};
+
+/// Parallel-bond law (Potyondy & Cundall 2004) for moisture cohesion.
+struct BondLaw {
+  bool enabled = false;
+  double normal_stiffness = 0;  ///< k̄n·A, N/m
+  double shear_stiffness = 0;   ///< k̄s·A, N/m
+  double area = 1e-6;           ///< A, m²; the bond radius is √(A/π)
+  double normal_strength = 0;   ///< Cn, N: breaks when the peak tensile stress reaches Cn/A
+  double shear_strength = 0;    ///< Cs, N: breaks when the peak shear stress reaches Cs/A
+  double gap = 2.8e-4;          ///< m: bonds form between grains closer than this
+  std::int64_t creation_interval_steps = 10;
+};
+
+/// An analytic wall. Signed distance d(x) is positive on the sand's side.
+struct Wall {
+  enum class Kind : std::uint8_t {
+    plane,         ///< d = normal·x − offset
+    frustum_side,  ///< conical side of the paper's container, axis along +z through `center`
+  };
+  Kind kind = Kind::plane;
+  Vec3 normal{0, 0, 1};  ///< plane: unit normal pointing into the sand
+  double offset = 0;     ///< plane: m
+  Vec3 center{0, 0, 0};  ///< frustum: centre of the bottom disc (m)
+  double bottom_radius = 0, top_radius = 0, height = 1;  ///< frustum: m; the cone continues above
+};
+
+[[nodiscard]] Wall plane_wall(const Vec3& point, const Vec3& normal_into_sand);
+[[nodiscard]] Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius,
+                                     double top_radius, double height);
+
+struct DemModel {
+  /// Level sets and nodes that bodies refer to by index (several bodies may share one).
+  std::shared_ptr<const AvatarSet> shapes;
+  // One entry per body:
+  std::vector<std::uint32_t> shape;      ///< index into `shapes`
+  std::vector<std::uint32_t> grain_row;  ///< GrainTable row, for reporting
+  std::vector<double> mass;              ///< kg
+  std::vector<Vec3> principal_inertia;   ///< kg·m², in the shape's principal frame
+  std::vector<double> bounding_radius;   ///< m
+  /// 1: kinematic — moves with the velocity it was given, whatever the forces (a clamp,
+  /// a piston); contacts treat it as infinitely massive.
+  std::vector<std::uint8_t> fixed;
+
+  ContactLaw contact;
+  BondLaw bonds;
+  std::vector<Wall> walls;
+  Vec3 gravity{0, 0, -9.81};    ///< m/s²
+  double global_damping = 100;  ///< α, 1/s: v̇ = … − α v
+  double time_step = 0;         ///< s
+  double verlet_skin = 0;       ///< m: pairs are listed within r_a + r_b + skin
+
+  [[nodiscard]] std::size_t size() const { return shape.size(); }
+  /// Appends a body using shape `shape_index` with the shape's mass and inertia.
+  void add_body(std::uint32_t shape_index, std::uint32_t row, bool is_fixed = false);
+  /// dt_crit = √(m_min / kn): the period of the stiffest single-node oscillator over 2π…
+  /// the stability estimate the time step factor multiplies (lsdem.md).
+  [[nodiscard]] double stability_time_step() const;
+  /// Throws ParameterError naming the value when a law, the step or a body is not
+  /// physical (negative stiffness, NaN, a step above the stability estimate, no nodes).
+  void validate() const;
+};
+
+}  // namespace burrow::dem

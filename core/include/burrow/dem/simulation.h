@@ -1,0 +1,95 @@
+#pragma once
+// An LS-DEM simulation: a DemModel, the changing DemState, and what the engine remembers
+// between steps (candidate pairs with their per-node shear springs, bonds).
+//
+// One step (docs/algorithms.md "Simulation"):
+// 1. broad phase, only when some body has moved more than half the Verlet skin since the
+//    last one: bounding spheres in a uniform cell grid give the candidate pairs, sorted;
+//    the shear history of pairs that stay candidates is carried over;
+// 2. narrow phase over pairs, in parallel, each pair writing only its own result: the
+//    master's nodes (the smaller grain's) in the slave's level set, per-node normal spring
+//    and dashpot, per-node shear spring with history and Coulomb cap; likewise grain–wall;
+// 3. bonds: created every `creation_interval_steps` between unbonded candidate pairs
+//    closer than the gap, updated incrementally, broken by the stress criterion;
+// 4. per body, in parallel, the results of its pairs, walls and bonds summed in a fixed
+//    order, then the Caltech leapfrog for translation and the implicit-midpoint Euler
+//    equations for rotation.
+// Every sum has a fixed order that does not depend on how work is split, so trajectories
+// are bit-identical for any thread count.
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <span>
+
+#include "burrow/dem/model.h"
+#include "burrow/dem/state.h"
+#include "burrow/model/simulation_frame.h"
+
+namespace burrow::dem {
+
+/// Energies at the start of the last step (positions at t_n, velocities averaged to t_n).
+struct Energies {
+  double translational = 0;  ///< J
+  double rotational = 0;     ///< J
+  double gravitational = 0;  ///< J, m g·x summed (relative to the origin)
+  double elastic = 0;        ///< J, stored in node springs (normal and shear) and bonds
+  [[nodiscard]] double kinetic() const { return translational + rotational; }
+  [[nodiscard]] double total() const { return kinetic() + gravitational + elastic; }
+};
+
+struct StepStatistics {
+  std::size_t candidate_pairs = 0;
+  std::size_t contacts = 0;       ///< pairs (and grain–wall) with at least one node in contact
+  std::size_t node_contacts = 0;  ///< nodes in contact
+  std::uint64_t node_tests = 0;   ///< master nodes mapped into a slave's frame
+  std::size_t intact_bonds = 0;
+  std::size_t broken_bonds = 0;
+  std::size_t broad_phase_rebuilds = 0;  ///< since construction
+  /// max |contact + bond + gravity + external force| / mean contact force magnitude
+  double unbalanced_force_ratio = 0;
+};
+
+class Simulation {
+ public:
+  /// Validates the model (ParameterError) and takes the initial state.
+  Simulation(DemModel model, DemState initial);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  /// Advances `steps` time steps. Uses the TBB arena it is called in, so the caller picks
+  /// the thread count (tbb::task_arena).
+  void step(std::int64_t steps = 1);
+
+  /// Deletes bodies (an excavation): they stop interacting at once; their bonds go too.
+  void remove_bodies(std::span<const std::uint32_t> bodies);
+
+  [[nodiscard]] const DemModel& model() const;
+  [[nodiscard]] const DemState& state() const;
+  [[nodiscard]] const Energies& energies() const;
+  [[nodiscard]] const StepStatistics& statistics() const;
+  /// Net contact + bond force on each body in the last step (N, world).
+  [[nodiscard]] std::span<const Vec3> contact_forces() const;
+
+  /// The present state as a frame record: alive bodies, their poses and velocities
+  /// (angular velocity in the world frame), one ContactRecord per touching pair or
+  /// grain–wall pair (force on `first`, force-weighted mean node point, branch vector),
+  /// and the bonds.
+  [[nodiscard]] SimulationFrame frame(std::int32_t frame_index) const;
+
+  /// Everything the engine needs to continue exactly: state, candidate pairs with their
+  /// springs, bonds, broad-phase reference positions. Binary, versioned, little-endian.
+  void save(std::ostream& out) const;
+  /// Restores a saved engine onto `model` (the same model it was saved from: the body
+  /// count is checked); continuing it gives the same trajectory as never stopping.
+  /// Throws FileError when the stream is truncated or not a checkpoint.
+  [[nodiscard]] static Simulation load(DemModel model, std::istream& in);
+
+ private:
+  struct Impl;
+  explicit Simulation(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace burrow::dem

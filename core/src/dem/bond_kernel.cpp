@@ -1,0 +1,216 @@
+// Moisture cohesion: parallel bonds (Potyondy & Cundall 2004) created automatically
+// between close grains, updated incrementally and broken by the peak-stress criterion.
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine.h"
+
+namespace burrow::dem {
+
+using namespace detail;
+
+namespace {
+
+/// Distance of `p` (shape frame) from the shape's surface, positive outside: φ where p is
+/// on the grid, else φ at the nearest grid point plus the distance to it (an upper bound
+/// that is close for the few cells beyond the grid that bonding looks at).
+double surface_distance(const ShapeRef& s, const Vec3& p, Vec3& gradient) {
+  Vec3 g{};
+  const std::int64_t n[3] = {s.nx, s.ny, s.nz};
+  double outside2 = 0;
+  std::int64_t idx[3];
+  double frac[3];
+  for (int d = 0; d < 3; ++d) {
+    const double hi = static_cast<double>(n[d] - 1);
+    const double raw = (p[d] - s.origin[d]) * s.inv_spacing;
+    const double c = std::clamp(raw, 0.0, hi);
+    outside2 += (raw - c) * (raw - c);
+    idx[d] = std::min<std::int64_t>(static_cast<std::int64_t>(c), n[d] - 2);
+    frac[d] = c - static_cast<double>(idx[d]);
+  }
+  const std::int64_t sy = s.nx, sz = s.nx * s.ny;
+  const float* c = s.phi + idx[0] + sy * idx[1] + sz * idx[2];
+  const double fx = frac[0], fy = frac[1], fz = frac[2];
+  const double c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
+  const double c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
+  const double x00 = c000 + fx * (c100 - c000), x10 = c010 + fx * (c110 - c010);
+  const double x01 = c001 + fx * (c101 - c001), x11 = c011 + fx * (c111 - c011);
+  const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+  const double dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
+  const double dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
+  g[0] = dx0 + fz * (dx1 - dx0);
+  g[1] = (x10 - x00) + fz * ((x11 - x01) - (x10 - x00));
+  g[2] = y1 - y0;
+  gradient = g;
+  return y0 + fz * (y1 - y0) + std::sqrt(outside2) * s.spacing;
+}
+
+struct BondGeometry {
+  double radius, I, J;
+};
+
+BondGeometry bond_geometry(const BondLaw& law) {
+  const double r = std::sqrt(law.area / std::numbers::pi);
+  return {r, std::numbers::pi * r * r * r * r / 4, std::numbers::pi * r * r * r * r / 2};
+}
+
+}  // namespace
+
+void Simulation::Impl::create_bonds() {
+  const BondLaw& law = model.bonds;
+  // Pairs that have (or had) a bond never get another: a broken bond leaves friction only.
+  std::vector<std::uint8_t> bonded(pairs.size(), 0);
+  {
+    std::size_t k = 0;
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto key = (std::uint64_t{pairs[p].a} << 32) | pairs[p].b;
+      while (k < bonds.size() && ((std::uint64_t{bonds[k].a} << 32) | bonds[k].b) < key)
+        ++k;
+      bonded[p] = k < bonds.size() && bonds[k].a == pairs[p].a && bonds[k].b == pairs[p].b;
+    }
+  }
+  std::vector<std::uint8_t> found(pairs.size(), 0);
+  std::vector<Bond> made(pairs.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
+    for (std::size_t p = range.begin(); p < range.end(); ++p) {
+      if (bonded[p])
+        continue;
+      const Pair& pair = pairs[p];
+      const bool master_is_a = model.bounding_radius[pair.a] <= model.bounding_radius[pair.b];
+      const std::uint32_t m = master_is_a ? pair.a : pair.b, s = master_is_a ? pair.b : pair.a;
+      const double reach = model.bounding_radius[s] + law.gap;
+      const Vec3& xm = state.position[m];
+      const Vec3& xs = state.position[s];
+      if (norm(xm - xs) > model.bounding_radius[m] + reach)
+        continue;
+      const ShapeRef& master = shapes[model.shape[m]];
+      const ShapeRef& slave = shapes[model.shape[s]];
+      const Mat3 M = transposed_times(rotation[s], rotation[m]);
+      const Vec3 t = mul_transposed(rotation[s], xm - xs);
+      double best = law.gap;
+      std::uint32_t best_node = UINT32_MAX;
+      Vec3 best_gradient{}, best_q{};
+      for (std::uint32_t k = 0; k < master.node_count; ++k) {
+        const auto& nk = master.nodes[k];
+        const Vec3 q = mul(M, Vec3{nk[0], nk[1], nk[2]}) + t;
+        if (norm2(q) > reach * reach)
+          continue;
+        Vec3 gradient;
+        const double d = surface_distance(slave, q, gradient);
+        if (d < best) {
+          best = d;
+          best_node = k;
+          best_gradient = gradient;
+          best_q = q;
+        }
+      }
+      const double g = norm(best_gradient);
+      if (best_node == UINT32_MAX || !(g > 0))
+        continue;
+      // The two closest points: the master's node, and its projection on the slave.
+      const Vec3 n_slave = (1 / g) * best_gradient;  // out of the slave, slave frame
+      const Vec3 on_slave = best_q - std::max(best, 0.0) * n_slave;
+      const auto& nk = master.nodes[best_node];
+      const Vec3 on_master{nk[0], nk[1], nk[2]};
+      const Vec3 n_world = mul(rotation[s], n_slave);
+      const Vec3 n_ab = master_is_a ? -n_world : n_world;  // from a towards b
+      Bond bond;
+      bond.a = pair.a;
+      bond.b = pair.b;
+      const Vec3 on_a = master_is_a ? on_master : on_slave;
+      const Vec3 on_b = master_is_a ? on_slave : on_master;
+      bond.attach_a = on_a;
+      bond.attach_b = on_b;
+      bond.normal_a = mul_transposed(rotation[pair.a], n_ab);
+      bond.normal_b = mul_transposed(rotation[pair.b], n_ab);
+      bond.normal = n_ab;
+      made[p] = bond;
+      found[p] = 1;
+    }
+  });
+  std::vector<Bond> merged;
+  merged.reserve(bonds.size());
+  std::size_t k = 0;
+  bool any = false;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (!found[p])
+      continue;
+    any = true;
+    const auto key = (std::uint64_t{made[p].a} << 32) | made[p].b;
+    while (k < bonds.size() && ((std::uint64_t{bonds[k].a} << 32) | bonds[k].b) < key)
+      merged.push_back(bonds[k++]);
+    merged.push_back(made[p]);
+  }
+  if (!any)
+    return;
+  while (k < bonds.size())
+    merged.push_back(bonds[k++]);
+  bonds = std::move(merged);
+  rebuild_bond_lists();
+}
+
+void Simulation::Impl::update_bonds() {
+  const BondLaw& law = model.bonds;
+  const BondGeometry geo = bond_geometry(law);
+  const double dt = model.time_step;
+  const double kn = law.normal_stiffness, ks = law.shear_stiffness;
+  const double bend_stiffness = kn / law.area * geo.I, twist_stiffness = ks / law.area * geo.J;
+  const double sigma_c = law.normal_strength / law.area, tau_c = law.shear_strength / law.area;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, bonds.size(), 64), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      Bond& bond = bonds[i];
+      BondResult& out = bond_results[i];
+      out = BondResult{};
+      if (!bond.intact)
+        continue;
+      const std::uint32_t a = bond.a, b = bond.b;
+      Vec3 n = mul(rotation[a], bond.normal_a) + mul(rotation[b], bond.normal_b);
+      n = (1 / norm(n)) * n;
+      const Vec3 ca = mul(rotation[a], bond.attach_a) + state.position[a];
+      const Vec3 cb = mul(rotation[b], bond.attach_b) + state.position[b];
+      const Vec3 c = 0.5 * (ca + cb);
+      const Vec3 arm_a = c - state.position[a], arm_b = c - state.position[b];
+      const Vec3 v = (state.velocity[b] + cross(omega_world[b], arm_b)) -
+                     (state.velocity[a] + cross(omega_world[a], arm_a));
+      const Vec3 du = dt * v;
+      const double dun = dot(du, n);
+      const Vec3 dus = du - dun * n;
+      const Vec3 dtheta = dt * (omega_world[b] - omega_world[a]);
+      const double dtn = dot(dtheta, n);
+      const Vec3 dts = dtheta - dtn * n;
+      bond.shear_force = rotate_between(bond.shear_force, bond.normal, n);
+      bond.bending = rotate_between(bond.bending, bond.normal, n);
+      bond.normal = n;
+      bond.normal_force -= kn * dun;
+      bond.shear_force -= ks * dus;
+      bond.twist -= twist_stiffness * dtn;
+      bond.bending -= bend_stiffness * dts;
+      bond.shear_force -= dot(bond.shear_force, n) * n;
+      bond.bending -= dot(bond.bending, n) * n;
+      const double tension = -bond.normal_force;
+      const double sigma = tension / law.area + norm(bond.bending) * geo.radius / geo.I;
+      const double tau =
+          norm(bond.shear_force) / law.area + std::abs(bond.twist) * geo.radius / geo.J;
+      if (sigma >= sigma_c || tau >= tau_c) {
+        bond.intact = false;
+        bond.normal_force = bond.twist = 0;
+        bond.shear_force = bond.bending = Vec3{0, 0, 0};
+        continue;
+      }
+      const Vec3 f = bond.normal_force * n + bond.shear_force;
+      const Vec3 moment = bond.twist * n + bond.bending;
+      out.force_on_b = f;
+      out.torque_on_b = moment + cross(arm_b, f);
+      out.torque_on_a = -moment - cross(arm_a, f);
+      out.elastic =
+          0.5 * (bond.normal_force * bond.normal_force / kn + norm2(bond.shear_force) / ks +
+                 bond.twist * bond.twist / twist_stiffness + norm2(bond.bending) / bend_stiffness);
+    }
+  });
+}
+
+}  // namespace burrow::dem

@@ -1,0 +1,227 @@
+// Narrow phase: the master's surface nodes in the slave's level set (grain–grain) or in
+// a wall's analytic distance (grain–wall), with the per-node contact law of lsdem.md.
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "engine.h"
+
+namespace burrow::dem {
+
+using namespace detail;
+
+namespace {
+
+struct LevelSetHit {
+  double phi;
+  Vec3 gradient;  ///< of the trilinear interpolant, shape frame (per m)
+};
+
+/// φ and ∇φ of the trilinear interpolant at `p` (shape frame). False — no contact possible
+/// — when p is outside the grid, or the nearest sample is more than a cell outside the
+/// surface (the early rejection that keeps most node tests to one load).
+inline bool sample_level_set(const ShapeRef& s, const Vec3& p, LevelSetHit& hit) {
+  const double gx = (p[0] - s.origin[0]) * s.inv_spacing;
+  const double gy = (p[1] - s.origin[1]) * s.inv_spacing;
+  const double gz = (p[2] - s.origin[2]) * s.inv_spacing;
+  if (!(gx >= 0 && gy >= 0 && gz >= 0))
+    return false;
+  const auto i = static_cast<std::int64_t>(gx), j = static_cast<std::int64_t>(gy),
+             k = static_cast<std::int64_t>(gz);
+  if (i >= s.nx - 1 || j >= s.ny - 1 || k >= s.nz - 1)
+    return false;
+  const double fx = gx - static_cast<double>(i), fy = gy - static_cast<double>(j),
+               fz = gz - static_cast<double>(k);
+  const std::int64_t sy = s.nx, sz = s.nx * s.ny;
+  const float* c = s.phi + i + sy * j + sz * k;
+  const std::int64_t nearest = (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0);
+  if (c[nearest] > s.spacing)
+    return false;
+  const double c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
+  const double c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
+  const double x00 = c000 + fx * (c100 - c000), x10 = c010 + fx * (c110 - c010);
+  const double x01 = c001 + fx * (c101 - c001), x11 = c011 + fx * (c111 - c011);
+  const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+  hit.phi = y0 + fz * (y1 - y0);
+  if (hit.phi >= 0)
+    return true;
+  const double dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
+  const double dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
+  hit.gradient[0] = (dx0 + fz * (dx1 - dx0)) * s.inv_spacing;
+  hit.gradient[1] = ((x10 - x00) + fz * ((x11 - x01) - (x10 - x00))) * s.inv_spacing;
+  hit.gradient[2] = (y1 - y0) * s.inv_spacing;
+  return true;
+}
+
+/// The per-node law: normal spring and dashpot along `n` (unit, pointing towards the body
+/// the force acts on), shear spring carried from `previous` (may be null) with Coulomb cap.
+struct NodeForce {
+  Vec3 force;
+  NodeSpring spring;
+  double normal_magnitude;
+  double elastic;
+};
+
+inline NodeForce node_law(const ContactLaw& law, double damping, double dt, double depth,
+                          const Vec3& n, const Vec3& relative_velocity, std::uint32_t node,
+                          const NodeSpring* previous) {
+  const double vn = dot(relative_velocity, n);
+  const double fn = law.normal_stiffness * depth - damping * vn;
+  Vec3 spring =
+      previous != nullptr ? rotate_between(previous->spring, previous->normal, n) : Vec3{0, 0, 0};
+  const Vec3 vt = relative_velocity - vn * n;
+  spring -= (law.shear_stiffness * dt) * vt;
+  spring -= dot(spring, n) * n;
+  const double cap = law.friction * std::abs(fn);
+  const double s2 = norm2(spring);
+  if (s2 > cap * cap)
+    spring = (cap / std::sqrt(s2)) * spring;
+  double elastic = 0.5 * law.normal_stiffness * depth * depth;
+  if (law.shear_stiffness > 0)
+    elastic += 0.5 * norm2(spring) / law.shear_stiffness;
+  return {fn * n + spring, {node, spring, n}, std::abs(fn), elastic};
+}
+
+/// Finds the spring of `node` in a node-sorted history, advancing `cursor`.
+inline const NodeSpring* find_spring(const std::vector<NodeSpring>& history, std::size_t& cursor,
+                                     std::uint32_t node) {
+  while (cursor < history.size() && history[cursor].node < node)
+    ++cursor;
+  return cursor < history.size() && history[cursor].node == node ? &history[cursor] : nullptr;
+}
+
+}  // namespace
+
+void Simulation::Impl::compute_pair_contacts() {
+  const double dt = model.time_step;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
+    for (std::size_t p = range.begin(); p < range.end(); ++p) {
+      Pair& pair = pairs[p];
+      PairResult& out = pair_results[p];
+      out = PairResult{};
+      // The smaller grain is the master: with equal node counts its nodes are the denser
+      // sampling of the contact region (LAMMPS and YADE choose the same); ties → lower index.
+      const bool master_is_a = model.bounding_radius[pair.a] <= model.bounding_radius[pair.b];
+      const std::uint32_t m = master_is_a ? pair.a : pair.b, s = master_is_a ? pair.b : pair.a;
+      const Vec3& xm = state.position[m];
+      const Vec3& xs = state.position[s];
+      const double rs = model.bounding_radius[s];
+      if (norm2(xm - xs) > (model.bounding_radius[m] + rs) * (model.bounding_radius[m] + rs)) {
+        pair.springs.clear();
+        continue;
+      }
+      const ShapeRef& master = shapes[model.shape[m]];
+      const ShapeRef& slave = shapes[model.shape[s]];
+      const Mat3& Rm = rotation[m];
+      const Mat3& Rs = rotation[s];
+      const Mat3 M = transposed_times(Rs, Rm);  // master frame → slave frame
+      const Vec3 t = mul_transposed(Rs, xm - xs);
+      const double rs2 = rs * rs;
+      const double m_eff = model.fixed[m] ? model.mass[s]
+                           : model.fixed[s]
+                               ? model.mass[m]
+                               : model.mass[m] * model.mass[s] / (model.mass[m] + model.mass[s]);
+      const double damping =
+          normal_damping_factor * std::sqrt(model.contact.normal_stiffness * m_eff);
+      pair.scratch.clear();
+      std::size_t cursor = 0;
+      Vec3 force{}, torque_m{}, torque_s{};
+      for (std::uint32_t k = 0; k < master.node_count; ++k) {
+        const auto& nk = master.nodes[k];
+        const Vec3 node{nk[0], nk[1], nk[2]};
+        const Vec3 q = mul(M, node) + t;
+        if (norm2(q) > rs2)
+          continue;
+        ++out.tests;
+        LevelSetHit hit;
+        if (!sample_level_set(slave, q, hit) || hit.phi >= 0)
+          continue;
+        const double g = norm(hit.gradient);
+        if (!(g > 0))
+          continue;
+        const Vec3 n = mul(Rs, (1 / g) * hit.gradient);  // out of the slave, world
+        const Vec3 arm_m = mul(Rm, node);
+        const Vec3 x = arm_m + xm;
+        const Vec3 arm_s = x - xs;
+        const Vec3 v = (state.velocity[m] + cross(omega_world[m], arm_m)) -
+                       (state.velocity[s] + cross(omega_world[s], arm_s));
+        const NodeForce f = node_law(model.contact, damping, dt, -hit.phi, n, v, k,
+                                     find_spring(pair.springs, cursor, k));
+        force += f.force;
+        torque_m += cross(arm_m, f.force);
+        torque_s -= cross(arm_s, f.force);
+        out.weighted_point += f.normal_magnitude * x;
+        out.weight += f.normal_magnitude;
+        out.elastic += f.elastic;
+        ++out.nodes;
+        pair.scratch.push_back(f.spring);
+      }
+      std::swap(pair.springs, pair.scratch);
+      if (model.contact.max_contact_nodes > 0 &&
+          out.nodes > static_cast<std::uint64_t>(model.contact.max_contact_nodes)) {
+        const double scale = static_cast<double>(model.contact.max_contact_nodes) / out.nodes;
+        force = scale * force;
+        torque_m = scale * torque_m;
+        torque_s = scale * torque_s;
+      }
+      out.force_on_a = master_is_a ? force : -force;
+      out.torque_on_a = master_is_a ? torque_m : torque_s;
+      out.torque_on_b = master_is_a ? torque_s : torque_m;
+    }
+  });
+}
+
+void Simulation::Impl::compute_wall_contacts() {
+  const double dt = model.time_step;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, wall_pairs.size(), 8), [&](const auto& range) {
+        for (std::size_t p = range.begin(); p < range.end(); ++p) {
+          WallPair& pair = wall_pairs[p];
+          WallResult& out = wall_results[p];
+          out = WallResult{};
+          const std::uint32_t i = pair.body;
+          const Wall& wall = model.walls[pair.wall];
+          const Vec3& xc = state.position[i];
+          Vec3 center_normal;
+          if (wall_distance(wall, xc, center_normal) > model.bounding_radius[i]) {
+            pair.springs.clear();
+            continue;
+          }
+          const ShapeRef& shape = shapes[model.shape[i]];
+          const Mat3& R = rotation[i];
+          const double damping =
+              normal_damping_factor * std::sqrt(model.contact.normal_stiffness * model.mass[i]);
+          pair.scratch.clear();
+          std::size_t cursor = 0;
+          for (std::uint32_t k = 0; k < shape.node_count; ++k) {
+            const auto& nk = shape.nodes[k];
+            const Vec3 arm = mul(R, Vec3{nk[0], nk[1], nk[2]});
+            const Vec3 x = arm + xc;
+            Vec3 n;
+            const double d = wall_distance(wall, x, n);
+            if (d >= 0)
+              continue;
+            const Vec3 v = state.velocity[i] + cross(omega_world[i], arm);
+            const NodeForce f = node_law(model.contact, damping, dt, -d, n, v, k,
+                                         find_spring(pair.springs, cursor, k));
+            out.force += f.force;
+            out.torque += cross(arm, f.force);
+            out.weighted_point += f.normal_magnitude * x;
+            out.weight += f.normal_magnitude;
+            out.elastic += f.elastic;
+            ++out.nodes;
+            pair.scratch.push_back(f.spring);
+          }
+          std::swap(pair.springs, pair.scratch);
+          if (model.contact.max_contact_nodes > 0 &&
+              out.nodes > static_cast<std::uint64_t>(model.contact.max_contact_nodes)) {
+            const double scale = static_cast<double>(model.contact.max_contact_nodes) / out.nodes;
+            out.force = scale * out.force;
+            out.torque = scale * out.torque;
+          }
+        }
+      });
+}
+
+}  // namespace burrow::dem

@@ -1,0 +1,136 @@
+#pragma once
+// The engine's private data (Simulation::Impl) and the passes that operate on it, one
+// file each: broad_phase.cpp, contact_kernel.cpp, bond_kernel.cpp, simulation.cpp
+// (integration and orchestration), checkpoint.cpp.
+
+#include <cstdint>
+#include <vector>
+
+#include "burrow/dem/simulation.h"
+#include "vec_math.h"
+
+namespace burrow::dem {
+
+namespace detail {
+
+/// A shape's level set and nodes, resolved once so the kernels do no offset arithmetic.
+struct ShapeRef {
+  const float* phi = nullptr;
+  std::int64_t nx = 0, ny = 0, nz = 0;
+  double spacing = 0, inv_spacing = 0;
+  Vec3 origin{};  ///< of sample (0,0,0) in the principal frame
+  const std::array<float, 3>* nodes = nullptr;
+  std::uint32_t node_count = 0;
+};
+
+/// One node's shear spring, remembered between steps with the normal it was built for.
+struct NodeSpring {
+  std::uint32_t node = 0;
+  Vec3 spring{};  ///< N, world, on the master (or on the grain, for a wall)
+  Vec3 normal{};  ///< unit, world
+  friend bool operator==(const NodeSpring&, const NodeSpring&) = default;
+};
+
+struct Pair {
+  std::uint32_t a = 0, b = 0;       ///< bodies, a < b
+  std::vector<NodeSpring> springs;  ///< sorted by node
+  std::vector<NodeSpring> scratch;  ///< reused: the next step's springs are built here
+};
+
+struct PairResult {
+  Vec3 force_on_a{};                  ///< N
+  Vec3 torque_on_a{}, torque_on_b{};  ///< N·m, about each centre of mass
+  Vec3 weighted_point{};              ///< Σ |Fn| x over contacting nodes
+  double weight = 0;                  ///< Σ |Fn|
+  double elastic = 0;                 ///< J
+  std::uint32_t nodes = 0;
+  std::uint64_t tests = 0;
+};
+
+struct WallPair {
+  std::uint32_t body = 0, wall = 0;
+  std::vector<NodeSpring> springs, scratch;
+};
+
+struct WallResult {
+  Vec3 force{}, torque{};
+  Vec3 weighted_point{};
+  double weight = 0, elastic = 0;
+  std::uint32_t nodes = 0;
+};
+
+/// A parallel bond. Attachment points and the creation normal are stored in each body's
+/// principal frame, so they turn with the grains; the accumulated forces and moments are
+/// world vectors carried with the bond plane.
+struct Bond {
+  std::uint32_t a = 0, b = 0;   ///< a < b
+  Vec3 attach_a{}, attach_b{};  ///< m, body frames: the two closest points at creation
+  Vec3 normal_a{}, normal_b{};  ///< unit, body frames: a → b at creation
+  Vec3 normal{};                ///< unit, world, as of the last update
+  double normal_force = 0;      ///< N on b along `normal` (negative: tension)
+  Vec3 shear_force{};           ///< N on b
+  double twist = 0;             ///< N·m on b about `normal`
+  Vec3 bending{};               ///< N·m on b
+  bool intact = true;
+  friend bool operator==(const Bond&, const Bond&) = default;
+};
+
+struct BondResult {
+  Vec3 force_on_b{}, torque_on_a{}, torque_on_b{};
+  double elastic = 0;
+};
+
+/// Body → entries lists (compressed rows): entry = index << 1 | (1 when the body is the
+/// pair's second member).
+struct BodyLists {
+  std::vector<std::uint32_t> offset;  ///< bodies + 1
+  std::vector<std::uint32_t> entry;
+};
+
+}  // namespace detail
+
+struct Simulation::Impl {
+  DemModel model;
+  DemState state;
+  std::vector<detail::ShapeRef> shapes;
+  double normal_damping_factor = 0;  ///< γn = factor √(kn m_eff)
+
+  // Per step, per body.
+  std::vector<detail::Mat3> rotation;
+  std::vector<Vec3> omega_world;
+  std::vector<Vec3> net_force, net_torque;
+  std::vector<double> body_translational, body_rotational, body_gravitational;
+
+  std::vector<detail::Pair> pairs;
+  std::vector<detail::PairResult> pair_results;
+  std::vector<detail::WallPair> wall_pairs;
+  std::vector<detail::WallResult> wall_results;
+  std::vector<detail::Bond> bonds;  ///< sorted by (a, b); broken ones stay, blocking re-bonding
+  std::vector<detail::BondResult> bond_results;
+  detail::BodyLists body_pairs, body_walls, body_bonds;
+  std::vector<Vec3> reference_position;  ///< at the last broad phase
+  bool rebuild_needed = true;
+
+  Energies energies;
+  StepStatistics statistics;
+
+  void resolve_shapes();
+  void precompute_kinematics();
+  [[nodiscard]] bool moved_past_skin() const;
+  void rebuild_candidates();     // broad_phase.cpp
+  void rebuild_pair_lists();     // broad_phase.cpp: body → pairs and walls
+  void rebuild_bond_lists();     // broad_phase.cpp: body → bonds
+  void compute_pair_contacts();  // contact_kernel.cpp
+  void compute_wall_contacts();  // contact_kernel.cpp
+  void create_bonds();           // bond_kernel.cpp
+  void update_bonds();           // bond_kernel.cpp
+  void integrate();              // simulation.cpp
+  void sum_step_statistics();    // simulation.cpp
+  void one_step();
+};
+
+/// Signed distance from a wall (positive on the sand's side) and the unit normal into the
+/// sand at `x`.
+double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_sand);
+
+}  // namespace burrow::dem

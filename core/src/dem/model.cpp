@@ -1,0 +1,154 @@
+#include "burrow/dem/model.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+#include "burrow/dem/state.h"
+#include "burrow/error.h"
+#include "engine.h"
+
+namespace burrow::dem {
+
+using namespace detail;
+
+Wall plane_wall(const Vec3& point, const Vec3& normal_into_sand) {
+  const double n = norm(normal_into_sand);
+  assert(n > 0);
+  Wall w;
+  w.kind = Wall::Kind::plane;
+  w.normal = (1 / n) * normal_into_sand;
+  w.offset = dot(w.normal, point);
+  return w;
+}
+
+Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius, double top_radius,
+                       double height) {
+  Wall w;
+  w.kind = Wall::Kind::frustum_side;
+  w.center = bottom_center;
+  w.bottom_radius = bottom_radius;
+  w.top_radius = top_radius;
+  w.height = height;
+  return w;
+}
+
+double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_sand) {
+  if (wall.kind == Wall::Kind::plane) {
+    normal_into_sand = wall.normal;
+    return dot(wall.normal, x) - wall.offset;
+  }
+  // Cone R(z) = R0 + (z − z0) tan β: in the (ρ, z) half-plane the wall is a line, and the
+  // distance to it is (R(z) − ρ) cos β, with inward normal (−cos β ρ̂ + sin β ẑ).
+  const double tan_beta = (wall.top_radius - wall.bottom_radius) / wall.height;
+  const double cos_beta = 1 / std::sqrt(1 + tan_beta * tan_beta);
+  const double sin_beta = tan_beta * cos_beta;
+  const double dx = x[0] - wall.center[0], dy = x[1] - wall.center[1];
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  const double radius = wall.bottom_radius + (x[2] - wall.center[2]) * tan_beta;
+  const double ux = rho > 0 ? dx / rho : 1, uy = rho > 0 ? dy / rho : 0;
+  normal_into_sand = {-cos_beta * ux, -cos_beta * uy, sin_beta};
+  return (radius - rho) * cos_beta;
+}
+
+void DemModel::add_body(std::uint32_t shape_index, std::uint32_t row, bool is_fixed) {
+  assert(shapes && shape_index < shapes->size());
+  shape.push_back(shape_index);
+  grain_row.push_back(row);
+  mass.push_back(shapes->mass[shape_index]);
+  principal_inertia.push_back(shapes->principal_inertia[shape_index]);
+  bounding_radius.push_back(shapes->bounding_radius[shape_index]);
+  fixed.push_back(is_fixed ? 1 : 0);
+}
+
+double DemModel::stability_time_step() const {
+  double m_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < size(); ++i)
+    if (!fixed[i])
+      m_min = std::min(m_min, mass[i]);
+  if (!std::isfinite(m_min))
+    return std::numeric_limits<double>::infinity();
+  double k = contact.normal_stiffness;
+  if (bonds.enabled)
+    k = std::max(k, bonds.normal_stiffness);
+  return std::sqrt(m_min / k);
+}
+
+namespace {
+
+std::string format(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+void require(bool ok, const std::string& what, double value, const std::string& expected) {
+  if (!ok)
+    throw ParameterError("simulation: " + what + " = " + format(value) + "; expected " + expected);
+}
+
+}  // namespace
+
+void DemModel::validate() const {
+  require(contact.normal_stiffness > 0 && std::isfinite(contact.normal_stiffness),
+          "dem.normal_stiffness", contact.normal_stiffness, "a positive stiffness in N/m");
+  require(contact.shear_stiffness >= 0 && std::isfinite(contact.shear_stiffness), "shear stiffness",
+          contact.shear_stiffness, "a stiffness >= 0 in N/m");
+  require(contact.friction >= 0 && std::isfinite(contact.friction), "dem.friction",
+          contact.friction, "a coefficient >= 0");
+  require(contact.restitution > 0 && contact.restitution <= 1, "dem.restitution",
+          contact.restitution, "a coefficient in (0, 1]");
+  require(global_damping >= 0 && std::isfinite(global_damping), "dem.global_damping",
+          global_damping, "a rate >= 0 in 1/s");
+  require(verlet_skin > 0 && std::isfinite(verlet_skin), "Verlet skin", verlet_skin,
+          "a positive distance in m");
+  for (double g : gravity)
+    require(std::isfinite(g), "gravity", g, "a finite acceleration");
+  if (bonds.enabled) {
+    require(bonds.normal_stiffness > 0 && std::isfinite(bonds.normal_stiffness),
+            "bond normal stiffness", bonds.normal_stiffness, "a positive stiffness in N/m");
+    require(bonds.shear_stiffness > 0 && std::isfinite(bonds.shear_stiffness),
+            "bond shear stiffness", bonds.shear_stiffness, "a positive stiffness in N/m");
+    require(bonds.area > 0 && std::isfinite(bonds.area), "bonds.area", bonds.area,
+            "a positive area in m^2");
+    require(bonds.normal_strength >= 0 && bonds.shear_strength >= 0, "bond strength",
+            std::min(bonds.normal_strength, bonds.shear_strength), "strengths >= 0 in N");
+    require(bonds.gap >= 0 && bonds.gap <= verlet_skin, "bonds.gap", bonds.gap,
+            "a gap >= 0 and no larger than the Verlet skin (" + format(verlet_skin) + " m)");
+    require(bonds.creation_interval_steps >= 1, "bonds.creation_interval_steps",
+            static_cast<double>(bonds.creation_interval_steps), "at least 1");
+  }
+  require(!shape.empty(), "bodies", 0, "at least one body");
+  require(shapes != nullptr, "shapes", 0, "a shape set");
+  for (std::size_t i = 0; i < size(); ++i) {
+    require(shape[i] < shapes->size(), "shape index of body " + std::to_string(i), shape[i],
+            "an index below " + std::to_string(shapes->size()));
+    const auto view = shapes->view(shape[i]);
+    require(!view.nodes.empty(), "surface nodes of body " + std::to_string(i), 0,
+            "at least one node");
+    require(mass[i] > 0 && std::isfinite(mass[i]), "mass of body " + std::to_string(i), mass[i],
+            "a positive mass in kg");
+    for (double I : principal_inertia[i])
+      require(I > 0 && std::isfinite(I), "inertia of body " + std::to_string(i), I,
+              "positive principal moments in kg m^2");
+  }
+  const double limit = stability_time_step();
+  require(time_step > 0 && std::isfinite(time_step), "time step", time_step,
+          "a positive step in s");
+  require(time_step <= limit, "time step", time_step,
+          "at most the stability limit sqrt(m_min / kn) = " + format(limit) + " s");
+}
+
+void DemState::resize(std::size_t bodies) {
+  position.resize(bodies, {0, 0, 0});
+  orientation.resize(bodies, {1, 0, 0, 0});
+  velocity.resize(bodies, {0, 0, 0});
+  angular_velocity.resize(bodies, {0, 0, 0});
+  alive.resize(bodies, 1);
+  external_force.resize(bodies, {0, 0, 0});
+}
+
+}  // namespace burrow::dem

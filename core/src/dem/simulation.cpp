@@ -1,0 +1,339 @@
+// The step loop and time integration of the LS-DEM engine.
+
+#include "burrow/dem/simulation.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+#include "burrow/error.h"
+#include "engine.h"
+
+namespace burrow::dem {
+
+using namespace detail;
+
+void Simulation::Impl::resolve_shapes() {
+  const AvatarSet& set = *model.shapes;
+  shapes.resize(set.size());
+  for (std::size_t a = 0; a < set.size(); ++a) {
+    const AvatarView v = set.view(a);
+    ShapeRef& s = shapes[a];
+    s.phi = v.phi.data();
+    s.nx = v.grid_dims[0];
+    s.ny = v.grid_dims[1];
+    s.nz = v.grid_dims[2];
+    s.spacing = v.grid_spacing;
+    s.inv_spacing = 1 / v.grid_spacing;
+    s.origin = v.grid_origin;
+    s.nodes = v.nodes.data();
+    s.node_count = static_cast<std::uint32_t>(v.nodes.size());
+  }
+  const double e = model.contact.restitution;
+  const double log_e = std::log(e);
+  // γn = −2 ln e √(kn m_eff) / √(π² + ln² e): the dashpot whose linear oscillator
+  // rebounds with exactly e.
+  normal_damping_factor =
+      -2 * log_e / std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
+}
+
+void Simulation::Impl::precompute_kinematics() {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 1024), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      rotation[i] = rotation_matrix(state.orientation[i]);
+      omega_world[i] = mul(rotation[i], state.angular_velocity[i]);
+    }
+  });
+}
+
+void Simulation::Impl::integrate() {
+  const double dt = model.time_step;
+  const double a = 0.5 * model.global_damping * dt;
+  const bool first = state.synchronised;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      body_translational[i] = body_rotational[i] = body_gravitational[i] = 0;
+      if (!state.alive[i]) {
+        net_force[i] = net_torque[i] = Vec3{0, 0, 0};
+        continue;
+      }
+      // Sum this body's pair, wall and bond results in list order: fixed, so deterministic.
+      Vec3 force{}, torque{};
+      for (std::uint32_t k = body_pairs.offset[i]; k < body_pairs.offset[i + 1]; ++k) {
+        const std::uint32_t e = body_pairs.entry[k];
+        const PairResult& p = pair_results[e >> 1];
+        if (e & 1u) {
+          force -= p.force_on_a;
+          torque += p.torque_on_b;
+        } else {
+          force += p.force_on_a;
+          torque += p.torque_on_a;
+        }
+      }
+      for (std::uint32_t k = body_walls.offset[i]; k < body_walls.offset[i + 1]; ++k) {
+        const WallResult& w = wall_results[body_walls.entry[k] >> 1];
+        force += w.force;
+        torque += w.torque;
+      }
+      for (std::uint32_t k = body_bonds.offset[i]; k < body_bonds.offset[i + 1]; ++k) {
+        const std::uint32_t e = body_bonds.entry[k];
+        const BondResult& b = bond_results[e >> 1];
+        if (e & 1u) {
+          force += b.force_on_b;
+          torque += b.torque_on_b;
+        } else {
+          force -= b.force_on_b;
+          torque += b.torque_on_a;
+        }
+      }
+      net_force[i] = force;
+      net_torque[i] = torque;
+      const double m = model.mass[i];
+      body_gravitational[i] = -m * dot(model.gravity, state.position[i]);
+      if (model.fixed[i]) {
+        // A fixed body is kinematic: it keeps the velocities it was given.
+        state.position[i] += dt * state.velocity[i];
+        state.orientation[i] = normalised(quat_multiply(
+            state.orientation[i], rotation_quaternion(dt * state.angular_velocity[i])));
+        continue;
+      }
+      const Vec3 total = force + m * model.gravity + state.external_force[i];
+      // Translation, the Caltech leapfrog: v ← [(1 − α dt/2) v + dt F/m] / (1 + α dt/2).
+      const Vec3 u_old = state.velocity[i];
+      Vec3 u_new;
+      if (first)
+        u_new = u_old + (0.5 * dt) * ((1 / m) * total - model.global_damping * u_old);
+      else
+        u_new = (1 / (1 + a)) * ((1 - a) * u_old + (dt / m) * total);
+      const Vec3 v_now = first ? u_old : 0.5 * (u_old + u_new);
+      body_translational[i] = 0.5 * m * norm2(v_now);
+      state.velocity[i] = u_new;
+      state.position[i] += dt * u_new;
+      // Rotation in the principal frame: I ω̇ = T − ω × Iω − α I ω at the midpoint, by
+      // fixed-point iteration; the quaternion follows with the half-step ω.
+      const Vec3& I = model.principal_inertia[i];
+      const Vec3 T = mul_transposed(rotation[i], torque);
+      const Vec3 w_old = state.angular_velocity[i];
+      Vec3 w_new = w_old, w_mid = w_old;
+      if (first) {
+        const Vec3 gyro = cross(w_old, hadamard(I, w_old));
+        for (int d = 0; d < 3; ++d)
+          w_new[d] =
+              w_old[d] + 0.5 * dt * ((T[d] - gyro[d]) / I[d] - model.global_damping * w_old[d]);
+      } else {
+        for (int iteration = 0; iteration < 30; ++iteration) {
+          w_mid = 0.5 * (w_old + w_new);
+          const Vec3 gyro = cross(w_mid, hadamard(I, w_mid));
+          Vec3 next;
+          for (int d = 0; d < 3; ++d)
+            next[d] = ((1 - a) * w_old[d] + dt * (T[d] - gyro[d]) / I[d]) / (1 + a);
+          const double change = norm2(next - w_new);
+          w_new = next;
+          if (change <= 1e-30 * (norm2(w_new) + 1e-300))
+            break;
+        }
+        w_mid = 0.5 * (w_old + w_new);
+      }
+      body_rotational[i] = 0.5 * dot(hadamard(I, w_mid), w_mid);
+      state.angular_velocity[i] = w_new;
+      state.orientation[i] =
+          normalised(quat_multiply(state.orientation[i], rotation_quaternion(dt * w_new)));
+    }
+  });
+}
+
+void Simulation::Impl::sum_step_statistics() {
+  Energies e;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    e.translational += body_translational[i];
+    e.rotational += body_rotational[i];
+    e.gravitational += body_gravitational[i];
+  }
+  StepStatistics& s = statistics;
+  s.candidate_pairs = pairs.size() + wall_pairs.size();
+  s.contacts = s.node_contacts = 0;
+  s.node_tests = 0;
+  double contact_force_sum = 0;
+  for (const PairResult& p : pair_results) {
+    e.elastic += p.elastic;
+    s.node_tests += p.tests;
+    if (p.nodes == 0)
+      continue;
+    ++s.contacts;
+    s.node_contacts += p.nodes;
+    contact_force_sum += norm(p.force_on_a);
+  }
+  for (const WallResult& w : wall_results) {
+    e.elastic += w.elastic;
+    if (w.nodes == 0)
+      continue;
+    ++s.contacts;
+    s.node_contacts += w.nodes;
+    contact_force_sum += norm(w.force);
+  }
+  s.intact_bonds = s.broken_bonds = 0;
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds[b].intact) {
+      ++s.intact_bonds;
+      e.elastic += bond_results[b].elastic;
+    } else {
+      ++s.broken_bonds;
+    }
+  }
+  double worst = 0, weight_sum = 0;
+  std::size_t moving = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    if (!state.alive[i] || model.fixed[i])
+      continue;
+    const Vec3 weight = model.mass[i] * model.gravity;
+    worst = std::max(worst, norm(net_force[i] + weight + state.external_force[i]));
+    weight_sum += norm(weight);
+    ++moving;
+  }
+  // Relative to the mean contact force; with no contacts, to the mean weight.
+  const double reference = s.contacts > 0 ? contact_force_sum / static_cast<double>(s.contacts)
+                           : moving > 0   ? weight_sum / static_cast<double>(moving)
+                                          : 1;
+  s.unbalanced_force_ratio = reference > 0 ? worst / reference : 0;
+  energies = e;
+}
+
+void Simulation::Impl::one_step() {
+  if (rebuild_needed || moved_past_skin())
+    rebuild_candidates();
+  precompute_kinematics();
+  compute_pair_contacts();
+  compute_wall_contacts();
+  if (model.bonds.enabled) {
+    if (state.step % model.bonds.creation_interval_steps == 0)
+      create_bonds();
+    update_bonds();
+  }
+  integrate();
+  sum_step_statistics();
+  state.synchronised = false;
+  ++state.step;
+  state.time += model.time_step;
+}
+
+Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_unique<Impl>()) {
+  model.validate();
+  if (initial.size() != model.size())
+    throw ParameterError("simulation: the state has " + std::to_string(initial.size()) +
+                         " bodies; the model has " + std::to_string(model.size()));
+  Impl& s = *impl_;
+  s.model = std::move(model);
+  s.state = std::move(initial);
+  const std::size_t n = s.model.size();
+  s.resolve_shapes();
+  s.rotation.resize(n);
+  s.omega_world.resize(n);
+  s.net_force.assign(n, Vec3{0, 0, 0});
+  s.net_torque.assign(n, Vec3{0, 0, 0});
+  s.body_translational.assign(n, 0);
+  s.body_rotational.assign(n, 0);
+  s.body_gravitational.assign(n, 0);
+  s.reference_position = s.state.position;
+  s.rebuild_bond_lists();
+}
+
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+void Simulation::step(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k)
+    impl_->one_step();
+}
+
+void Simulation::remove_bodies(std::span<const std::uint32_t> bodies) {
+  Impl& s = *impl_;
+  for (std::uint32_t b : bodies) {
+    assert(b < s.model.size());
+    s.state.alive[b] = 0;
+    s.state.velocity[b] = s.state.angular_velocity[b] = Vec3{0, 0, 0};
+  }
+  std::erase_if(s.bonds,
+                [&](const Bond& bond) { return !s.state.alive[bond.a] || !s.state.alive[bond.b]; });
+  s.rebuild_bond_lists();
+  s.rebuild_needed = true;
+}
+
+const DemModel& Simulation::model() const {
+  return impl_->model;
+}
+const DemState& Simulation::state() const {
+  return impl_->state;
+}
+const Energies& Simulation::energies() const {
+  return impl_->energies;
+}
+const StepStatistics& Simulation::statistics() const {
+  return impl_->statistics;
+}
+std::span<const Vec3> Simulation::contact_forces() const {
+  return impl_->net_force;
+}
+
+SimulationFrame Simulation::frame(std::int32_t frame_index) const {
+  const Impl& s = *impl_;
+  SimulationFrame f;
+  f.frame_index = frame_index;
+  for (std::size_t i = 0; i < s.model.size(); ++i) {
+    if (!s.state.alive[i])
+      continue;
+    f.grain_rows.push_back(s.model.grain_row[i]);
+    f.position.push_back(s.state.position[i]);
+    f.orientation.push_back(s.state.orientation[i]);
+    f.velocity.push_back(s.state.velocity[i]);
+    f.angular_velocity.push_back(
+        mul(rotation_matrix(s.state.orientation[i]), s.state.angular_velocity[i]));
+  }
+  for (std::size_t p = 0; p < s.pairs.size(); ++p) {
+    const PairResult& r = s.pair_results[p];
+    if (r.nodes == 0)
+      continue;
+    const Pair& pair = s.pairs[p];
+    ContactRecord c;
+    c.first = s.model.grain_row[pair.a];
+    c.second = s.model.grain_row[pair.b];
+    c.force = r.force_on_a;
+    c.branch = s.state.position[pair.b] - s.state.position[pair.a];
+    c.point = r.weight > 0 ? (1 / r.weight) * r.weighted_point : s.state.position[pair.a];
+    f.contacts.push_back(c);
+  }
+  for (std::size_t p = 0; p < s.wall_pairs.size(); ++p) {
+    const WallResult& r = s.wall_results[p];
+    if (r.nodes == 0)
+      continue;
+    ContactRecord c;
+    c.first = s.model.grain_row[s.wall_pairs[p].body];
+    c.second = ContactRecord::wall_contact;
+    c.force = r.force;
+    c.point =
+        r.weight > 0 ? (1 / r.weight) * r.weighted_point : s.state.position[s.wall_pairs[p].body];
+    c.branch = c.point - s.state.position[s.wall_pairs[p].body];
+    f.contacts.push_back(c);
+  }
+  for (const Bond& b : s.bonds) {
+    BondRecord r;
+    r.first = s.model.grain_row[b.a];
+    r.second = s.model.grain_row[b.b];
+    r.intact = b.intact;
+    r.normal_force = b.normal_force * b.normal;
+    r.shear_force = b.shear_force;
+    r.moment = b.twist * b.normal + b.bending;
+    f.bonds.push_back(r);
+  }
+  f.kinetic_energy = s.energies.kinetic();
+  f.unbalanced_force_ratio = s.statistics.unbalanced_force_ratio;
+  f.steps = s.state.step;
+  f.time_step = s.model.time_step;
+  return f;
+}
+
+}  // namespace burrow::dem
