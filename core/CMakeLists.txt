@@ -62,6 +62,8 @@ add_library(burrow_core SHARED
   src/dem/simulation.cpp
   src/dem/checkpoint.cpp
   src/dem/verification.cpp
+  src/dem/simulate_stage.cpp
+  src/dem/benchmark.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)
@@ -71,6 +73,10 @@ if(BURROW_SANITIZE)
   set_source_files_properties(src/segment/segmentation.cpp PROPERTIES
     COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
 endif()
+# The narrow phase's node pre-filter is written to vectorise; -O2 does not vectorise
+# on GCC 12. No fast-math: vectorised float code stays deterministic.
+set_source_files_properties(src/dem/contact_kernel.cpp PROPERTIES
+  COMPILE_OPTIONS $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 set_target_properties(burrow_core PROPERTIES
   OUTPUT_NAME burrow-core
   VERSION ${PROJECT_VERSION}

@@ -11,6 +11,8 @@ add_executable(burrow-cli
   command_track.cpp
   command_tunnels.cpp
   command_verify.cpp
+  command_simulate.cpp
+  command_bench.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

@@ -41,5 +41,7 @@ Command add_track_command(CLI::App& app, const GlobalOptions& global);
 Command add_tunnels_command(CLI::App& app, const GlobalOptions& global);
 Command add_knots_command(CLI::App& app, const GlobalOptions& global);
 Command add_verify_command(CLI::App& app, const GlobalOptions& global);
+Command add_simulate_command(CLI::App& app, const GlobalOptions& global);
+Command add_bench_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace burrow::cli

@@ -9,6 +9,7 @@
 #include <ostream>
 #include <type_traits>
 
+#include "binary_stream.h"
 #include "burrow/error.h"
 #include "engine.h"
 
@@ -18,58 +19,8 @@ using namespace detail;
 
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "checkpoints are little-endian");
 constexpr char magic[] = "BURROWDEM";
 constexpr std::uint32_t version = 1;
-
-class Writer {
- public:
-  explicit Writer(std::ostream& out) : out_(out) {}
-  template <typename T>
-  void value(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    out_.write(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <typename T>
-  void vector(const std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    value(static_cast<std::uint64_t>(v.size()));
-    out_.write(reinterpret_cast<const char*>(v.data()),
-               static_cast<std::streamsize>(v.size() * sizeof(T)));
-  }
-
- private:
-  std::ostream& out_;
-};
-
-class Reader {
- public:
-  explicit Reader(std::istream& in) : in_(in) {}
-  template <typename T>
-  T value() {
-    T v{};
-    in_.read(reinterpret_cast<char*>(&v), sizeof(T));
-    if (!in_)
-      throw FileError("simulation checkpoint: truncated; expected a complete checkpoint");
-    return v;
-  }
-  template <typename T>
-  std::vector<T> vector(std::uint64_t max_size) {
-    const auto n = value<std::uint64_t>();
-    if (n > max_size)
-      throw FileError("simulation checkpoint: a list of " + std::to_string(n) +
-                      " entries; expected at most " + std::to_string(max_size) +
-                      " (not a checkpoint of this model, or corrupt)");
-    std::vector<T> v(n);
-    in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-    if (!in_)
-      throw FileError("simulation checkpoint: truncated; expected a complete checkpoint");
-    return v;
-  }
-
- private:
-  std::istream& in_;
-};
 
 constexpr std::uint64_t max_entries = std::uint64_t{1} << 34;
 

@@ -1,6 +1,7 @@
 // Narrow phase: the master's surface nodes in the slave's level set (grain–grain) or in
 // a wall's analytic distance (grain–wall), with the per-node contact law of lsdem.md.
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -127,7 +128,32 @@ void Simulation::Impl::compute_pair_contacts() {
       pair.scratch.clear();
       std::size_t cursor = 0;
       Vec3 force{}, torque_m{}, torque_s{};
-      for (std::uint32_t k = 0; k < master.node_count; ++k) {
+      // Most nodes lie outside the slave's bounding sphere: find the others with a single
+      // precision pass that vectorises (margin 1e-4 of r², far above float rounding),
+      // then redo the exact test in double for them, so the outcome is the double one.
+      std::vector<std::uint32_t>& near = near_nodes.local();
+      near.resize(master.node_count);
+      std::uint32_t near_count = 0;
+      {
+        float mf[9], tf[3];
+        for (int e = 0; e < 9; ++e)
+          mf[e] = static_cast<float>(M[e]);
+        for (int e = 0; e < 3; ++e)
+          tf[e] = static_cast<float>(t[e]);
+        const float limit = static_cast<float>(rs2 * (1 + 1e-4));
+        const std::array<float, 3>* nodes = master.nodes;
+        std::uint32_t* out_index = near.data();
+        for (std::uint32_t k = 0; k < master.node_count; ++k) {
+          const float x = nodes[k][0], y = nodes[k][1], z = nodes[k][2];
+          const float qx = mf[0] * x + mf[1] * y + mf[2] * z + tf[0];
+          const float qy = mf[3] * x + mf[4] * y + mf[5] * z + tf[1];
+          const float qz = mf[6] * x + mf[7] * y + mf[8] * z + tf[2];
+          out_index[near_count] = k;
+          near_count += (qx * qx + qy * qy + qz * qz <= limit) ? 1u : 0u;
+        }
+      }
+      for (std::uint32_t j = 0; j < near_count; ++j) {
+        const std::uint32_t k = near[j];
         const auto& nk = master.nodes[k];
         const Vec3 node{nk[0], nk[1], nk[2]};
         const Vec3 q = mul(M, node) + t;
@@ -193,10 +219,25 @@ void Simulation::Impl::compute_wall_contacts() {
           const double damping =
               normal_damping_factor * std::sqrt(model.contact.normal_stiffness * model.mass[i]);
           pair.scratch.clear();
+          // Cheap rejection against the tangent plane at the centre, in the body frame: for a
+          // plane it is exact; for the cone the surface departs from that plane by at most
+          // r² / (R − r) over the grain (R the wall's radius there), a margin kept twice over.
+          const double d_center = wall_distance(wall, xc, center_normal);
+          const Vec3 normal_body = mul_transposed(R, center_normal);
+          double margin = 0;
+          if (wall.kind == Wall::Kind::frustum_side) {
+            const double r = model.bounding_radius[i];
+            const double wall_radius =
+                wall.bottom_radius + (xc[2] - wall.center[2]) * wall.tan_beta - r;
+            margin = wall_radius > r ? 2 * r * r / wall_radius : 1e300;
+          }
           std::size_t cursor = 0;
           for (std::uint32_t k = 0; k < shape.node_count; ++k) {
             const auto& nk = shape.nodes[k];
-            const Vec3 arm = mul(R, Vec3{nk[0], nk[1], nk[2]});
+            const Vec3 body{nk[0], nk[1], nk[2]};
+            if (d_center + dot(normal_body, body) > margin)
+              continue;
+            const Vec3 arm = mul(R, body);
             const Vec3 x = arm + xc;
             Vec3 n;
             const double d = wall_distance(wall, x, n);

@@ -3,6 +3,9 @@
 // file each: broad_phase.cpp, contact_kernel.cpp, bond_kernel.cpp, simulation.cpp
 // (integration and orchestration), checkpoint.cpp.
 
+#include <tbb/enumerable_thread_specific.h>
+
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -113,6 +116,8 @@ struct Simulation::Impl {
 
   Energies energies;
   StepStatistics statistics;
+  /// Per worker thread: indices of the master's nodes inside the slave's bounding sphere.
+  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> near_nodes;
 
   void resolve_shapes();
   void precompute_kinematics();
@@ -130,7 +135,21 @@ struct Simulation::Impl {
 };
 
 /// Signed distance from a wall (positive on the sand's side) and the unit normal into the
-/// sand at `x`.
-double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_sand);
+/// sand at `x`. Inline: it runs once per node of every grain near a wall.
+inline double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_sand) {
+  if (wall.kind == Wall::Kind::plane) {
+    normal_into_sand = wall.normal;
+    return detail::dot(wall.normal, x) - wall.offset;
+  }
+  // Cone R(z) = R0 + (z − z0) tan β: in the (ρ, z) half-plane the wall is a line, and the
+  // distance to it is (R(z) − ρ) cos β, with inward normal (−cos β ρ̂ + sin β ẑ).
+  const double dx = x[0] - wall.center[0], dy = x[1] - wall.center[1];
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  const double radius = wall.bottom_radius + (x[2] - wall.center[2]) * wall.tan_beta;
+  const double inv = rho > 0 ? 1 / rho : 0;
+  normal_into_sand = {-wall.cos_beta * (rho > 0 ? dx * inv : 1), -wall.cos_beta * dy * inv,
+                      wall.sin_beta};
+  return (radius - rho) * wall.cos_beta;
+}
 
 }  // namespace burrow::dem

@@ -33,25 +33,10 @@ Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius, double t
   w.bottom_radius = bottom_radius;
   w.top_radius = top_radius;
   w.height = height;
+  w.tan_beta = (top_radius - bottom_radius) / height;
+  w.cos_beta = 1 / std::sqrt(1 + w.tan_beta * w.tan_beta);
+  w.sin_beta = w.tan_beta * w.cos_beta;
   return w;
-}
-
-double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_sand) {
-  if (wall.kind == Wall::Kind::plane) {
-    normal_into_sand = wall.normal;
-    return dot(wall.normal, x) - wall.offset;
-  }
-  // Cone R(z) = R0 + (z − z0) tan β: in the (ρ, z) half-plane the wall is a line, and the
-  // distance to it is (R(z) − ρ) cos β, with inward normal (−cos β ρ̂ + sin β ẑ).
-  const double tan_beta = (wall.top_radius - wall.bottom_radius) / wall.height;
-  const double cos_beta = 1 / std::sqrt(1 + tan_beta * tan_beta);
-  const double sin_beta = tan_beta * cos_beta;
-  const double dx = x[0] - wall.center[0], dy = x[1] - wall.center[1];
-  const double rho = std::sqrt(dx * dx + dy * dy);
-  const double radius = wall.bottom_radius + (x[2] - wall.center[2]) * tan_beta;
-  const double ux = rho > 0 ? dx / rho : 1, uy = rho > 0 ? dy / rho : 0;
-  normal_into_sand = {-cos_beta * ux, -cos_beta * uy, sin_beta};
-  return (radius - rho) * cos_beta;
 }
 
 void DemModel::add_body(std::uint32_t shape_index, std::uint32_t row, bool is_fixed) {

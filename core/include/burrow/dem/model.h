@@ -48,6 +48,7 @@ struct Wall {
   double offset = 0;     ///< plane: m
   Vec3 center{0, 0, 0};  ///< frustum: centre of the bottom disc (m)
   double bottom_radius = 0, top_radius = 0, height = 1;  ///< frustum: m; the cone continues above
+  double tan_beta = 0, cos_beta = 1, sin_beta = 0;       ///< frustum: the side's tilt β
 };
 
 [[nodiscard]] Wall plane_wall(const Vec3& point, const Vec3& normal_into_sand);

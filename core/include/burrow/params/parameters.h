@@ -73,7 +73,8 @@ struct DemParameters {
   double global_damping = 100;             ///< α, 1/s
   double restitution = 0.4;                ///< e of the per-node normal damping
   double time_step_factor = 0.15;          ///< dt = f √(m_min / kn)
-  double gravity = 9.81;                   ///< m/s², along −z
+  double time_step = 0;   ///< s; > 0 overrides the factor (refused above the limit)
+  double gravity = 9.81;  ///< m/s², along −z
   /// Equilibrium when the kinetic energy is below this, in the paper's kg·voxel²/s²
   /// (converted to J with the avatars' voxel size).
   double kinetic_energy_threshold_kg_vox2_per_s2 = 5;
@@ -92,7 +93,12 @@ struct BondParameters {
   double normal_strength_factor = 2;      ///< Cn = factor · C
   double shear_to_normal_strength = 0.8;  ///< Cs / Cn
   double area_mm2 = 1;                    ///< bond cross-section A
-  double gap_mm = 0.28;                   ///< bonds form between grains closer than this
+  /// Bond normal stiffness k̄n·A = factor · C / ℓ with ℓ the reference scan's voxel: the
+  /// paper's "kn = 2C" is a number in the Caltech code's kg–voxel–s units (a bond
+  /// stretched by one voxel carries 2C).
+  double stiffness_factor = 2;
+  double shear_to_normal_stiffness = 0.8;  ///< k̄s / k̄n
+  double gap_mm = 0.28;                    ///< bonds form between grains closer than this
   std::int64_t creation_interval_steps = 10;
   friend bool operator==(const BondParameters&, const BondParameters&) = default;
 };
@@ -241,6 +247,11 @@ void visit_parameters(P& p, Visitor&& visit) {
         d.restitution);
   visit(ParameterSpec{"dem.time_step_factor", "1", "dt = factor * sqrt(m_min / kn)", 1e-6, 1},
         d.time_step_factor);
+  visit(ParameterSpec{"dem.time_step", "s",
+                      "explicit time step (0: from dem.time_step_factor); refused above "
+                      "sqrt(m_min / kn)",
+                      0, inf},
+        d.time_step);
   visit(ParameterSpec{"dem.gravity", "m/s^2", "gravitational acceleration along -z", 0, inf},
         d.gravity);
   visit(ParameterSpec{"dem.kinetic_energy_threshold_kg_vox2_per_s2", "kg*voxel^2/s^2",
@@ -272,6 +283,11 @@ void visit_parameters(P& p, Visitor&& visit) {
         b.shear_to_normal_strength);
   visit(ParameterSpec{"bonds.area_mm2", "mm^2", "bond cross-section area A", 1e-12, inf},
         b.area_mm2);
+  visit(ParameterSpec{"bonds.stiffness_factor", "1",
+                      "bond normal stiffness kn*A = factor * C / (reference voxel)", 0, inf},
+        b.stiffness_factor);
+  visit(ParameterSpec{"bonds.shear_to_normal_stiffness", "1", "bond ks / kn", 0, inf},
+        b.shear_to_normal_stiffness);
   visit(ParameterSpec{"bonds.gap_mm", "mm", "bonds form between grains closer than this", 0, inf},
         b.gap_mm);
   visit(ParameterSpec{"bonds.creation_interval_steps", "1", "steps between bond creation passes", 1,

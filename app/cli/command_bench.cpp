@@ -1,0 +1,58 @@
+// bench dem: simulation throughput on a settled frustum packing.
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "burrow/dem/benchmark.h"
+#include "commands.h"
+
+namespace burrow::cli {
+
+Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("bench", "measure the speed of a stage");
+  cmd->require_subcommand(1);
+  auto* dem_cmd = cmd->add_subcommand(
+      "dem", "simulation throughput on a settled frustum packing of sand-like grains");
+  struct Options {
+    dem::DemBenchmarkOptions bench;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  dem_cmd->add_option("--grains", o->bench.grains, "grains in the packing")->capture_default_str();
+  dem_cmd->add_option("--nodes", o->bench.nodes, "surface nodes per grain")->capture_default_str();
+  dem_cmd->add_option("--threads", o->bench.threads, "worker threads (0: every core)")
+      ->capture_default_str();
+  dem_cmd->add_option("--settle-steps", o->bench.settle_steps, "steps before timing")
+      ->capture_default_str();
+  dem_cmd->add_option("--steps", o->bench.timed_steps, "timed steps")->capture_default_str();
+  dem_cmd->add_option("--seed", o->bench.seed, "packing seed")->capture_default_str();
+  dem_cmd->add_flag("--json", o->json, "print the figures as JSON");
+  return {cmd, [o, &global] {
+            TerminalProgress sink(global.verbosity(), CancelToken{});
+            const dem::DemBenchmarkResult r = dem::run_dem_benchmark(o->bench, sink.progress());
+            sink.finish();
+            const nlohmann::json j{{"grains", r.grains},
+                                   {"nodes", r.nodes},
+                                   {"threads", r.threads},
+                                   {"grain_steps_per_s", r.grain_steps_per_s},
+                                   {"ns_per_node_test", r.ns_per_node_test},
+                                   {"node_tests_per_grain_step", r.node_tests_per_grain_step},
+                                   {"contacts_per_grain", r.contacts_per_grain},
+                                   {"bytes_per_grain", r.bytes_per_grain},
+                                   {"time_step_s", r.time_step},
+                                   {"seconds_building", r.seconds_building},
+                                   {"seconds_settling", r.seconds_settling},
+                                   {"seconds_timed", r.seconds_timed}};
+            if (o->json) {
+              std::cout << j.dump(1) << "\n";
+            } else {
+              std::cout << r.grains << " grains x " << r.nodes << " nodes, " << r.threads
+                        << " threads: " << r.grain_steps_per_s << " grain-steps/s, "
+                        << r.ns_per_node_test << " ns per node test, " << r.bytes_per_grain
+                        << " bytes per grain, " << r.contacts_per_grain << " contacts per grain\n";
+            }
+            return 0;
+          }};
+}
+
+}  // namespace burrow::cli

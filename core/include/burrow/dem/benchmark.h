@@ -1,0 +1,42 @@
+#pragma once
+// The DEM throughput benchmark behind `burrow-cli bench dem` and bench_dem: a frustum
+// packing of sand-like grains, settled under gravity, then a timed window of steps.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "burrow/progress.h"
+
+namespace burrow::dem {
+
+struct DemBenchmarkOptions {
+  std::size_t grains = 1000;
+  std::size_t nodes = 500;  ///< surface nodes per grain
+  int threads = 0;          ///< 0: every core
+  int settle_steps = 400;   ///< steps before timing, so contacts are loaded
+  int timed_steps = 100;
+  std::uint64_t seed = 1;
+};
+
+struct DemBenchmarkResult {
+  std::size_t grains = 0, nodes = 0;
+  int threads = 0;
+  double grain_steps_per_s = 0;
+  double ns_per_node_test = 0;  ///< wall time of the timed window / node tests in it
+  double node_tests_per_grain_step = 0;
+  double contacts_per_grain = 0;  ///< grain–grain and grain–wall pairs touching, per grain
+  /// Avatar (as if every grain had its own) + body state + candidate pairs and springs.
+  double bytes_per_grain = 0;
+  double time_step = 0;  ///< s
+  double seconds_building = 0, seconds_settling = 0, seconds_timed = 0;
+};
+
+/// Grains: ellipsoids with semi-axes r·(1, 0.9, 0.8), random orientations, on a dense
+/// random packing of spheres of radius r (mean 1.15 mm, 6 % spread) in the paper's
+/// frustum scaled to hold them; 16 distinct shapes, one per radius class (the level sets
+/// are shared; memory is reported as if each grain had its own). Paper material
+/// constants; bonds on.
+[[nodiscard]] DemBenchmarkResult run_dem_benchmark(const DemBenchmarkOptions& options,
+                                                   Progress progress = {});
+
+}  // namespace burrow::dem

@@ -1,0 +1,398 @@
+#include "burrow/dem/simulate_stage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include <tbb/task_arena.h>
+
+#include "binary_stream.h"
+#include "burrow/avatar/contraction.h"
+#include "burrow/dem/simulation.h"
+#include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/params/parameters_io.h"
+#include "burrow/version.h"
+
+namespace burrow::dem {
+
+using namespace detail;
+
+ProjectModel make_project_model(const Project& project, const Parameters& parameters) {
+  if (project.avatars.size() == 0)
+    throw ParameterError("simulate: project '" + project.name +
+                         "' has no avatars; expected a segmented project with level sets "
+                         "(burrow-cli segment, or import of LS-DEM morphologies)");
+  if (!project.container.defined())
+    throw ParameterError("simulate: project '" + project.name +
+                         "' has no container; expected the frustum (segment --container)");
+  ProjectModel out;
+  out.length_unit = project.scans.empty() ? 0 : project.scans.front().volume.spacing[0];
+  if (!(out.length_unit > 0))
+    throw ParameterError("simulate: project '" + project.name +
+                         "' has no reference scan voxel size; the paper's kinetic-energy and "
+                         "bond-stiffness constants are in voxel units");
+  const DemParameters& d = parameters.dem;
+  const BondParameters& b = parameters.bonds;
+
+  // Shapes: a copy of the avatars, contracted where they overlap a neighbour too much.
+  auto shapes = std::make_shared<AvatarSet>(project.avatars);
+  const avatar::ContractionResult contraction = avatar::contract_overlapping(
+      *shapes, project.contacts, parameters.avatar.max_initial_overlap_fraction);
+  out.contracted = contraction.contracted.size();
+  out.worst_overlap_before = contraction.worst_overlap_before;
+  out.worst_overlap_after = contraction.worst_overlap_after;
+
+  std::unordered_map<std::uint32_t, std::uint32_t> avatar_of_id;
+  for (std::size_t a = 0; a < shapes->size(); ++a)
+    avatar_of_id.emplace(shapes->grain_id[a], static_cast<std::uint32_t>(a));
+  DemModel& model = out.model;
+  model.shapes = shapes;
+  out.body_of_row.assign(project.grains.size(), UINT32_MAX);
+  std::vector<std::uint32_t> avatar_of_body;
+  for (std::size_t row = 0; row < project.grains.size(); ++row) {
+    if (project.grains.flags[row] & grain_non_physical) {
+      ++out.dropped_non_physical;
+      continue;
+    }
+    const auto it = avatar_of_id.find(project.grains.id[row]);
+    if (it == avatar_of_id.end()) {
+      ++out.without_avatar;
+      continue;
+    }
+    out.body_of_row[row] = static_cast<std::uint32_t>(model.size());
+    model.add_body(it->second, static_cast<std::uint32_t>(row));
+    avatar_of_body.push_back(it->second);
+  }
+  if (model.size() == 0)
+    throw ParameterError("simulate: none of the " + std::to_string(project.grains.size()) +
+                         " grains of '" + project.name +
+                         "' can be simulated (no avatars or all "
+                         "flagged non-physical)");
+
+  model.contact.normal_stiffness = d.normal_stiffness;
+  model.contact.shear_stiffness = d.normal_stiffness * d.shear_to_normal_stiffness;
+  model.contact.friction = d.friction;
+  model.contact.restitution = d.restitution;
+  model.contact.max_contact_nodes = d.max_contact_nodes;
+  model.gravity = {0, 0, -d.gravity};
+  model.global_damping = d.global_damping;
+
+  const double strength = capillary_bond_strength(b);
+  model.bonds.enabled = b.enabled;
+  model.bonds.area = b.area_mm2 * 1e-6;
+  model.bonds.normal_strength = b.normal_strength_factor * strength;
+  model.bonds.shear_strength = b.shear_to_normal_strength * model.bonds.normal_strength;
+  model.bonds.normal_stiffness = b.stiffness_factor * strength / out.length_unit;
+  model.bonds.shear_stiffness = b.shear_to_normal_stiffness * model.bonds.normal_stiffness;
+  model.bonds.gap = b.gap_mm * 1e-3;
+  model.bonds.creation_interval_steps = b.creation_interval_steps;
+
+  const Container& c = project.container;
+  model.walls = {plane_wall(c.axis_center, {0, 0, 1}),
+                 frustum_side_wall(c.axis_center, c.bottom_radius, c.top_radius, c.height)};
+
+  double min_radius = std::numeric_limits<double>::infinity();
+  for (double r : model.bounding_radius)
+    min_radius = std::min(min_radius, r);
+  model.verlet_skin = std::max(0.2 * min_radius, b.enabled ? 1.05 * model.bonds.gap : 0.0);
+  model.time_step =
+      d.time_step > 0 ? d.time_step : d.time_step_factor * model.stability_time_step();
+  model.validate();
+
+  out.state.resize(model.size());
+  for (std::size_t body = 0; body < model.size(); ++body) {
+    out.state.position[body] = shapes->center_of_mass[avatar_of_body[body]];
+    out.state.orientation[body] = shapes->orientation[avatar_of_body[body]];
+  }
+  out.kinetic_energy_threshold =
+      d.kinetic_energy_threshold_kg_vox2_per_s2 * out.length_unit * out.length_unit;
+  return out;
+}
+
+namespace {
+
+constexpr char checkpoint_magic[] = "BURROWSIM";
+constexpr std::uint32_t checkpoint_version = 1;
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text)
+    h = (h ^ ch) * 1099511628211ull;
+  return h;
+}
+
+/// Identifies the run a checkpoint belongs to: the grains, the frames and the parameters.
+std::uint64_t run_fingerprint(const Project& project, const Parameters& parameters,
+                              const ProjectModel& pm, const std::vector<std::int32_t>& frames) {
+  std::ostringstream s;
+  s << parameters_to_toml(parameters) << '|' << pm.model.size() << '|' << project.grains.size();
+  for (std::int32_t f : frames)
+    s << ',' << f;
+  for (std::size_t r = 0; r < project.excavation.removal_frame.size(); ++r)
+    s << ';' << project.excavation.removal_frame[r];
+  for (const Vec3& x : pm.state.position)
+    s << '/' << x[0] << ',' << x[1] << ',' << x[2];
+  return fnv1a(s.str());
+}
+
+void write_frame(Writer& w, const SimulationFrame& f) {
+  w.value(f.frame_index);
+  w.vector(f.grain_rows);
+  w.vector(f.position);
+  w.vector(f.orientation);
+  w.vector(f.velocity);
+  w.vector(f.angular_velocity);
+  w.vector(f.contacts);
+  w.vector(f.bonds);
+  w.value(f.kinetic_energy);
+  w.value(f.unbalanced_force_ratio);
+  w.value(f.steps);
+  w.value(f.time_step);
+}
+
+SimulationFrame read_frame(Reader& r) {
+  constexpr std::uint64_t limit = std::uint64_t{1} << 34;
+  SimulationFrame f;
+  f.frame_index = r.value<std::int32_t>();
+  f.grain_rows = r.vector<std::uint32_t>(limit);
+  f.position = r.vector<Vec3>(limit);
+  f.orientation = r.vector<Quat>(limit);
+  f.velocity = r.vector<Vec3>(limit);
+  f.angular_velocity = r.vector<Vec3>(limit);
+  f.contacts = r.vector<ContactRecord>(limit);
+  f.bonds = r.vector<BondRecord>(limit);
+  f.kinetic_energy = r.value<double>();
+  f.unbalanced_force_ratio = r.value<double>();
+  f.steps = r.value<std::int64_t>();
+  f.time_step = r.value<double>();
+  return f;
+}
+
+/// Where a run stands: which frame it is in, and what it has finished.
+struct RunPosition {
+  std::size_t frame_cursor = 0;     ///< index into the frame list of the frame being run
+  bool removal_done = false;        ///< the current frame's grains have been deleted
+  std::uint64_t frame_removed = 0;  ///< how many that was
+  std::int64_t frame_steps = 0;     ///< steps taken in the current frame
+  std::vector<SimulationFrame> frames;
+  std::vector<SimulatedFrame> report;
+};
+
+void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprint,
+                     const RunPosition& run, const Simulation& sim) {
+  io::AtomicReplacement replacement(path);
+  {
+    std::ofstream out(replacement.temporary(), std::ios::binary);
+    if (!out)
+      throw FileError("simulate: cannot write the checkpoint " + path.string());
+    Writer w(out);
+    out.write(checkpoint_magic, sizeof checkpoint_magic);
+    w.value(checkpoint_version);
+    w.value(fingerprint);
+    w.value(static_cast<std::uint64_t>(run.frame_cursor));
+    w.value(static_cast<std::uint8_t>(run.removal_done));
+    w.value(run.frame_removed);
+    w.value(run.frame_steps);
+    w.value(static_cast<std::uint64_t>(run.frames.size()));
+    for (const SimulationFrame& f : run.frames)
+      write_frame(w, f);
+    w.vector(run.report);
+    sim.save(out);
+    out.flush();
+    if (!out)
+      throw FileError("simulate: could not write the checkpoint " + path.string() +
+                      " (disk full?)");
+  }
+  replacement.commit();
+}
+
+SimulateResult run_in_arena(const Project& project, const Parameters& parameters,
+                            const SimulateOptions& options, Progress progress);
+
+}  // namespace
+
+SimulateResult run_simulate_stage(const Project& project, const Parameters& parameters,
+                                  const SimulateOptions& options, Progress progress) {
+  if (options.threads < 0)
+    throw ParameterError("simulate: --threads " + std::to_string(options.threads) +
+                         "; expected a positive count (or 0 for every core)");
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  return arena.execute([&] { return run_in_arena(project, parameters, options, progress); });
+}
+
+namespace {
+
+SimulateResult run_in_arena(const Project& project, const Parameters& parameters,
+                            const SimulateOptions& options, Progress progress) {
+  validate(parameters);
+  progress.begin_step("building the simulation");
+  ProjectModel pm = make_project_model(project, parameters);
+
+  // Frame 0 is the reference packing; then every frame of the excavation in time order.
+  std::vector<std::int32_t> all_frames{0};
+  for (std::int32_t f : project.excavation.frame_indices)
+    if (f > 0)
+      all_frames.push_back(f);
+  std::sort(all_frames.begin(), all_frames.end());
+  all_frames.erase(std::unique(all_frames.begin(), all_frames.end()), all_frames.end());
+  const std::int32_t last = options.last_frame < 0 ? all_frames.back() : options.last_frame;
+  if (options.first_frame < 0 || options.first_frame > last || last > all_frames.back())
+    throw ParameterError("simulate: --frames " + std::to_string(options.first_frame) + ":" +
+                         std::to_string(last) +
+                         "; expected A:B within 0:" + std::to_string(all_frames.back()));
+  std::vector<std::int32_t> frames;
+  for (std::int32_t f : all_frames)
+    if (f <= last)
+      frames.push_back(f);  // earlier frames are run too: their removals matter
+
+  const std::uint64_t fingerprint = run_fingerprint(project, parameters, pm, frames);
+  const DemModel model_copy = pm.model;
+  Simulation sim(pm.model, pm.state);
+  RunPosition run;
+  SimulateResult result;
+  if (!options.checkpoint.empty() && std::filesystem::exists(options.checkpoint)) {
+    std::ifstream in(options.checkpoint, std::ios::binary);
+    char head[sizeof checkpoint_magic]{};
+    in.read(head, sizeof head);
+    if (!in || std::string(head) != checkpoint_magic)
+      throw FileError("simulate: " + options.checkpoint.string() +
+                      " is not a Burrow simulation checkpoint; delete it or choose another path");
+    Reader r(in);
+    if (r.value<std::uint32_t>() != checkpoint_version || r.value<std::uint64_t>() != fingerprint)
+      throw FileError("simulate: the checkpoint " + options.checkpoint.string() +
+                      " belongs to another run (other grains, frames or parameters); delete it "
+                      "to start afresh");
+    run.frame_cursor = r.value<std::uint64_t>();
+    run.removal_done = r.value<std::uint8_t>() != 0;
+    run.frame_removed = r.value<std::uint64_t>();
+    run.frame_steps = r.value<std::int64_t>();
+    const auto done = r.value<std::uint64_t>();
+    if (done > frames.size() || run.frame_cursor > frames.size())
+      throw FileError("simulate: the checkpoint " + options.checkpoint.string() + " is corrupt");
+    for (std::uint64_t k = 0; k < done; ++k)
+      run.frames.push_back(read_frame(r));
+    run.report = r.vector<SimulatedFrame>(frames.size());
+    try {
+      sim = Simulation::load(model_copy, in);
+    } catch (const FileError& e) {
+      throw FileError("simulate: " + options.checkpoint.string() + ": " + e.what());
+    }
+    result.resumed = true;
+    progress.message("resuming from " + options.checkpoint.string() + " in frame " +
+                     std::to_string(frames[std::min(run.frame_cursor, frames.size() - 1)]));
+  }
+
+  const auto started = std::chrono::steady_clock::now();
+  auto last_checkpoint = started;
+  const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
+  const std::int64_t chunk = std::max<std::int64_t>(1, options.check_interval_steps);
+  const auto checkpoint_now = [&] {
+    if (!options.checkpoint.empty())
+      save_checkpoint(options.checkpoint, fingerprint, run, sim);
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
+  std::int64_t steps_this_call = 0;
+  progress.begin_step("simulating the excavation");
+  while (run.frame_cursor < frames.size()) {
+    const std::int32_t frame = frames[run.frame_cursor];
+    const auto frame_started = std::chrono::steady_clock::now();
+    if (!run.removal_done) {
+      std::vector<std::uint32_t> gone;
+      for (std::size_t row = 0; row < project.excavation.removal_frame.size(); ++row) {
+        const std::int32_t when = project.excavation.removal_frame[row];
+        const std::int32_t previous = run.frame_cursor == 0 ? 0 : frames[run.frame_cursor - 1];
+        if (when != Excavation::never_removed && when > previous && when <= frame &&
+            row < pm.body_of_row.size() && pm.body_of_row[row] != UINT32_MAX)
+          gone.push_back(pm.body_of_row[row]);
+      }
+      run.frame_removed = gone.size();
+      if (!gone.empty())
+        sim.remove_bodies(gone);
+      run.removal_done = true;
+      run.frame_steps = 0;
+    }
+    bool converged = false;
+    while (run.frame_steps < max_steps) {
+      const std::int64_t n = std::min(chunk, max_steps - run.frame_steps);
+      sim.step(n);
+      run.frame_steps += n;
+      steps_this_call += n;
+      const double ke = sim.energies().kinetic();
+      const double ratio = sim.statistics().unbalanced_force_ratio;
+      converged =
+          ke < pm.kinetic_energy_threshold && ratio < parameters.dem.unbalanced_force_tolerance;
+      const double fraction =
+          (static_cast<double>(run.frame_cursor) +
+           std::min(0.99, static_cast<double>(run.frame_steps) / static_cast<double>(max_steps))) /
+          static_cast<double>(frames.size());
+      char detail[160];
+      std::snprintf(detail, sizeof detail, "frame %d, step %lld, KE %.3g J, unbalanced %.3g", frame,
+                    static_cast<long long>(run.frame_steps), ke, ratio);
+      progress.update(fraction, detail);
+      if (converged)
+        break;
+      const bool stop = options.stop_after_steps > 0 && steps_this_call >= options.stop_after_steps;
+      if (progress.cancelled() || stop) {
+        checkpoint_now();
+        throw Cancelled();
+      }
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint)
+              .count() > options.checkpoint_interval_s)
+        checkpoint_now();
+    }
+    SimulationFrame record = sim.frame(frame);
+    record.steps = run.frame_steps;
+    SimulatedFrame summary;
+    summary.frame_index = frame;
+    summary.removed = run.frame_removed;
+    summary.steps = run.frame_steps;
+    summary.kinetic_energy = sim.energies().kinetic();
+    summary.unbalanced_force_ratio = sim.statistics().unbalanced_force_ratio;
+    summary.converged = converged;
+    summary.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_started).count();
+    if (!converged)
+      progress.message("frame " + std::to_string(frame) + ": no equilibrium after " +
+                       std::to_string(run.frame_steps) + " steps (dem.max_steps_per_frame)");
+    run.frames.push_back(std::move(record));
+    run.report.push_back(summary);
+    ++run.frame_cursor;
+    run.removal_done = false;
+    run.frame_steps = 0;
+    checkpoint_now();
+  }
+  progress.update(1);
+
+  for (std::size_t k = 0; k < run.frames.size(); ++k)
+    if (run.frames[k].frame_index >= options.first_frame) {
+      result.frames.push_back(std::move(run.frames[k]));
+      result.report.push_back(run.report[k]);
+    }
+  for (const SimulatedFrame& f : result.report)
+    result.total_steps += f.steps;
+  result.bodies = pm.model.size();
+  result.dropped_non_physical = pm.dropped_non_physical;
+  result.without_avatar = pm.without_avatar;
+  result.contracted = pm.contracted;
+  result.worst_overlap_before = pm.worst_overlap_before;
+  result.worst_overlap_after = pm.worst_overlap_after;
+  result.time_step = pm.model.time_step;
+  result.kinetic_energy_threshold = pm.kinetic_energy_threshold;
+  return result;
+}
+
+}  // namespace
+
+void apply_simulate_result(Project& project, SimulateResult result, const Parameters& parameters) {
+  project.simulation_frames = std::move(result.frames);
+  project.parameters.dem = parameters.dem;
+  project.parameters.bonds = parameters.bonds;
+  project.set_provenance(make_provenance("simulate", parameters, {"stage:segment", "stage:track"}));
+}
+
+}  // namespace burrow::dem
