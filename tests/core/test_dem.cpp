@@ -1,0 +1,228 @@
+// LS-DEM engine: the verification cases with analytic answers, determinism across thread
+// counts, exact resumption from checkpoints, and refusal of unphysical input.
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "burrow/dem/shapes.h"
+#include "burrow/dem/simulate_stage.h"
+#include "burrow/dem/simulation.h"
+#include "burrow/dem/verification.h"
+#include "burrow/error.h"
+
+namespace burrow::dem {
+namespace {
+
+class Verification : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Verification, MatchesItsAnalyticAnswer) {
+  const VerificationCase c = run_verification_case(GetParam());
+  EXPECT_TRUE(c.passed) << c.name << ": measured " << c.measured << ", expected " << c.expected
+                        << ", relative error " << c.relative_error << " > " << c.tolerance;
+}
+
+INSTANTIATE_TEST_SUITE_P(Lsdem, Verification, ::testing::ValuesIn(verification_case_names()),
+                         [](const auto& param_info) { return param_info.param; });
+
+TEST(DemVerification, SphereOnPlaneConvergesWithNodeCount) {
+  double previous = 1;
+  for (const char* name :
+       {"sphere_on_plane_nodes_250", "sphere_on_plane_nodes_1000", "sphere_on_plane_nodes_4000"}) {
+    const VerificationCase c = run_verification_case(name);
+    EXPECT_LT(c.relative_error, previous) << name;
+    previous = c.relative_error;
+  }
+}
+
+TEST(DemVerification, UnknownCaseIsRefused) {
+  EXPECT_THROW((void)run_verification_case("no_such_case"), ParameterError);
+}
+
+/// Forty ellipsoids dropped into a frustum, with friction, damping and bonds.
+struct Drop {
+  DemModel model;
+  DemState state;
+  Drop() {
+    auto shapes = std::make_shared<AvatarSet>();
+    append_ellipsoid(*shapes, {1.1e-3, 1e-3, 0.85e-3}, 2650, 200);
+    append_ellipsoid(*shapes, {1e-3, 0.9e-3, 0.8e-3}, 2650, 200);
+    model.shapes = shapes;
+    for (int i = 0; i < 40; ++i)
+      model.add_body(i % 2, i);
+    state.resize(40);
+    for (int i = 0; i < 40; ++i) {
+      const int x = i % 4, y = (i / 4) % 4, z = i / 16;
+      state.position[i] = {(x - 1.5) * 2.3e-3, (y - 1.5) * 2.3e-3, 1.2e-3 + z * 2.3e-3};
+      const double a = 0.3 * i;
+      state.orientation[i] = {std::cos(a), std::sin(a) * 0.6, std::sin(a) * 0.8, 0};
+    }
+    model.walls = {plane_wall({0, 0, 0}, {0, 0, 1}),
+                   frustum_side_wall({0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3)};
+    model.bonds.enabled = true;
+    model.bonds.normal_stiffness = 1e2;
+    model.bonds.shear_stiffness = 80;
+    model.bonds.normal_strength = 7.6e-4;
+    model.bonds.shear_strength = 6e-4;
+    model.bonds.area = 1e-6;
+    model.bonds.gap = 0.28e-3;
+    model.verlet_skin = 0.3e-3;
+    model.time_step = 0.15 * model.stability_time_step();
+  }
+};
+
+DemState run_drop(int threads, int steps) {
+  Drop d;
+  tbb::task_arena arena(threads);
+  return arena.execute([&] {
+    Simulation sim(d.model, d.state);
+    sim.step(steps);
+    EXPECT_GT(sim.statistics().contacts, 10u);  // it did touch: the test means something
+    return sim.state();
+  });
+}
+
+TEST(DemEngine, TrajectoriesAreBitIdenticalForAnyThreadCount) {
+  const DemState one = run_drop(1, 12000);
+  const DemState two = run_drop(2, 12000);
+  EXPECT_TRUE(one == two);
+  EXPECT_TRUE(run_drop(2, 12000) == two);
+}
+
+TEST(DemEngine, GrainsSettleOnTheFloorInsideTheFrustum) {
+  Drop d;
+  Simulation sim(d.model, d.state);
+  sim.step(12000);
+  EXPECT_GT(sim.statistics().contacts, 10u);
+  for (const Vec3& x : sim.state().position) {
+    EXPECT_GT(x[2], 0.5e-3);  // above the floor by more than the smallest semi-axis' half
+    EXPECT_LT(std::hypot(x[0], x[1]), 7.5e-3);
+  }
+  EXPECT_GT(sim.statistics().intact_bonds, 0u);
+}
+
+TEST(DemEngine, ResumingACheckpointContinuesExactly) {
+  Drop d;
+  Simulation straight(d.model, d.state);
+  straight.step(12000);
+  Simulation first(d.model, d.state);
+  first.step(8000);
+  std::stringstream saved;
+  first.save(saved);
+  Simulation resumed = Simulation::load(d.model, saved);
+  resumed.step(4000);
+  EXPECT_TRUE(resumed.state() == straight.state());
+  EXPECT_TRUE(resumed.frame(1) == straight.frame(1));
+}
+
+TEST(DemEngine, TruncatedCheckpointIsRefused) {
+  Drop d;
+  Simulation sim(d.model, d.state);
+  sim.step(50);
+  std::stringstream saved;
+  sim.save(saved);
+  const std::string whole = saved.str();
+  std::stringstream truncated(whole.substr(0, whole.size() / 2));
+  EXPECT_THROW((void)Simulation::load(d.model, truncated), FileError);
+  std::stringstream garbage("not a checkpoint at all");
+  EXPECT_THROW((void)Simulation::load(d.model, garbage), FileError);
+}
+
+TEST(DemEngine, UnphysicalModelsAreRefused) {
+  Drop d;
+  DemModel negative = d.model;
+  negative.contact.normal_stiffness = -1;
+  EXPECT_THROW(Simulation(negative, d.state), ParameterError);
+  DemModel too_long = d.model;
+  too_long.time_step = 2 * d.model.stability_time_step();
+  EXPECT_THROW(Simulation(too_long, d.state), ParameterError);
+  DemModel not_a_number = d.model;
+  not_a_number.contact.friction = std::nan("");
+  EXPECT_THROW(Simulation(not_a_number, d.state), ParameterError);
+}
+
+/// A project made by hand: 40 ellipsoid grains in a frustum, two frames removing three.
+Project small_project() {
+  Drop d;
+  Project p;
+  p.name = "drop";
+  p.container = {{0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3};
+  Scan reference;
+  reference.role = ScanRole::reference;
+  reference.volume.spacing = {70e-6, 70e-6, 70e-6};
+  p.scans.push_back(reference);
+  p.grains.resize(40);
+  for (std::size_t i = 0; i < 40; ++i) {
+    const AvatarView v = d.model.shapes->view(i % 2);
+    p.grains.id[i] = static_cast<std::uint32_t>(i + 1);
+    p.grains.centroid[i] = d.state.position[i];
+    p.avatars.append(static_cast<std::uint32_t>(i + 1), v.grid_dims, v.grid_spacing, v.grid_origin,
+                     v.phi, v.nodes, v.mass, d.state.position[i], v.principal_inertia,
+                     d.state.orientation[i]);
+  }
+  p.excavation.frame_indices = {1, 2};
+  p.excavation.frame_times_minutes = {10, 20};
+  p.excavation.removal_frame.assign(40, Excavation::never_removed);
+  p.excavation.moved.assign(40, 0);
+  p.excavation.removal_frame[39] = 1;
+  p.excavation.removal_frame[38] = 2;
+  p.excavation.removal_frame[37] = 2;
+  p.parameters.dem.max_steps_per_frame = 600;
+  p.parameters.dem.unbalanced_force_tolerance = 1e-9;  // run every frame to the step cap
+  return p;
+}
+
+TEST(DemSimulateStage, RemovesGrainsFrameByFrame) {
+  const Project p = small_project();
+  const SimulateResult r = run_simulate_stage(p, p.parameters, {});
+  ASSERT_EQ(r.frames.size(), 3u);
+  EXPECT_EQ(r.frames[0].grain_rows.size(), 40u);
+  EXPECT_EQ(r.frames[1].grain_rows.size(), 39u);
+  EXPECT_EQ(r.frames[2].grain_rows.size(), 37u);
+  EXPECT_EQ(r.report[2].removed, 2u);
+  for (const SimulationFrame& f : r.frames)
+    EXPECT_EQ(f.steps, 600);
+  Project applied = p;
+  apply_simulate_result(applied, r, p.parameters);
+  EXPECT_EQ(applied.simulation_frames.size(), 3u);
+  EXPECT_NE(applied.provenance_of("simulate"), nullptr);
+}
+
+TEST(DemSimulateStage, AnInterruptedRunResumesToTheSameFrames) {
+  const Project p = small_project();
+  const SimulateResult straight = run_simulate_stage(p, p.parameters, {});
+  const auto checkpoint = std::filesystem::temp_directory_path() /
+                          ("burrow-test-" + std::to_string(::getpid()) + ".ckpt");
+  std::filesystem::remove(checkpoint);
+  SimulateOptions options;
+  options.checkpoint = checkpoint;
+  options.stop_after_steps = 900;  // in the middle of frame 1
+  EXPECT_THROW((void)run_simulate_stage(p, p.parameters, options), Cancelled);
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  options.stop_after_steps = 0;
+  const SimulateResult resumed = run_simulate_stage(p, p.parameters, options);
+  EXPECT_TRUE(resumed.resumed);
+  ASSERT_EQ(resumed.frames.size(), straight.frames.size());
+  for (std::size_t k = 0; k < straight.frames.size(); ++k)
+    EXPECT_TRUE(resumed.frames[k] == straight.frames[k]) << "frame " << k;
+  Project other = p;
+  other.parameters.dem.friction = 0.3;
+  EXPECT_THROW((void)run_simulate_stage(other, other.parameters, options), FileError);
+  std::filesystem::remove(checkpoint);
+}
+
+TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {
+  Project p = small_project();
+  p.avatars = AvatarSet{};
+  EXPECT_THROW((void)make_project_model(p, p.parameters), ParameterError);
+  Project q = small_project();
+  q.parameters.dem.time_step = 1;
+  EXPECT_THROW((void)make_project_model(q, q.parameters), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow::dem
