@@ -22,10 +22,30 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem"; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
+    ;;
+  verify_and_bench)
+    "$cli" verify --json -q > verify.json || fail "verify"
+    "$cli" bench dem --grains 200 --nodes 100 --threads 2 --settle-steps 40 --steps 5 --json -q > bench.json || fail "bench dem"
+    /usr/bin/python3 - <<'PY' || fail "verify and bench output"
+import json
+v = json.load(open("verify.json"))["cases"]
+names = {c["name"] for c in v}
+for needed in ["free_fall", "restitution", "contact_time", "energy_conservation", "linear_momentum",
+               "angular_momentum", "rolling_5_7", "dzhanibekov_flip", "bond_tension", "bond_shear",
+               "bond_bending", "sphere_on_plane_nodes_4000"]:
+    assert needed in names, needed
+for c in v:
+    assert set(c) >= {"name", "measured", "expected", "relative_error", "tolerance", "passed"}, c
+    assert c["passed"] and c["relative_error"] <= c["tolerance"], c
+b = json.load(open("bench.json"))
+assert b["grains"] == 200 and b["nodes"] == 100 and b["threads"] == 2, b
+assert b["grain_steps_per_s"] > 0 and b["bytes_per_grain"] > 100 * 12, b
+PY
+    expect_error 1 "no case matches" "$cli" verify --case nothing_like_this
     ;;
   demo_and_info)
     "$cli" demo --out d --no-gui --quiet || fail "demo"
@@ -245,6 +265,29 @@ with h5py.File("tracked.burrow") as a, h5py.File("gap.burrow") as b:
 # Without frame 2, what went at 2 is first seen gone at 3; nothing else changes.
 assert (gap == np.where(full == 2, 3, full)).all(), (full, gap)
 PY
+    # simulate: the excavation on the tracked project, a few hundred steps per frame.
+    printf '[dem]\nmax_steps_per_frame = 300\n' > fast.toml
+    "$cli" simulate --project tracked.burrow --params fast.toml --frames 0:2 --out sim.burrow --json -q > sim.json || fail "simulate"
+    [ ! -e sim.burrow.checkpoint ] || fail "the checkpoint outlived a finished run"
+    /usr/bin/python3 - <<'PY' || fail "simulation frames"
+import json, h5py
+s = json.load(open("sim.json"))
+t = json.load(open("track.json"))
+assert [f["index"] for f in s["frames"]] == [0, 1, 2], s
+assert s["bodies"] > 250 and all(f["contacts"] > 0 and f["steps"] == 300 for f in s["frames"]), s
+removed = {f["index"]: f["newly_removed"] for f in t["frames"]}
+for a, b in zip(s["frames"], s["frames"][1:]):
+    assert b["removed"] == removed[b["index"]] and b["grains"] == a["grains"] - b["removed"], (a, b)
+with h5py.File("sim.burrow") as f:
+    assert len(f["simulation/frames"]) == 3
+PY
+    "$cli" info sim.burrow | grep -q "simulation frames: 3" || fail "info after simulate"
+    printf '[dem]\nnormal_stiffness = -5\n' > negative.toml
+    expect_error 1 "dem.normal_stiffness" "$cli" simulate --project tracked.burrow --params negative.toml --out none.burrow -q
+    printf '[dem]\ntime_step = 0.001\n' > long_step.toml
+    expect_error 1 "time step.*stability limit" "$cli" simulate --project tracked.burrow --params long_step.toml --out none.burrow -q
+    expect_error 1 "frames 5:9" "$cli" simulate --project tracked.burrow --frames 5:9 --out none.burrow -q
+    [ ! -e none.burrow ] || fail "none.burrow written despite the errors"
     expect_error 1 "no frame files" "$cli" track --project seg.burrow --frames 'exp/frames/none-*.tif'
     mkdir -p bad && printf 'II*\0garbage' > bad/frame-001.tif
     expect_error 1 "frame-001.tif" "$cli" track --project seg.burrow --frames bad --out bad.burrow -q
