@@ -47,6 +47,7 @@ add_library(burrow_core SHARED
   src/synth/granular_sample.cpp
   src/synth/experiment.cpp
   src/analysis/evaluate.cpp
+  src/analysis/tunnel_forces.cpp
   src/track/reference_model.cpp
   src/track/frame_image.cpp
   src/track/registration.cpp

@@ -13,6 +13,7 @@ add_executable(burrow-cli
   command_verify.cpp
   command_simulate.cpp
   command_bench.cpp
+  command_forces.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)

@@ -26,12 +26,18 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   dem_cmd->add_option("--steps", o->bench.timed_steps, "timed steps")->capture_default_str();
   dem_cmd->add_option("--seed", o->bench.seed, "packing seed")->capture_default_str();
+  dem_cmd->add_option("--also-threads", o->bench.also_threads,
+                      "after the timed window, time one more on each of these thread counts");
   dem_cmd->add_flag("--json", o->json, "print the figures as JSON");
   return {cmd, [o, &global] {
             TerminalProgress sink(global.verbosity(), CancelToken{});
             const dem::DemBenchmarkResult r = dem::run_dem_benchmark(o->bench, sink.progress());
             sink.finish();
+            nlohmann::json also = nlohmann::json::array();
+            for (const auto& [threads, rate] : r.also_threads)
+              also.push_back({{"threads", threads}, {"grain_steps_per_s", rate}});
             const nlohmann::json j{{"grains", r.grains},
+                                   {"also_threads", also},
                                    {"nodes", r.nodes},
                                    {"threads", r.threads},
                                    {"grain_steps_per_s", r.grain_steps_per_s},

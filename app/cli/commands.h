@@ -43,5 +43,6 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global);
 Command add_verify_command(CLI::App& app, const GlobalOptions& global);
 Command add_simulate_command(CLI::App& app, const GlobalOptions& global);
 Command add_bench_command(CLI::App& app, const GlobalOptions& global);
+Command add_forces_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace burrow::cli

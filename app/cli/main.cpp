@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
       add_import_command(app, global),  add_track_command(app, global),
       add_tunnels_command(app, global), add_knots_command(app, global),
       add_verify_command(app, global),  add_simulate_command(app, global),
-      add_bench_command(app, global),   add_demo_command(app, global)};
+      add_bench_command(app, global),   add_forces_command(app, global),
+      add_demo_command(app, global)};
 
   try {
     app.parse(argc, argv);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/dem/simulation.h"
@@ -226,3 +227,45 @@ TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {
 
 }  // namespace
 }  // namespace burrow::dem
+
+namespace burrow::analysis {
+namespace {
+
+TEST(TunnelForces, SplitsLoadsIntoTunnelSurfaceAndFarGrains) {
+  Project p;
+  p.grains.resize(5);
+  p.grains.centroid = {{0, 0, 0}, {2e-3, 0, 0}, {0, 2.5e-3, 0}, {20e-3, 0, 0}, {6e-3, 0, 0}};
+  p.excavation.removal_frame = {1, Excavation::never_removed, Excavation::never_removed,
+                                Excavation::never_removed, Excavation::never_removed};
+  SimulationFrame before;
+  before.frame_index = 0;
+  SimulationFrame after;
+  after.frame_index = 1;
+  after.grain_rows = {1, 2, 3, 4};
+  after.position = {p.grains.centroid[1], p.grains.centroid[2], p.grains.centroid[3],
+                    p.grains.centroid[4]};
+  const auto contact = [](std::uint32_t a, std::uint32_t b, double fz) {
+    ContactRecord c;
+    c.first = a;
+    c.second = b;
+    c.force = {0, 0, fz};
+    return c;
+  };
+  after.contacts = {contact(1, 2, 3), contact(3, ContactRecord::wall_contact, -1), contact(4, 3, 2),
+                    contact(1, ContactRecord::wall_contact, 1)};
+  p.simulation_frames = {before, after};
+  const auto frames = tunnel_forces(p, 2.8e-3, 10e-3);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[0].removed_so_far, 0u);
+  EXPECT_EQ(frames[0].surface_grains, 0u);
+  EXPECT_TRUE(std::isnan(frames[0].ratio()));
+  EXPECT_EQ(frames[1].removed_so_far, 1u);
+  EXPECT_EQ(frames[1].surface_grains, 2u);  // grains 1 (2 mm) and 2 (2.5 mm)
+  EXPECT_EQ(frames[1].far_grains, 1u);      // grain 3 (20 mm); grain 4 (6 mm) is neither
+  EXPECT_DOUBLE_EQ(frames[1].surface_mean_force, (4.0 + 3.0) / 2);
+  EXPECT_DOUBLE_EQ(frames[1].far_mean_force, 3.0);
+  EXPECT_DOUBLE_EQ(frames[1].ratio(), 3.5 / 3.0);
+}
+
+}  // namespace
+}  // namespace burrow::analysis

@@ -23,6 +23,8 @@
 #include <filesystem>
 #include <thread>
 
+#include "burrow/dem/shapes.h"
+#include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
@@ -365,6 +367,63 @@ class UiTest : public QObject {
     QCOMPARE(errors.count(), 1);
     QVERIFY(errors.front().at(0).toString().contains("nothing"));
     QCOMPARE(window.project()->excavation.removal_frame, truth.removal_frame);
+  }
+
+  void simulation_is_an_undoable_cancellable_worker_job() {
+    // Twenty ellipsoids in a frustum, one removed at frame 1; a few hundred steps a frame.
+    auto shapes = std::make_shared<burrow::AvatarSet>();
+    burrow::dem::append_ellipsoid(*shapes, {1e-3, 0.9e-3, 0.8e-3}, 2650, 150);
+    const burrow::AvatarView v = shapes->view(0);
+    burrow::Project project;
+    project.name = "dem";
+    project.container = {{0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3};
+    burrow::Scan reference;
+    reference.role = burrow::ScanRole::reference;
+    reference.volume.spacing = {70e-6, 70e-6, 70e-6};
+    project.scans.push_back(reference);
+    project.grains.resize(20);
+    for (std::uint32_t i = 0; i < 20; ++i) {
+      const burrow::Vec3 x{((i % 4) - 1.5) * 2.3e-3, (((i / 4) % 4) - 1.5) * 2.3e-3,
+                           1.2e-3 + (i / 16) * 2.3e-3};
+      project.grains.id[i] = i + 1;
+      project.grains.centroid[i] = x;
+      project.avatars.append(i + 1, v.grid_dims, v.grid_spacing, v.grid_origin, v.phi, v.nodes,
+                             v.mass, x, v.principal_inertia, {1, 0, 0, 0});
+    }
+    project.excavation.frame_indices = {1};
+    project.excavation.frame_times_minutes = {10};
+    project.excavation.removal_frame.assign(20, burrow::Excavation::never_removed);
+    project.excavation.moved.assign(20, 0);
+    project.excavation.removal_frame[19] = 1;
+    project.parameters.dem.max_steps_per_frame = 300;
+    MainWindow window;
+    window.set_interactive(false);
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    window.set_project(project, {});
+    window.simulate_excavation();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QCOMPARE(window.project()->simulation_frames.size(), std::size_t{2});
+    QCOMPARE(window.project()->simulation_frames[1].grain_rows.size(), std::size_t{19});
+    // The app's frames are the core's for the same project and parameters.
+    const burrow::dem::SimulateResult core =
+        burrow::dem::run_simulate_stage(project, project.parameters, {});
+    QVERIFY(window.project()->simulation_frames == core.frames);
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->simulation_frames.empty());
+    // Cancelled at once: nothing changes, no error dialog.
+    burrow::Project slow = project;
+    slow.parameters.dem.max_steps_per_frame = 2'000'000;
+    slow.parameters.dem.unbalanced_force_tolerance = 0;
+    window.set_project(slow, {});
+    QSignalSpy finished(window.jobs(), &burrow::ui::JobRunner::finished);
+    window.simulate_excavation();
+    window.jobs()->cancel();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QVERIFY(window.project()->simulation_frames.empty());
+    QCOMPARE(finished.count(), 1);
+    QVERIFY(finished.front().at(2).toBool());  // cancelled
   }
 };
 

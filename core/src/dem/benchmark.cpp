@@ -97,33 +97,33 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
   out.time_step = model.time_step;
   out.seconds_building = since(t0);
 
-  // Settling: the ellipsoids sit inside their packing spheres with gaps of ~10 % of a
-  // radius, which real gravity would take thousands of steps to close. Half the steps
-  // run under 200 g (then contacts are loaded well past the working point), the other
-  // half under 1 g, from which state the window is timed.
+  // Settling. The ellipsoids sit inside their packing spheres, so the packing starts
+  // loose (about 0.45 solid) and must compact by a quarter of its height before contacts
+  // carry load. Under the paper's global damping (100/s) grains fall at most at g/α =
+  // 0.1 m/s, too slow for a benchmark; the first three quarters of the settling steps run
+  // with α = 10/s (1 m/s, which the node springs stop within 5 % of a radius), the rest
+  // with the paper's α. (Settling on cheaper 60-node copies of the shapes was tried: the
+  // neighbours' surfaces then rest between nodes, and switching to M nodes turns that into
+  // violent overlaps.)
   progress.begin_step("settling");
   const auto t1 = Clock::now();
+  const int falling_steps = options.settle_steps * 3 / 4;
   {
-    DemModel heavy = model;
-    heavy.gravity = {0, 0, -200 * p.dem.gravity};
-    heavy.time_step = model.time_step;
-    Simulation pre(heavy, state);
-    for (int k = 0; k < options.settle_steps / 2; k += 10) {
+    DemModel falling = model;
+    falling.global_damping = 10;
+    falling.bonds.enabled = false;
+    Simulation pre(falling, state);
+    for (int k = 0; k < falling_steps; k += 50) {
       progress.check_cancelled();
-      pre.step(std::min(10, options.settle_steps / 2 - k));
-      progress.update(0.3 + 0.25 * k / std::max(1, options.settle_steps));
+      pre.step(std::min(50, falling_steps - k));
+      progress.update(0.3 + 0.5 * k / std::max(1, options.settle_steps));
     }
     state = pre.state();
-    state.synchronised = true;
-    for (Vec3& v : state.velocity)
-      v = {0, 0, 0};
-    for (Vec3& w : state.angular_velocity)
-      w = {0, 0, 0};
   }
   Simulation sim(model, state);
-  for (int k = options.settle_steps / 2; k < options.settle_steps; k += 10) {
+  for (int k = falling_steps; k < options.settle_steps; k += 50) {
     progress.check_cancelled();
-    sim.step(std::min(10, options.settle_steps - k));
+    sim.step(std::min(50, options.settle_steps - k));
     progress.update(0.3 + 0.5 * k / std::max(1, options.settle_steps));
   }
   out.seconds_settling = since(t1);
@@ -144,6 +144,16 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
   out.ns_per_node_test = tests > 0 ? out.seconds_timed * 1e9 / static_cast<double>(tests) : 0;
   out.node_tests_per_grain_step = static_cast<double>(tests) / grain_steps;
   out.contacts_per_grain = contacts / grain_steps;
+  // The same window again from here on other thread counts (the settling is the costly part).
+  for (int t : options.also_threads) {
+    tbb::task_arena other(t);
+    const double seconds = other.execute([&] {
+      const auto start = Clock::now();
+      sim.step(options.timed_steps);
+      return since(start);
+    });
+    out.also_threads.push_back({t, grain_steps / seconds});
+  }
 
   double avatar_bytes = 0;
   for (std::size_t i = 0; i < model.size(); ++i) {

@@ -23,6 +23,7 @@
 #include <cstdio>
 
 #include "burrow/avatar/surface_mesh.h"
+#include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
 #include "burrow/io/grain_csv.h"
@@ -209,6 +210,7 @@ void MainWindow::build_menus() {
       track_frames(folder, voxel);
   });
   analysis->addAction(tr("Find T&unnels"), this, [this] { find_tunnels(); });
+  analysis->addAction(tr("&Simulate Excavation"), this, [this] { simulate_excavation(); });
 
   QMenu* view = menuBar()->addMenu(tr("&View"));
   view->setObjectName("viewMenu");
@@ -369,6 +371,24 @@ void MainWindow::find_tunnels() {
       },
       [this, before, after] {
         undo_->push(new ReplaceProjectCommand(this, tr("Find tunnels"), before, after));
+      });
+}
+
+void MainWindow::simulate_excavation() {
+  std::shared_ptr<Project> before = project_;
+  auto after = std::make_shared<Project>();
+  jobs_->start(
+      tr("Simulating the excavation"),
+      [before, after](Progress progress) {
+        // No checkpoint: the app's run is cancelled with the job and leaves the project as
+        // it was; resumable runs are the command line's (burrow-cli simulate).
+        dem::SimulateResult result =
+            dem::run_simulate_stage(*before, before->parameters, {}, progress);
+        *after = *before;
+        dem::apply_simulate_result(*after, std::move(result), before->parameters);
+      },
+      [this, before, after] {
+        undo_->push(new ReplaceProjectCommand(this, tr("Simulate excavation"), before, after));
       });
 }
 

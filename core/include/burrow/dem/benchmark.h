@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "burrow/progress.h"
 
@@ -11,11 +13,13 @@ namespace burrow::dem {
 
 struct DemBenchmarkOptions {
   std::size_t grains = 1000;
-  std::size_t nodes = 500;  ///< surface nodes per grain
-  int threads = 0;          ///< 0: every core
-  int settle_steps = 400;   ///< steps before timing, so contacts are loaded
+  std::size_t nodes = 500;   ///< surface nodes per grain
+  int threads = 0;           ///< 0: every core
+  int settle_steps = 16000;  ///< steps before timing (¾ of them falling with α = 10/s)
   int timed_steps = 100;
   std::uint64_t seed = 1;
+  /// After the timed window, time one more window on each of these thread counts.
+  std::vector<int> also_threads;
 };
 
 struct DemBenchmarkResult {
@@ -29,13 +33,14 @@ struct DemBenchmarkResult {
   double bytes_per_grain = 0;
   double time_step = 0;  ///< s
   double seconds_building = 0, seconds_settling = 0, seconds_timed = 0;
+  std::vector<std::pair<int, double>> also_threads;  ///< thread count, grain-steps/s
 };
 
 /// Grains: ellipsoids with semi-axes r·(1, 0.9, 0.8), random orientations, on a dense
 /// random packing of spheres of radius r (mean 1.15 mm, 6 % spread) in the paper's
 /// frustum scaled to hold them; 16 distinct shapes, one per radius class (the level sets
 /// are shared; memory is reported as if each grain had its own). Paper material
-/// constants; bonds on.
+/// constants; bonds on (stiffness for a 70 µm voxel) once the grains have fallen.
 [[nodiscard]] DemBenchmarkResult run_dem_benchmark(const DemBenchmarkOptions& options,
                                                    Progress progress = {});
 

@@ -45,6 +45,9 @@ class MainWindow : public QMainWindow {
   void track_frames(const QString& frames, double voxel_size_mm);
   /// Runs stage 3 (tunnel::detect_tunnels) on the worker thread; one undoable edit.
   void find_tunnels();
+  /// Runs stage 4 (dem::run_simulate_stage, the project's parameters) on the worker
+  /// thread; its frames replace the project's as one undoable edit; cancel stops it.
+  void simulate_excavation();
   /// What File ▸ Export writes; runs on the worker thread.
   enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
   void export_project(ExportFormat format, const QString& path);
