@@ -57,17 +57,22 @@ Command add_forces_command(CLI::App& app, const GlobalOptions& global) {
                                  {"far_grains", f.far_grains},
                                  {"surface_mean_force_N", f.surface_mean_force},
                                  {"far_mean_force_N", f.far_mean_force},
-                                 {"ratio", number(f.ratio())}});
+                                 {"ratio", number(f.ratio())},
+                                 {"depth_matched_grains", f.depth_matched_grains},
+                                 {"depth_matched_far_force_N", f.depth_matched_far_force},
+                                 {"depth_matched_ratio", number(f.depth_matched_ratio)}});
         if (o->json) {
           std::cout << j.dump(1) << "\n";
         } else {
-          std::cout << "frame  removed  surface  far    surface mN   far mN   ratio\n";
+          std::cout << "frame  removed  surface  far    surface mN   far mN   ratio  same-depth mN "
+                       " ratio\n";
           for (const auto& f : frames)
             std::cout << std::setw(5) << f.frame_index << std::setw(9) << f.removed_so_far
                       << std::setw(9) << f.surface_grains << std::setw(7) << f.far_grains
                       << std::setw(12) << std::setprecision(4) << f.surface_mean_force * 1e3
                       << std::setw(10) << f.far_mean_force * 1e3 << std::setw(8) << f.ratio()
-                      << "\n";
+                      << std::setw(15) << f.depth_matched_far_force * 1e3 << std::setw(7)
+                      << f.depth_matched_ratio << "\n";
         }
         return 0;
       }};

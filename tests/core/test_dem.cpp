@@ -265,6 +265,16 @@ TEST(TunnelForces, SplitsLoadsIntoTunnelSurfaceAndFarGrains) {
   EXPECT_DOUBLE_EQ(frames[1].surface_mean_force, (4.0 + 3.0) / 2);
   EXPECT_DOUBLE_EQ(frames[1].far_mean_force, 3.0);
   EXPECT_DOUBLE_EQ(frames[1].ratio(), 3.5 / 3.0);
+  // All at z = 0: one height bin, so the depth-matched reference is the far mean.
+  EXPECT_EQ(frames[1].depth_matched_grains, 2u);
+  EXPECT_DOUBLE_EQ(frames[1].depth_matched_far_force, 3.0);
+  EXPECT_DOUBLE_EQ(frames[1].depth_matched_ratio, 3.5 / 3.0);
+  // Lift the far grain out of the surface grains' bin: nothing to match them with.
+  p.simulation_frames[1].position[2] = {20e-3, 0, 10e-3};
+  const auto lifted = tunnel_forces(p, 2.8e-3, 10e-3);
+  EXPECT_EQ(lifted[1].far_grains, 1u);
+  EXPECT_EQ(lifted[1].depth_matched_grains, 0u);
+  EXPECT_TRUE(std::isnan(lifted[1].depth_matched_ratio));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <unordered_map>
 
 namespace burrow::analysis {
@@ -70,7 +71,7 @@ class PointGrid {
 }  // namespace
 
 std::vector<TunnelForceFrame> tunnel_forces(const Project& project, double surface_distance,
-                                            double far_distance) {
+                                            double far_distance, double height_bin) {
   std::vector<TunnelForceFrame> out;
   const auto& removal = project.excavation.removal_frame;
   for (const SimulationFrame& frame : project.simulation_frames) {
@@ -81,6 +82,7 @@ std::vector<TunnelForceFrame> tunnel_forces(const Project& project, double surfa
       if (removal[row] != Excavation::never_removed && removal[row] <= frame.frame_index)
         excavated.push_back(project.grains.centroid[row]);
     r.removed_so_far = excavated.size();
+    r.depth_matched_ratio = std::numeric_limits<double>::quiet_NaN();
     if (excavated.empty()) {
       out.push_back(r);
       continue;
@@ -100,15 +102,38 @@ std::vector<TunnelForceFrame> tunnel_forces(const Project& project, double surfa
     }
     const PointGrid grid(excavated, far_distance);
     double surface_sum = 0, far_sum = 0;
+    std::vector<std::size_t> surface;
+    std::map<std::int64_t, std::pair<double, std::size_t>> far_by_height;  // bin → Σ, count
+    const auto bin = [&](const Vec3& x) {
+      return static_cast<std::int64_t>(std::floor(x[2] / height_bin));
+    };
     for (std::size_t k = 0; k < frame.grain_rows.size(); ++k) {
       const double d = grid.nearest(frame.position[k], far_distance);
       if (d <= surface_distance) {
         ++r.surface_grains;
         surface_sum += load[k];
+        surface.push_back(k);
       } else if (!std::isfinite(d)) {
         ++r.far_grains;
         far_sum += load[k];
+        auto& b = far_by_height[bin(frame.position[k])];
+        b.first += load[k];
+        ++b.second;
       }
+    }
+    double matched_surface = 0, matched_far = 0;
+    for (std::size_t k : surface) {
+      const auto it = far_by_height.find(bin(frame.position[k]));
+      if (it == far_by_height.end())
+        continue;
+      ++r.depth_matched_grains;
+      matched_surface += load[k];
+      matched_far += it->second.first / static_cast<double>(it->second.second);
+    }
+    if (r.depth_matched_grains > 0) {
+      r.depth_matched_far_force = matched_far / static_cast<double>(r.depth_matched_grains);
+      if (matched_far > 0)
+        r.depth_matched_ratio = matched_surface / matched_far;
     }
     if (r.surface_grains > 0)
       r.surface_mean_force = surface_sum / static_cast<double>(r.surface_grains);

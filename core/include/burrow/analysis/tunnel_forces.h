@@ -16,6 +16,13 @@ struct TunnelForceFrame {
   std::size_t far_grains = 0;      ///< present grains beyond `far_distance` of all
   double surface_mean_force = 0;   ///< N: mean over surface grains of Σ|contact force|
   double far_mean_force = 0;       ///< N: the same over far grains
+  /// N: what the surface grains would carry if loaded like far grains at their height —
+  /// the mean, over surface grains, of the far grains' mean load in the same height bin
+  /// (one grain diameter). Load grows with depth, so this is the fair comparison.
+  double depth_matched_far_force = 0;
+  std::size_t depth_matched_grains = 0;  ///< surface grains whose bin has far grains
+  /// Σ surface load / Σ depth-matched far load over those grains (NaN when none)
+  double depth_matched_ratio = 0;
   /// surface / far (NaN when either group is empty)
   [[nodiscard]] double ratio() const;
 };
@@ -28,6 +35,7 @@ struct TunnelForceFrame {
 /// excavated grain is far. Frames without excavated grains report zero counts.
 [[nodiscard]] std::vector<TunnelForceFrame> tunnel_forces(const Project& project,
                                                           double surface_distance,
-                                                          double far_distance);
+                                                          double far_distance,
+                                                          double height_bin = 2.3e-3);
 
 }  // namespace burrow::analysis
