@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -259,7 +260,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     std::ifstream in(options.checkpoint, std::ios::binary);
     char head[sizeof checkpoint_magic]{};
     in.read(head, sizeof head);
-    if (!in || std::string(head) != checkpoint_magic)
+    if (!in || std::memcmp(head, checkpoint_magic, sizeof checkpoint_magic) != 0)
       throw FileError("simulate: " + options.checkpoint.string() +
                       " is not a Burrow simulation checkpoint; delete it or choose another path");
     Reader r(in);
