@@ -36,7 +36,7 @@ v = json.load(open("verify.json"))["cases"]
 names = {c["name"] for c in v}
 for needed in ["free_fall", "restitution", "contact_time", "energy_conservation", "linear_momentum",
                "angular_momentum", "rolling_5_7", "dzhanibekov_flip", "bond_tension", "bond_shear",
-               "bond_bending", "sphere_on_plane_nodes_4000"]:
+               "bond_bending", "cantilever", "sphere_on_plane_nodes_4000"]:
     assert needed in names, needed
 for c in v:
     assert set(c) >= {"name", "measured", "expected", "relative_error", "tolerance", "passed"}, c

@@ -419,6 +419,45 @@ VerificationCase bond_bending() {
                    b.measured, b.expected, 2e-3);
 }
 
+/// A clamped chain of bonded spheres loaded at its tip: the static deflection of the
+/// Euler–Bernoulli cantilever F L³ / (3 E I) with E I = k̄n I ℓ (a bond's moment stiffness
+/// times the centre spacing ℓ), L = N ℓ for N bonds. The chain bends at N discrete joints
+/// and its bonds also shear (compliance 1/k̄s A per bond): the discrete sum gives the
+/// continuum value times (1 − 1/4N²) plus N F / (k̄s A), here 0.25 % and 10⁻⁵ of it.
+VerificationCase cantilever() {
+  Scene scene;
+  std::vector<Vec3> directions = fibonacci_directions(60);
+  directions.push_back({1, 0, 0});
+  directions.push_back({-1, 0, 0});
+  const auto shape = append_sphere(*scene.shapes, radius, density, directions, 20);
+  const double gap = 0.1e-3, spacing = 2 * radius + gap;
+  const int bonds = 10;
+  for (int i = 0; i <= bonds; ++i)
+    scene.add(shape, {i * spacing, 0, 0}, i == 0);
+  BondLaw& law = scene.model.bonds;
+  law.enabled = true;
+  law.normal_stiffness = 1e3;
+  law.shear_stiffness = 8e4;  // stiff in shear: the test is about bending
+  law.area = 1e-6;
+  law.normal_strength = law.shear_strength = 1e3;  // never breaks here
+  law.gap = 0.28e-3;
+  law.creation_interval_steps = 1000000000;
+  scene.model.gravity = {0, 0, 0};
+  scene.model.global_damping = 80;  // about critical for the first bending mode (42 rad/s)
+  scene.model.time_step = 1e-6;
+  const double force = 1e-5;  // N, down, at the tip
+  scene.state.external_force.back() = {0, 0, -force};
+  Simulation sim = scene.build();
+  sim.step(400000);
+  const double r_bar = std::sqrt(law.area / std::numbers::pi);
+  const double I = std::numbers::pi * std::pow(r_bar, 4) / 4;
+  const double EI = law.normal_stiffness / law.area * I * spacing;
+  const double L = bonds * spacing;
+  const double expected = force * L * L * L / (3 * EI);
+  return make_case("cantilever", "tip deflection (m) of 10 bonded spheres vs F L^3 / (3 E I)",
+                   -sim.state().position.back()[2], expected, 0.01);
+}
+
 using CaseFunction = std::function<VerificationCase()>;
 
 const std::vector<std::pair<std::string, CaseFunction>>& registry() {
@@ -440,6 +479,7 @@ const std::vector<std::pair<std::string, CaseFunction>>& registry() {
       {"bond_tension", bond_tension},
       {"bond_shear", bond_shear},
       {"bond_bending", bond_bending},
+      {"cantilever", cantilever},
   };
   return cases;
 }
