@@ -42,7 +42,8 @@ struct StepStatistics {
   std::size_t candidate_pairs = 0;
   std::size_t contacts = 0;       ///< pairs (and grain–wall) with at least one node in contact
   std::size_t node_contacts = 0;  ///< nodes in contact
-  std::uint64_t node_tests = 0;   ///< master nodes mapped into a slave's frame
+  /// Master nodes inside a slave's bounding sphere, sampled in its level set.
+  std::uint64_t node_tests = 0;
   std::size_t intact_bonds = 0;
   std::size_t broken_bonds = 0;
   std::size_t broad_phase_rebuilds = 0;  ///< since construction
