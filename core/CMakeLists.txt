@@ -74,8 +74,8 @@ if(BURROW_SANITIZE)
   set_source_files_properties(src/segment/segmentation.cpp PROPERTIES
     COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
 endif()
-# The narrow phase's node pre-filter is written to vectorise; -O2 does not vectorise
-# on GCC 12. No fast-math: vectorised float code stays deterministic.
+# The narrow phase is the hot loop; its figures in docs/performance.md were measured at
+# -O3. No fast-math: results stay bit-identical across builds of the same compiler.
 set_source_files_properties(src/dem/contact_kernel.cpp PROPERTIES
   COMPILE_OPTIONS $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 set_target_properties(burrow_core PROPERTIES

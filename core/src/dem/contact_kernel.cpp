@@ -128,9 +128,11 @@ void Simulation::Impl::compute_pair_contacts() {
       pair.scratch.clear();
       std::size_t cursor = 0;
       Vec3 force{}, torque_m{}, torque_s{};
-      // Most nodes lie outside the slave's bounding sphere: find the others with a single
-      // precision pass that vectorises (margin 1e-4 of r², far above float rounding),
+      // Most nodes lie outside the slave's bounding sphere: find the others with a cheap,
+      // branch-free single-precision pass (margin 1e-4 of r², far above float rounding),
       // then redo the exact test in double for them, so the outcome is the double one.
+      // (GCC 12 does not vectorise it, even split into a mask and a compaction pass:
+      // tried, no faster.)
       std::vector<std::uint32_t>& near = near_nodes.local();
       near.resize(master.node_count);
       std::uint32_t near_count = 0;
