@@ -282,6 +282,21 @@ with h5py.File("sim.burrow") as f:
     assert len(f["simulation/frames"]) == 3
 PY
     "$cli" info sim.burrow | grep -q "simulation frames: 3" || fail "info after simulate"
+    "$cli" forces --project sim.burrow --json -q > forces.json || fail "forces"
+    /usr/bin/python3 - <<'PY' || fail "forces output"
+import json
+f = json.load(open("forces.json"))
+s = json.load(open("sim.json"))
+assert [x["index"] for x in f["frames"]] == [0, 1, 2], f
+assert f["frames"][0]["removed_so_far"] == 0 and f["frames"][0]["ratio"] is None, f
+removed = 0
+for x, y in zip(f["frames"][1:], s["frames"][1:]):
+    removed += y["removed"]
+    assert x["removed_so_far"] >= removed and x["surface_grains"] > 0, (x, y)
+    assert x["surface_mean_force_N"] > 0 and x["far_mean_force_N"] > 0, x
+PY
+    expect_error 1 "no simulation frames" "$cli" forces --project tracked.burrow -q
+    expect_error 1 "expected 0 < surface < far" "$cli" forces --project sim.burrow --surface-mm 5 --far-mm 3 -q
     printf '[dem]\nnormal_stiffness = -5\n' > negative.toml
     expect_error 1 "dem.normal_stiffness" "$cli" simulate --project tracked.burrow --params negative.toml --out none.burrow -q
     printf '[dem]\ntime_step = 0.001\n' > long_step.toml
