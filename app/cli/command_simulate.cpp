@@ -65,8 +65,21 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
               std::tie(options.first_frame, options.last_frame) = parse_frames(o->frames);
             if (!o->no_checkpoint)
               options.checkpoint = o->checkpoint.empty() ? out + ".checkpoint" : o->checkpoint;
-            dem::SimulateResult result = dem::run_simulate_stage(project, parameters, options,
-                                                                 progress.sub_range(0.01, 0.98));
+            dem::SimulateResult result;
+            try {
+              result = dem::run_simulate_stage(project, parameters, options,
+                                               progress.sub_range(0.01, 0.98));
+            } catch (const Cancelled&) {
+              // The project is untouched, but the run is not lost: say where it can resume.
+              sink.finish();
+              if (options.checkpoint.empty())
+                std::cerr << "burrow-cli: cancelled; nothing was written\n";
+              else
+                std::cerr << "burrow-cli: cancelled; " << out
+                          << " is unchanged; the run is checkpointed in "
+                          << options.checkpoint.string() << " and the same command resumes it\n";
+              return 130;
+            }
             nlohmann::json j{{"project", out},
                              {"bodies", result.bodies},
                              {"dropped_non_physical", result.dropped_non_physical},
