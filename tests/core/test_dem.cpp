@@ -120,6 +120,37 @@ TEST(DemEngine, ResumingACheckpointContinuesExactly) {
   EXPECT_TRUE(resumed.frame(1) == straight.frame(1));
 }
 
+TEST(DemEngine, CaltechNodeCapScalesAPairsForceAndIsOffByDefault) {
+  // A sphere pressed into the floor: about 60 of its 1,000 nodes are inside.
+  const auto press = [](std::int64_t cap, std::size_t& nodes) {
+    auto shapes = std::make_shared<AvatarSet>();
+    append_sphere(*shapes, 1e-3, 2650, fibonacci_directions(1000));
+    DemModel model;
+    model.shapes = shapes;
+    model.add_body(0, 0);
+    model.walls = {plane_wall({0, 0, 0}, {0, 0, 1})};
+    model.contact.max_contact_nodes = cap;
+    model.gravity = {0, 0, 0};
+    model.verlet_skin = 0.2e-3;
+    model.time_step = 1e-7;
+    DemState state;
+    state.resize(1);
+    state.position[0] = {0, 0, 0.94e-3};
+    Simulation sim(model, state);
+    sim.step();
+    nodes = sim.statistics().node_contacts;
+    return sim.contact_forces()[0][2];
+  };
+  EXPECT_EQ(DemModel{}.contact.max_contact_nodes, 0);
+  std::size_t nodes = 0, capped_nodes = 0;
+  const double free = press(0, nodes);
+  const double capped = press(16, capped_nodes);
+  ASSERT_GT(nodes, 16u);
+  EXPECT_EQ(capped_nodes, nodes);
+  EXPECT_GT(free, 0);
+  EXPECT_NEAR(capped, free * 16.0 / static_cast<double>(nodes), 1e-12 * free);
+}
+
 TEST(DemEngine, TruncatedCheckpointIsRefused) {
   Drop d;
   Simulation sim(d.model, d.state);

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "engine.h"
+#include "trilinear_cell.h"
 
 namespace burrow::dem {
 
@@ -19,7 +20,6 @@ namespace {
 /// on the grid, else φ at the nearest grid point plus the distance to it (an upper bound
 /// that is close for the few cells beyond the grid that bonding looks at).
 double surface_distance(const ShapeRef& s, const Vec3& p, Vec3& gradient) {
-  Vec3 g{};
   const std::int64_t n[3] = {s.nx, s.ny, s.nz};
   double outside2 = 0;
   std::int64_t idx[3];
@@ -32,21 +32,9 @@ double surface_distance(const ShapeRef& s, const Vec3& p, Vec3& gradient) {
     idx[d] = std::min<std::int64_t>(static_cast<std::int64_t>(c), n[d] - 2);
     frac[d] = c - static_cast<double>(idx[d]);
   }
-  const std::int64_t sy = s.nx, sz = s.nx * s.ny;
-  const float* c = s.phi + idx[0] + sy * idx[1] + sz * idx[2];
-  const double fx = frac[0], fy = frac[1], fz = frac[2];
-  const double c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
-  const double c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
-  const double x00 = c000 + fx * (c100 - c000), x10 = c010 + fx * (c110 - c010);
-  const double x01 = c001 + fx * (c101 - c001), x11 = c011 + fx * (c111 - c011);
-  const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
-  const double dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
-  const double dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
-  g[0] = dx0 + fz * (dx1 - dx0);
-  g[1] = (x10 - x00) + fz * ((x11 - x01) - (x10 - x00));
-  g[2] = y1 - y0;
-  gradient = g;
-  return y0 + fz * (y1 - y0) + std::sqrt(outside2) * s.spacing;
+  const TrilinearCell cell(s, idx[0], idx[1], idx[2], frac[0], frac[1], frac[2]);
+  gradient = cell.gradient();
+  return cell.value() + std::sqrt(outside2) * s.spacing;
 }
 
 struct BondGeometry {

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "engine.h"
+#include "trilinear_cell.h"
 
 namespace burrow::dem {
 
@@ -39,19 +40,11 @@ inline bool sample_level_set(const ShapeRef& s, const Vec3& p, LevelSetHit& hit)
   const std::int64_t nearest = (fx > 0.5 ? 1 : 0) + (fy > 0.5 ? sy : 0) + (fz > 0.5 ? sz : 0);
   if (c[nearest] > s.spacing)
     return false;
-  const double c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
-  const double c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
-  const double x00 = c000 + fx * (c100 - c000), x10 = c010 + fx * (c110 - c010);
-  const double x01 = c001 + fx * (c101 - c001), x11 = c011 + fx * (c111 - c011);
-  const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
-  hit.phi = y0 + fz * (y1 - y0);
+  const TrilinearCell cell(s, i, j, k, fx, fy, fz);
+  hit.phi = cell.value();
   if (hit.phi >= 0)
     return true;
-  const double dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
-  const double dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
-  hit.gradient[0] = (dx0 + fz * (dx1 - dx0)) * s.inv_spacing;
-  hit.gradient[1] = ((x10 - x00) + fz * ((x11 - x01) - (x10 - x00))) * s.inv_spacing;
-  hit.gradient[2] = (y1 - y0) * s.inv_spacing;
+  hit.gradient = s.inv_spacing * cell.gradient();
   return true;
 }
 
@@ -82,6 +75,14 @@ inline NodeForce node_law(const ContactLaw& law, double damping, double dt, doub
   if (law.shear_stiffness > 0)
     elastic += 0.5 * norm2(spring) / law.shear_stiffness;
   return {fn * n + spring, {node, spring, n}, std::abs(fn), elastic};
+}
+
+/// Caltech's stability device: the factor on a pair's force when more than
+/// `max_contact_nodes` nodes touch (1 when the cap is off or not reached).
+inline double node_cap_scale(const ContactLaw& law, std::uint32_t nodes) {
+  if (law.max_contact_nodes <= 0 || nodes <= static_cast<std::uint64_t>(law.max_contact_nodes))
+    return 1;
+  return static_cast<double>(law.max_contact_nodes) / nodes;
 }
 
 /// Finds the spring of `node` in a node-sorted history, advancing `cursor`.
@@ -186,9 +187,7 @@ void Simulation::Impl::compute_pair_contacts() {
         pair.scratch.push_back(f.spring);
       }
       std::swap(pair.springs, pair.scratch);
-      if (model.contact.max_contact_nodes > 0 &&
-          out.nodes > static_cast<std::uint64_t>(model.contact.max_contact_nodes)) {
-        const double scale = static_cast<double>(model.contact.max_contact_nodes) / out.nodes;
+      if (const double scale = node_cap_scale(model.contact, out.nodes); scale < 1) {
         force = scale * force;
         torque_m = scale * torque_m;
         torque_s = scale * torque_s;
@@ -257,9 +256,7 @@ void Simulation::Impl::compute_wall_contacts() {
             pair.scratch.push_back(f.spring);
           }
           std::swap(pair.springs, pair.scratch);
-          if (model.contact.max_contact_nodes > 0 &&
-              out.nodes > static_cast<std::uint64_t>(model.contact.max_contact_nodes)) {
-            const double scale = static_cast<double>(model.contact.max_contact_nodes) / out.nodes;
+          if (const double scale = node_cap_scale(model.contact, out.nodes); scale < 1) {
             out.force = scale * out.force;
             out.torque = scale * out.torque;
           }
