@@ -50,22 +50,26 @@ BondGeometry bond_geometry(const BondLaw& law) {
 
 void Simulation::Impl::create_bonds() {
   const BondLaw& law = model.bonds;
-  // Pairs that have (or had) a bond never get another: a broken bond leaves friction only.
-  std::vector<std::uint8_t> bonded(pairs.size(), 0);
+  // Per candidate pair: 1 = it has (or had) a bond — a broken bond leaves friction only,
+  // never another bond; 2 = a bond made in this pass. Both buffers persist between passes.
+  constexpr std::uint8_t has_bond = 1, new_bond = 2;
+  std::vector<std::uint8_t>& mark = bond_pass_marks;
+  std::vector<Bond>& made = bond_pass_made;
+  mark.assign(pairs.size(), 0);
+  made.resize(pairs.size());
   {
     std::size_t k = 0;
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       const auto key = (std::uint64_t{pairs[p].a} << 32) | pairs[p].b;
       while (k < bonds.size() && ((std::uint64_t{bonds[k].a} << 32) | bonds[k].b) < key)
         ++k;
-      bonded[p] = k < bonds.size() && bonds[k].a == pairs[p].a && bonds[k].b == pairs[p].b;
+      if (k < bonds.size() && bonds[k].a == pairs[p].a && bonds[k].b == pairs[p].b)
+        mark[p] = has_bond;
     }
   }
-  std::vector<std::uint8_t> found(pairs.size(), 0);
-  std::vector<Bond> made(pairs.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
-      if (bonded[p])
+      if (mark[p] == has_bond)
         continue;
       const Pair& pair = pairs[p];
       const bool master_is_a = model.bounding_radius[pair.a] <= model.bounding_radius[pair.b];
@@ -117,24 +121,22 @@ void Simulation::Impl::create_bonds() {
       bond.normal_b = mul_transposed(rotation[pair.b], n_ab);
       bond.normal = n_ab;
       made[p] = bond;
-      found[p] = 1;
+      mark[p] = new_bond;
     }
   });
+  if (std::find(mark.begin(), mark.end(), new_bond) == mark.end())
+    return;
   std::vector<Bond> merged;
-  merged.reserve(bonds.size());
+  merged.reserve(bonds.size() + pairs.size());
   std::size_t k = 0;
-  bool any = false;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
-    if (!found[p])
+    if (mark[p] != new_bond)
       continue;
-    any = true;
     const auto key = (std::uint64_t{made[p].a} << 32) | made[p].b;
     while (k < bonds.size() && ((std::uint64_t{bonds[k].a} << 32) | bonds[k].b) < key)
       merged.push_back(bonds[k++]);
     merged.push_back(made[p]);
   }
-  if (!any)
-    return;
   while (k < bonds.size())
     merged.push_back(bonds[k++]);
   bonds = std::move(merged);

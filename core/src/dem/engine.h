@@ -110,6 +110,8 @@ struct Simulation::Impl {
   std::vector<detail::WallResult> wall_results;
   std::vector<detail::Bond> bonds;  ///< sorted by (a, b); broken ones stay, blocking re-bonding
   std::vector<detail::BondResult> bond_results;
+  std::vector<std::uint8_t> bond_pass_marks;  ///< create_bonds scratch, per candidate pair
+  std::vector<detail::Bond> bond_pass_made;   ///< create_bonds scratch, per candidate pair
   detail::BodyLists body_pairs, body_walls, body_bonds;
   std::vector<Vec3> reference_position;  ///< at the last broad phase
   bool rebuild_needed = true;
