@@ -162,19 +162,18 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
                                         v.nodes.size() * sizeof(std::array<float, 3>)) +
                     200;  // per-avatar header arrays
   }
-  const SimulationFrame frame = sim.frame(0);
+  // Per body: state, forces, rotation cache and energies. Per candidate pair: its record
+  // and result, and two spring buffers (current and scratch) for its touching nodes.
+  const StepStatistics& stats = sim.statistics();
   const double state_bytes = sizeof(Vec3) * 6 + sizeof(Quat) + sizeof(detail::Mat3) + 8 * 8;
-  double pair_bytes = 0;
-  // Candidate pairs hold two spring buffers each; count their capacity via the frame's
-  // contacts (touching pairs) at the node contacts of the last step.
-  pair_bytes =
-      static_cast<double>(sim.statistics().candidate_pairs) *
+  const double pair_bytes =
+      static_cast<double>(stats.candidate_pairs) *
           (sizeof(detail::Pair) + sizeof(detail::PairResult)) +
-      2.0 * static_cast<double>(sim.statistics().node_contacts) * sizeof(detail::NodeSpring);
-  out.bytes_per_grain = (avatar_bytes + pair_bytes) / static_cast<double>(model.size()) +
-                        state_bytes +
-                        static_cast<double>(frame.bonds.size() * sizeof(detail::Bond)) /
-                            static_cast<double>(model.size());
+      2.0 * static_cast<double>(stats.node_contacts) * sizeof(detail::NodeSpring);
+  const double bond_bytes = static_cast<double>(stats.intact_bonds + stats.broken_bonds) *
+                            (sizeof(detail::Bond) + sizeof(detail::BondResult));
+  out.bytes_per_grain =
+      (avatar_bytes + pair_bytes + bond_bytes) / static_cast<double>(model.size()) + state_bytes;
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -252,8 +253,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       frames.push_back(f);  // earlier frames are run too: their removals matter
 
   const std::uint64_t fingerprint = run_fingerprint(project, parameters, pm, frames);
-  const DemModel model_copy = pm.model;
-  Simulation sim(pm.model, pm.state);
+  std::optional<Simulation> resumed;  // from the checkpoint, when there is one
   RunPosition run;
   SimulateResult result;
   if (!options.checkpoint.empty() && std::filesystem::exists(options.checkpoint)) {
@@ -279,7 +279,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.frames.push_back(read_frame(r));
     run.report = r.vector<SimulatedFrame>(frames.size());
     try {
-      sim = Simulation::load(model_copy, in);
+      resumed.emplace(Simulation::load(pm.model, in));
     } catch (const FileError& e) {
       throw FileError("simulate: " + options.checkpoint.string() + ": " + e.what());
     }
@@ -288,6 +288,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
                      std::to_string(frames[std::min(run.frame_cursor, frames.size() - 1)]));
   }
 
+  Simulation sim = resumed ? std::move(*resumed) : Simulation(pm.model, pm.state);
   const auto started = std::chrono::steady_clock::now();
   auto last_checkpoint = started;
   const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
