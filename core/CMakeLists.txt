@@ -39,6 +39,7 @@ add_library(burrow_core SHARED
   src/tunnel/cross_section.cpp
   src/tunnel/tunnels.cpp
   src/tunnel/straight_segments.cpp
+  src/tunnel/camera_path.cpp
   src/tunnel/statistics.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp
@@ -48,6 +49,7 @@ add_library(burrow_core SHARED
   src/synth/experiment.cpp
   src/analysis/evaluate.cpp
   src/analysis/tunnel_forces.cpp
+  src/analysis/angle_of_repose.cpp
   src/track/reference_model.cpp
   src/track/frame_image.cpp
   src/track/registration.cpp

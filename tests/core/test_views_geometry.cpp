@@ -1,0 +1,152 @@
+// Geometry behind the movies, with known answers: the flythrough camera's parallel-
+// transported up vector, and the angle of repose of a synthetic cone of grains.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "burrow/analysis/angle_of_repose.h"
+#include "burrow/error.h"
+#include "burrow/tunnel/camera_path.h"
+#include "burrow/tunnel/spline.h"
+
+namespace burrow {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+TEST(ParallelTransport, PlanarCurveKeepsThePlaneNormal) {
+  // A circle in the x–z plane (it goes through the vertical twice: a z-up camera would
+  // flip there). An up vector starting as the plane's normal (y) stays exactly y.
+  std::vector<Vec3> p, t;
+  for (int k = 0; k <= 400; ++k) {
+    const double s = 2 * pi * k / 400;
+    p.push_back({std::cos(s), 0, std::sin(s)});
+    t.push_back({-std::sin(s), 0, std::cos(s)});
+  }
+  const auto up = tunnel::parallel_transport_up(p, t, {0, 1, 0});
+  for (const Vec3& u : up) {
+    EXPECT_NEAR(u[1], 1.0, 1e-12);
+  }
+}
+
+TEST(ParallelTransport, HelixTwistMatchesTheRotationMinimisingFrame) {
+  // Helix (R cos s, R sin s, c s): a rotation-minimising frame turns about the tangent
+  // relative to the Frenet frame at the rate of the torsion, τ = c / (R² + c²) per unit
+  // arc length. After a total arc length L the up vector, measured in the Frenet frame,
+  // has turned by −τ L from where it started.
+  const double R = 1.0, c = 0.5, turns = 2;
+  const int n = 4000;
+  std::vector<Vec3> p, t, normal, binormal;
+  const double speed = std::sqrt(R * R + c * c);
+  for (int k = 0; k <= n; ++k) {
+    const double s = 2 * pi * turns * k / n;
+    p.push_back({R * std::cos(s), R * std::sin(s), c * s});
+    t.push_back({-R * std::sin(s) / speed, R * std::cos(s) / speed, c / speed});
+    normal.push_back({-std::cos(s), -std::sin(s), 0});
+    binormal.push_back({c * std::sin(s) / speed, -c * std::cos(s) / speed, R / speed});
+  }
+  const auto up = tunnel::parallel_transport_up(p, t, normal[0]);
+  const double length = 2 * pi * turns * speed;
+  const double tau = c / (R * R + c * c);
+  const double turned = std::atan2(dot(up.back(), binormal.back()), dot(up.back(), normal.back()));
+  const double expected = std::remainder(-tau * length, 2 * pi);
+  EXPECT_NEAR(std::remainder(turned - expected, 2 * pi), 0.0, 1e-4);
+  for (std::size_t k = 0; k < up.size(); ++k) {
+    EXPECT_NEAR(dot(up[k], t[k]), 0.0, 1e-12);
+    EXPECT_NEAR(dot(up[k], up[k]), 1.0, 1e-12);
+  }
+}
+
+TEST(Flythrough, PosesFollowTheSplineWithoutFlips) {
+  // A tunnel that dips down, runs through the vertical and turns horizontal again.
+  Tunnel tunnel;
+  tunnel.knots = {{0, 0, 0.05},        {0.01, 0, 0.045},    {0.02, 0, 0.03},
+                  {0.02, 0.005, 0.02}, {0.015, 0.01, 0.01}, {0.03, 0.01, 0.005}};
+  const double step = 0.0005;
+  const auto poses = tunnel::flythrough_path(tunnel, step, 0);
+  const double length = tunnel::sample_by_arc_length(tunnel.knots, 2).back().arc_length;
+  ASSERT_EQ(poses.size(), static_cast<std::size_t>(std::floor(length / step)) + 1);
+  EXPECT_NEAR(poses.front().position[0], 0, 1e-12);
+  EXPECT_NEAR(poses.front().position[2], 0.05, 1e-12);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const auto& pose = poses[k];
+    EXPECT_NEAR(dot(pose.forward, pose.up), 0.0, 1e-9);
+    EXPECT_NEAR(dot(pose.up, pose.up), 1.0, 1e-9);
+    EXPECT_NEAR(pose.arc_length, std::min(length, k * step), 1e-12);
+    if (k > 0) {
+      // Consecutive up vectors turn a little, never flip.
+      EXPECT_GT(dot(pose.up, poses[k - 1].up), 0.95) << "at " << k;
+    }
+  }
+  // The first up is world z made ⟂ the tangent, so it points upwards.
+  EXPECT_GT(poses.front().up[2], 0.5);
+  // Looking ahead: the camera faces the point further along.
+  const auto ahead = tunnel::flythrough_path(tunnel, step, 0.005);
+  const auto target = tunnel::flythrough_path(tunnel, 0.005, 0)[1].position;
+  const Vec3 d{target[0] - ahead[0].position[0], target[1] - ahead[0].position[1],
+               target[2] - ahead[0].position[2]};
+  EXPECT_NEAR(dot(ahead[0].forward, d) / std::sqrt(dot(d, d)), 1.0, 1e-6);
+  EXPECT_THROW((void)tunnel::flythrough_path(tunnel, 0, 0), ParameterError);
+  EXPECT_THROW((void)tunnel::flythrough_path(tunnel, std::nan(""), 0), ParameterError);
+}
+
+// Centroids filling a cone (apex up) of half-angle `alpha` about the vertical axis
+// through (ax, ay), on a floor at z = 0, on a jittered lattice of spacing `h`.
+std::vector<Vec3> grain_cone(double alpha, double base_radius, double h, double ax, double ay) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.2 * h, 0.2 * h);
+  const double height = base_radius / std::tan(alpha);
+  std::vector<Vec3> points;
+  for (double z = 0; z <= height; z += h) {
+    const double r_max = (height - z) * std::tan(alpha);
+    for (double x = -base_radius; x <= base_radius; x += h) {
+      for (double y = -base_radius; y <= base_radius; y += h) {
+        const Vec3 p{x + jitter(rng), y + jitter(rng), z + jitter(rng)};
+        if (std::hypot(p[0], p[1]) <= (height - std::max(0.0, p[2])) * std::tan(alpha) &&
+            r_max >= 0 && p[2] >= 0) {
+          points.push_back({p[0] + ax, p[1] + ay, p[2]});
+        }
+      }
+    }
+  }
+  return points;
+}
+
+TEST(AngleOfRepose, ConeOfHalfAngleAlphaGivesNinetyMinusAlpha) {
+  for (const double alpha_deg : {50.0, 58.0, 65.0}) {
+    const double alpha = alpha_deg * pi / 180;
+    const auto cone = grain_cone(alpha, 0.03, 0.001, 0.004, -0.002);
+    const auto m = analysis::measure_angle_of_repose(cone);
+    EXPECT_EQ(m.flanks, 36u) << alpha_deg;
+    EXPECT_NEAR(m.axis_xy[0], 0.004, 5e-4);
+    EXPECT_NEAR(m.mean_angle_rad * 180 / pi, 90 - alpha_deg, 1.0) << alpha_deg;
+    EXPECT_LT(m.std_angle_rad * 180 / pi, 1.0) << alpha_deg;
+    for (const auto& s : m.sections) {
+      // s < 0 flank rises towards the axis (positive slope), s > 0 falls.
+      EXPECT_GT(s.slope[0], 0);
+      EXPECT_LT(s.slope[1], 0);
+    }
+  }
+}
+
+TEST(AngleOfRepose, RefusesBadInput) {
+  std::vector<Vec3> few(5, Vec3{0, 0, 0});
+  EXPECT_THROW((void)analysis::measure_angle_of_repose(few), ParameterError);
+  auto cone = grain_cone(1.0, 0.02, 0.001, 0, 0);
+  analysis::ReposeOptions band;
+  band.lower_fraction = 0.9;
+  band.upper_fraction = 0.5;
+  EXPECT_THROW((void)analysis::measure_angle_of_repose(cone, band), ParameterError);
+  cone[3][2] = std::nan("");
+  EXPECT_THROW((void)analysis::measure_angle_of_repose(cone), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow
