@@ -27,6 +27,8 @@ if(BURROW_BUILD_UI)
     FiltersCore FiltersSources FiltersGeneral FiltersGeometry
     ImagingCore IOImage InteractionStyle InteractionWidgets
     RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation)
+  # Off-screen rendering opens the X display itself (scene/virtual_display.cpp).
+  find_package(X11 REQUIRED)
 endif()
 
 if(BURROW_BUILD_TESTS)

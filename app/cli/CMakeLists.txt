@@ -17,4 +17,11 @@ add_executable(burrow-cli
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
+# Rendering (movies, stills) comes with the VTK scene; a build without the UI has no render.
+if(TARGET burrow_scene)
+  target_sources(burrow-cli PRIVATE command_render.cpp)
+  target_link_libraries(burrow-cli PRIVATE burrow_scene)
+  target_compile_definitions(burrow-cli PRIVATE BURROW_HAS_SCENE)
+  vtk_module_autoinit(TARGETS burrow-cli MODULES ${VTK_LIBRARIES})
+endif()
 install(TARGETS burrow-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
