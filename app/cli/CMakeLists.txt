@@ -3,6 +3,7 @@ add_executable(burrow-cli
   terminal_progress.cpp
   command_basic.cpp
   command_demo.cpp
+  demo_report.cpp
   command_volume.cpp
   command_synth.cpp
   command_evaluate.cpp

@@ -1,21 +1,38 @@
-// demo: the README's first command. Generates the starter sample, writes the project and
-// opens the desktop app on it when a display exists.
+// demo: the README's first command. Synthesises an experiment with known truth and runs
+// the whole pipeline on it — segment, track, tunnels, simulate, analyse, render — then
+// writes DIR/demo.burrow and DIR/report.html and opens the desktop app when a display
+// exists.
 
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "burrow/analysis/tunnel_forces.h"
+#include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
-#include "burrow/synth/starter_sample.h"
+#include "burrow/segment/grain_stage.h"
+#include "burrow/synth/experiment.h"
+#include "burrow/track/track_stage.h"
+#include "burrow/tunnel/statistics.h"
+#include "burrow/tunnel/tunnels.h"
 #include "commands.h"
+#include "demo_report.h"
+#ifdef BURROW_HAS_SCENE
+#include "burrow/io/png.h"
+#include "burrow/scene/movie_writer.h"
+#include "burrow/scene/movies.h"
+#include "burrow/scene/virtual_display.h"
+#endif
 
 extern char** environ;
 
@@ -23,10 +40,12 @@ namespace burrow::cli {
 
 namespace {
 
-std::filesystem::path own_directory() {
+namespace fs = std::filesystem;
+
+fs::path own_directory() {
   std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path(".") : self.parent_path();
+  const auto self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path(".") : self.parent_path();
 }
 
 bool display_available() {
@@ -35,9 +54,9 @@ bool display_available() {
   return (x != nullptr && *x != '\0') || (wayland != nullptr && *wayland != '\0');
 }
 
-int open_in_app(const std::filesystem::path& project) {
+int open_in_app(const fs::path& project) {
   const auto app = own_directory() / "burrow";
-  if (!std::filesystem::exists(app)) {
+  if (!fs::exists(app)) {
     std::cerr << "burrow-cli: the desktop app was not built (" << app.string()
               << " is missing); open " << project.string() << " with it later\n";
     return 0;
@@ -53,67 +72,255 @@ int open_in_app(const std::filesystem::path& project) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 2;
 }
 
+// The simulation budget per frame when the user gives no parameters: enough for the
+// tiny experiment to settle visibly in CI, and for the demo to stay within its minutes.
+// `burrow-cli simulate` on the result runs every frame to equilibrium.
+std::int64_t default_step_budget(const std::string& preset) {
+  return preset == "tiny" ? 3000 : 400;
+}
+
+struct Timer {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  [[nodiscard]] double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+};
+
+std::string format(const char* pattern, auto... values) {
+  std::array<char, 256> text{};
+  std::snprintf(text.data(), text.size(), pattern, values...);
+  return text.data();
+}
+
 }  // namespace
 
 Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
-      "demo", "generate the built-in sample, write DIR/demo.burrow and open the app on it");
+      "demo",
+      "synthesise an experiment, run the whole pipeline on it (segment, track, tunnels, "
+      "simulate, forces, movies), write DIR/demo.burrow and DIR/report.html, open the app");
   struct Options {
-    std::string out;
-    bool no_gui = false;
-    bool json = false;
-    synth::StarterOptions starter;
-    std::string params;
+    std::string out, preset = "demo", params, size = "960x540";
+    std::uint64_t seed = 1;
+    std::int64_t grains = 0, max_steps = -1;
+    int threads = 0;
+    bool no_gui = false, no_movies = false, json = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out, "output directory (created if missing)")->required();
-  cmd->add_flag("--no-gui", o->no_gui, "do not open the desktop app afterwards");
-  cmd->add_option("--seed", o->starter.seed, "random seed of the sample")->capture_default_str();
-  cmd->add_option("--grains", o->starter.grains, "grains to deposit")
-      ->check(CLI::Range(1, 100000))
+  cmd->add_option("--preset", o->preset, "tiny (≈300 grains, ~2 min) or demo (≈3,000 grains)")
+      ->check(CLI::IsMember({"tiny", "demo"}))
       ->capture_default_str();
+  cmd->add_flag("--no-gui", o->no_gui, "do not open the desktop app afterwards");
+  cmd->add_flag("--no-movies", o->no_movies, "skip rendering the movies and stills");
+  cmd->add_option("--seed", o->seed, "random seed of the experiment")->capture_default_str();
+  cmd->add_option("--grains", o->grains, "override the preset's number of grains")
+      ->check(CLI::Range(20, 100000));
+  cmd->add_option("--max-steps", o->max_steps,
+                  "simulation steps per frame at most (default: 3000 tiny, 400 demo; 0 runs "
+                  "every frame to equilibrium)");
+  cmd->add_option("--threads", o->threads, "simulation threads (0: every core)")
+      ->capture_default_str();
+  cmd->add_option("--size", o->size, "movie size WxH")->capture_default_str();
   cmd->add_option("--params", o->params, "TOML file of parameters (see burrow-cli params)");
-  cmd->add_flag("--json", o->json, "print the step timings as JSON");
+  cmd->add_flag("--json", o->json, "print the steps and timings as JSON");
   return {
       cmd, [o, &global] {
-        using clock = std::chrono::steady_clock;
-        const auto dir = std::filesystem::path(o->out);
+        const fs::path dir(o->out);
         std::error_code ec;
-        std::filesystem::create_directories(dir, ec);
+        fs::create_directories(dir, ec);
         if (ec) {
           throw FileError("cannot create output directory '" + dir.string() + "': " + ec.message());
         }
+        Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
+        const std::int64_t budget = o->max_steps >= 0
+                                        ? o->max_steps
+                                        : (o->params.empty() ? default_step_budget(o->preset) : 0);
+        if (budget > 0) {
+          parameters.dem.max_steps_per_frame = budget;
+        }
+        int width = 0, height = 0;
+        char x = 0;
+        if (std::sscanf(o->size.c_str(), "%d%c%d", &width, &x, &height) != 3 || x != 'x') {
+          throw ParameterError("demo: --size '" + o->size + "'; expected WxH, e.g. 960x540");
+        }
+#ifdef BURROW_HAS_SCENE
+        if (!o->no_movies) {
+          scene::check_movie_encoder(scene::MovieFormat::mp4);  // refuse now, not at the end
+        }
+#endif
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
-        nlohmann::json timings = nlohmann::json::object();
+        DemoReport report;
+        report.preset = o->preset;
+        const auto record = [&](std::string name, const Timer& t, std::string detail) {
+          report.steps.push_back({std::move(name), t.seconds(), std::move(detail)});
+        };
 
-        auto t0 = clock::now();
-        Project project = synth::make_starter_project(o->starter, progress.sub_range(0, 0.8));
-        if (!o->params.empty()) {
-          project.parameters = load_parameters(o->params);
+        // 1. The experiment: a high-resolution scan, low-resolution frames, the truth.
+        Timer t;
+        synth::ExperimentOptions experiment = synth::experiment_preset(o->preset);
+        experiment.seed = o->seed;
+        if (o->grains > 0) {
+          experiment.grains = o->grains;
         }
-        timings["synthesise_s"] = std::chrono::duration<double>(clock::now() - t0).count();
+        const fs::path exp_dir = dir / "experiment";
+        const synth::ExperimentSummary made =
+            synth::write_experiment(experiment, exp_dir, progress.sub_range(0, 0.08));
+        record("synthesise", t,
+               format("%zu grains, %zu frames, %zu tunnels, %zu grains dug (truth)", made.grains,
+                      made.frame_indices.size(), made.tunnels, made.removed_grains));
 
-        t0 = clock::now();
-        const auto path = dir / "demo.burrow";
-        io::save_project(project, path, progress.sub_range(0.8, 1.0));
-        timings["save_s"] = std::chrono::duration<double>(clock::now() - t0).count();
+        // 2. Segmentation into grains and level-set avatars.
+        t = {};
+        const fs::path scan_path = exp_dir / "scan-hr.tif";
+        Volume scan = io::read_volume(scan_path, {}, progress.sub_range(0.08, 0.1));
+        // The frustum as the experiment built it (Burrow does not detect containers yet).
+        const Container container = synth::read_truth(exp_dir / "truth.h5").container;
+        segment::GrainStageResult stage = segment::run_grain_stage(
+            scan, parameters, container, {.build_avatars = true}, progress.sub_range(0.1, 0.35));
+        Project project = segment::make_segmented_project(std::move(stage), scan, scan_path,
+                                                          parameters, container);
+        scan = Volume{};
+        project.name = "demo";
+        record("segment", t,
+               format("%zu grains, %zu avatars", project.grains.size(), project.avatars.size()));
+
+        // 3. Which grains the ants removed, frame by frame.
+        t = {};
+        const track::FrameSeries series = track::find_frames(exp_dir / "frames");
+        track::TrackResult tracked =
+            track::run_track_stage(project, series, parameters, {}, progress.sub_range(0.35, 0.5));
+        const std::size_t removed = tracked.removed;
+        track::apply_track_result(project, std::move(tracked), parameters);
+        record("track", t,
+               format("%zu grains removed over %zu frames", removed,
+                      project.excavation.frame_indices.size()));
+
+        // 4. Tunnels: splines, digging angles, radii.
+        t = {};
+        progress.begin_step("finding tunnels");
+        project.tunnels =
+            tunnel::detect_tunnels(project.grains, project.excavation, parameters.tunnel);
+        project.set_provenance(make_provenance("tunnels", parameters, {"stage:track"}));
+        report.statistics = tunnel::tunnel_statistics(project);
+        record("tunnels", t, format("%zu tunnels", project.tunnels.size()));
+
+        // 5. The excavation re-run in LS-DEM.
+        t = {};
+        dem::SimulateOptions simulate;
+        simulate.threads = o->threads;
+        dem::SimulateResult simulated =
+            dem::run_simulate_stage(project, parameters, simulate, progress.sub_range(0.5, 0.8));
+        report.simulated = simulated.report;
+        report.kinetic_energy_threshold = simulated.kinetic_energy_threshold;
+        report.max_steps_per_frame = budget;
+        std::size_t converged = 0;
+        for (const auto& f : simulated.report) {
+          converged += f.converged ? 1 : 0;
+        }
+        const std::size_t simulated_frames = simulated.report.size();
+        const std::int64_t total_steps = simulated.total_steps;
+        dem::apply_simulate_result(project, std::move(simulated), parameters);
+        record("simulate", t,
+               format("%zu frames, %lld steps, %zu at equilibrium", simulated_frames,
+                      static_cast<long long>(total_steps), converged));
+
+        // 6. Forces on the tunnel walls against far grains.
+        t = {};
+        report.forces =
+            analysis::tunnel_forces(project, parameters.tunnel.surface_distance_mm * 1e-3, 10e-3);
+        record("forces", t, format("%zu frames", report.forces.size()));
+
+        t = {};
+        const fs::path project_path = dir / "demo.burrow";
+        io::save_project(project, project_path, progress.sub_range(0.8, 0.83));
+        record("save", t, project_path.filename().string());
+        report.project = &project;
+
+    // 7. Movies and stills.
+#ifdef BURROW_HAS_SCENE
+        if (!o->no_movies) {
+          t = {};
+          fs::create_directories(dir / "movies");
+          fs::create_directories(dir / "figures");
+          const auto display = scene::VirtualDisplay::ensure(width, height);
+          const std::vector<scene::MovieKind> kinds{
+              scene::MovieKind::timeline, scene::MovieKind::cross_sections,
+              scene::MovieKind::surface, scene::MovieKind::flythrough, scene::MovieKind::orbit};
+          const Progress movies = progress.sub_range(0.83, 1.0);
+          for (std::size_t k = 0; k < kinds.size(); ++k) {
+            const std::string name(scene::movie_kind_name(kinds[k]));
+            DemoMedia media{name, "movies/" + name + ".mp4", "figures/" + name + ".png", ""};
+            scene::RenderOptions render;
+            render.width = width;
+            render.height = height;
+            render.duration_s = kinds[k] == scene::MovieKind::cross_sections ? 6 : 4;
+            const Progress part =
+                movies.sub_range(double(k) / kinds.size(), double(k + 1) / kinds.size());
+            try {
+              const auto still = scene::render_still(project, kinds[k], render, 0.6);
+              io::write_png(dir / media.still, width, height, 3, still);
+              scene::MovieWriter writer(dir / media.movie, scene::MovieFormat::mp4, width, height,
+                                        render.fps);
+              const scene::MovieReport r = scene::render_movie(
+                  project, kinds[k], render,
+                  [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); }, part);
+              writer.finish();
+              media.note = format("%zu frames, %.1f frames/s", r.frames, r.frames_per_second);
+            } catch (const ParameterError& e) {
+              // The data does not allow this movie (no tunnel found, say): say so, go on.
+              media.movie.clear();
+              media.note = e.what();
+            }
+            report.media.push_back(std::move(media));
+          }
+          report.media.push_back(
+              {"repose", "", "",
+               "needs a pile of grains: burrow-cli repose makes one, then render --movie "
+               "repose"});
+          record("render", t, format("%zu movies", kinds.size()));
+        }
+#else
+        (void)width;
+        (void)height;
+#endif
+        write_demo_report(report, dir / "report.html");
         sink.finish();
 
+        nlohmann::json steps = nlohmann::json::array();
+        double total = 0;
+        for (const DemoStep& s : report.steps) {
+          steps.push_back({{"step", s.name}, {"seconds", s.seconds}, {"result", s.detail}});
+          total += s.seconds;
+        }
         if (o->json) {
-          std::cout << nlohmann::json{{"project", path.string()},
+          nlohmann::json media = nlohmann::json::array();
+          for (const DemoMedia& m : report.media) {
+            media.push_back(
+                {{"kind", m.kind}, {"movie", m.movie}, {"still", m.still}, {"note", m.note}});
+          }
+          std::cout << nlohmann::json{{"project", project_path.string()},
+                                      {"report", (dir / "report.html").string()},
+                                      {"preset", o->preset},
                                       {"grains", project.grains.size()},
-                                      {"timings", timings}}
-                           .dump(2)
+                                      {"tunnels", project.tunnels.size()},
+                                      {"simulation_frames", project.simulation_frames.size()},
+                                      {"steps", steps},
+                                      {"media", media},
+                                      {"seconds", total}}
+                           .dump(1)
                     << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {
-          std::cout << "wrote " << path.string() << " (" << project.grains.size() << " grains)\n";
-          for (const auto& [step, seconds] : timings.items()) {
-            std::cout << "  " << step << ": " << seconds.get<double>() << "\n";
+          std::cout << "wrote " << project_path.string() << " and "
+                    << (dir / "report.html").string() << "\n";
+          for (const DemoStep& s : report.steps) {
+            std::cout << format("  %-11s %7.1f s  ", s.name.c_str(), s.seconds) << s.detail << "\n";
           }
+          std::cout << format("  %-11s %7.1f s\n", "total", total);
         }
         if (!o->no_gui && display_available()) {
-          return open_in_app(path);
+          return open_in_app(project_path);
         }
         return 0;
       }};

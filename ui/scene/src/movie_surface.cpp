@@ -109,20 +109,28 @@ class SurfaceScene final : public MovieScene {
     bar->GetLabelTextProperty()->SetFontSize(font_pixels(c.options, 0.018));
     right_->AddActor2D(bar);
 
-    // Frame the tunnel: focal point at its middle, from the side and a little above.
-    Vec3 lo = tunnel.samples.front().position, hi = lo;
-    for (const auto& s : tunnel.samples) {
+    // Frame every surface grain of the movie, seen from the side and a little above.
+    std::array<double, 6> bounds{1e9, -1e9, 1e9, -1e9, 1e9, -1e9};
+    const GrainTable& g = c.project.grains;
+    for (const std::uint32_t row : tunnel.surface_grains) {
       for (int i = 0; i < 3; ++i) {
-        lo[i] = std::min(lo[i], s.position[i]);
-        hi[i] = std::max(hi[i], s.position[i]);
+        bounds[2 * i] = std::min(bounds[2 * i], g.centroid[row][i] - g.radius[row]);
+        bounds[2 * i + 1] = std::max(bounds[2 * i + 1], g.centroid[row][i] + g.radius[row]);
       }
     }
-    const Vec3 mid{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-    const double size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.01});
+    if (tunnel.surface_grains.empty()) {
+      for (const auto& smp : tunnel.samples) {
+        for (int i = 0; i < 3; ++i) {
+          bounds[2 * i] = std::min(bounds[2 * i], smp.position[i]);
+          bounds[2 * i + 1] = std::max(bounds[2 * i + 1], smp.position[i]);
+        }
+      }
+    }
     vtkCamera* camera = left_->GetActiveCamera();
-    camera->SetFocalPoint(mid.data());
-    camera->SetPosition(mid[0] + 1.6 * size, mid[1] - 1.6 * size, mid[2] + 0.8 * size);
+    camera->SetFocalPoint(0, 0, 0);
+    camera->SetPosition(1.0, -1.0, 0.5);
     camera->SetViewUp(0, 0, 1);
+    left_->ResetCamera(bounds.data());
     camera->GetPosition(start_.data());
   }
 

@@ -158,6 +158,24 @@ MovieFormat movie_format_for_path(const fs::path& out) {
                        "or --format");
 }
 
+void check_movie_encoder(MovieFormat format) {
+  if (format == MovieFormat::png) {
+    return;
+  }
+  const Encoding encoding = encoding_for(format);
+  const auto encoders = capture_output({"ffmpeg", "-hide_banner", "-encoders"});
+  if (!encoders) {
+    throw Error(
+        "ffmpeg was not found on PATH; install it (apt install ffmpeg; "
+        "packaging/install-deps.sh does) or write PNG frames (--format png)");
+  }
+  if (encoders->find(" " + std::string(encoding.encoder) + " ") == std::string::npos) {
+    throw Error("this ffmpeg has no '" + std::string(encoding.encoder) + "' encoder for " +
+                std::string(movie_format_name(format)) +
+                "; install Debian's ffmpeg or choose another --format");
+  }
+}
+
 MovieWriter::MovieWriter(fs::path out, MovieFormat format, int width, int height, double fps)
     : out_(std::move(out)), format_(format), width_(width), height_(height) {
   if (width < 16 || height < 16 || width % 2 != 0 || height % 2 != 0 || width > 8192 ||
@@ -189,17 +207,10 @@ MovieWriter::MovieWriter(fs::path out, MovieFormat format, int width, int height
   }
 
   const Encoding encoding = encoding_for(format_);
-  const auto encoders = capture_output({"ffmpeg", "-hide_banner", "-encoders"});
-  if (!encoders) {
-    throw Error("cannot write '" + out_.string() +
-                "': ffmpeg was not found on PATH; install it (apt install ffmpeg; "
-                "packaging/install-deps.sh does) or write PNG frames (--format png)");
-  }
-  if (encoders->find(" " + std::string(encoding.encoder) + " ") == std::string::npos) {
-    throw Error("cannot write '" + out_.string() + "': this ffmpeg has no '" +
-                std::string(encoding.encoder) + "' encoder for " +
-                std::string(movie_format_name(format_)) +
-                "; install Debian's ffmpeg or choose another --format");
+  try {
+    check_movie_encoder(format_);
+  } catch (const Error& e) {
+    throw Error("cannot write '" + out_.string() + "': " + e.what());
   }
   log_ = temporary_;
   log_ += ".log";

@@ -26,6 +26,10 @@ enum class MovieFormat : std::uint8_t { mp4, webm, gif, ogv, png };
 /// an extension is a PNG folder. Throws ParameterError for another extension.
 [[nodiscard]] MovieFormat movie_format_for_path(const std::filesystem::path& out);
 
+/// Throws the Error MovieWriter would when ffmpeg or its encoder for `format` is missing,
+/// so that a long job can refuse before it starts rather than after it has rendered.
+void check_movie_encoder(MovieFormat format);
+
 class MovieWriter {
  public:
   /// Starts writing `out` as `format`, `width`×`height` (both even, ≥ 16) at `fps` frames/s.
