@@ -67,6 +67,7 @@ add_library(burrow_core SHARED
   src/dem/verification.cpp
   src/dem/simulate_stage.cpp
   src/dem/benchmark.cpp
+  src/dem/pile.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)

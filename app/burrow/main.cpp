@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "burrow/scene/virtual_display.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
 #include "burrow/ui/vtk_view.h"
@@ -56,6 +57,8 @@ int take_screenshot(burrow::ui::MainWindow& window, const QString& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Movies render off screen on the job thread while the view draws on this one.
+  burrow::scene::enable_threaded_x11();
   prefer_xcb_on_wayland();
   burrow::ui::VtkView::set_default_surface_format();
   QApplication app(argc, argv);

@@ -22,6 +22,7 @@
 #include "burrow/params/parameters_io.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/synth/experiment.h"
+#include "burrow/synth/starter_sample.h"
 #include "burrow/track/track_stage.h"
 #include "burrow/tunnel/statistics.h"
 #include "burrow/tunnel/tunnels.h"
@@ -92,6 +93,44 @@ std::string format(const char* pattern, auto... values) {
   return text.data();
 }
 
+struct DemoOptions {
+  std::string out, preset = "demo", params, size = "960x540";
+  std::uint64_t seed = 1;
+  std::int64_t grains = 0, max_steps = -1;
+  int threads = 0;
+  bool no_gui = false, no_movies = false, json = false;
+};
+
+// The starter preset: spheres deposited in a frustum, written as a project at once (what
+// the app opens when a user wants to look around without running anything).
+int write_starter(const DemoOptions& o, const Parameters& parameters, const fs::path& dir,
+                  const GlobalOptions& global) {
+  TerminalProgress sink(global.verbosity(), CancelToken{});
+  Progress progress = sink.progress();
+  synth::StarterOptions starter;
+  starter.seed = o.seed;
+  if (o.grains > 0) {
+    starter.grains = o.grains;
+  }
+  Timer t;
+  Project project = synth::make_starter_project(starter, progress.sub_range(0, 0.8));
+  project.parameters = parameters;
+  const fs::path path = dir / "demo.burrow";
+  io::save_project(project, path, progress.sub_range(0.8, 1.0));
+  sink.finish();
+  if (o.json) {
+    std::cout << nlohmann::json{{"project", path.string()},
+                                {"preset", o.preset},
+                                {"grains", project.grains.size()},
+                                {"seconds", t.seconds()}}
+                     .dump(1)
+              << "\n";
+  } else if (global.verbosity() != Verbosity::quiet) {
+    std::cout << "wrote " << path.string() << " (" << project.grains.size() << " grains)\n";
+  }
+  return !o.no_gui && display_available() ? open_in_app(path) : 0;
+}
+
 }  // namespace
 
 Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
@@ -99,17 +138,12 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
       "demo",
       "synthesise an experiment, run the whole pipeline on it (segment, track, tunnels, "
       "simulate, forces, movies), write DIR/demo.burrow and DIR/report.html, open the app");
-  struct Options {
-    std::string out, preset = "demo", params, size = "960x540";
-    std::uint64_t seed = 1;
-    std::int64_t grains = 0, max_steps = -1;
-    int threads = 0;
-    bool no_gui = false, no_movies = false, json = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<DemoOptions>();
   cmd->add_option("--out", o->out, "output directory (created if missing)")->required();
-  cmd->add_option("--preset", o->preset, "tiny (≈300 grains, ~2 min) or demo (≈3,000 grains)")
-      ->check(CLI::IsMember({"tiny", "demo"}))
+  cmd->add_option("--preset", o->preset,
+                  "demo (≈3,000 grains), tiny (≈300 grains, ~2 min) or starter (a generated "
+                  "packing only, no pipeline: a project in a second)")
+      ->check(CLI::IsMember({"tiny", "demo", "starter"}))
       ->capture_default_str();
   cmd->add_flag("--no-gui", o->no_gui, "do not open the desktop app afterwards");
   cmd->add_flag("--no-movies", o->no_movies, "skip rendering the movies and stills");
@@ -143,6 +177,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         char x = 0;
         if (std::sscanf(o->size.c_str(), "%d%c%d", &width, &x, &height) != 3 || x != 'x') {
           throw ParameterError("demo: --size '" + o->size + "'; expected WxH, e.g. 960x540");
+        }
+        if (o->preset == "starter") {
+          return write_starter(*o, parameters, dir, global);
         }
 #ifdef BURROW_HAS_SCENE
         if (!o->no_movies) {
@@ -248,7 +285,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           const std::vector<scene::MovieKind> kinds{
               scene::MovieKind::timeline, scene::MovieKind::cross_sections,
               scene::MovieKind::surface, scene::MovieKind::flythrough, scene::MovieKind::orbit};
-          const Progress movies = progress.sub_range(0.83, 1.0);
+          const scene::GrainMeshes meshes(project, scene::RenderOptions{}.mesh_cells_per_radius,
+                                          progress.sub_range(0.83, 0.85));
+          const Progress movies = progress.sub_range(0.85, 1.0);
           for (std::size_t k = 0; k < kinds.size(); ++k) {
             const std::string name(scene::movie_kind_name(kinds[k]));
             DemoMedia media{name, "movies/" + name + ".mp4", "figures/" + name + ".png", ""};
@@ -259,12 +298,12 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             const Progress part =
                 movies.sub_range(double(k) / kinds.size(), double(k + 1) / kinds.size());
             try {
-              const auto still = scene::render_still(project, kinds[k], render, 0.6);
+              const auto still = scene::render_still(project, meshes, kinds[k], render, 0.6);
               io::write_png(dir / media.still, width, height, 3, still);
               scene::MovieWriter writer(dir / media.movie, scene::MovieFormat::mp4, width, height,
                                         render.fps);
               const scene::MovieReport r = scene::render_movie(
-                  project, kinds[k], render,
+                  project, meshes, kinds[k], render,
                   [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); }, part);
               writer.finish();
               media.note = format("%zu frames, %.1f frames/s", r.frames, r.frames_per_second);

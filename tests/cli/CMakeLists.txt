@@ -1,5 +1,6 @@
 foreach(case_name version help demo_and_info info_truncated info_foreign params volume_tifffile synth_tiny
-       segment_bad_input crosscheck_skimage real_removals verify_and_bench)
+       segment_bad_input crosscheck_skimage real_removals verify_and_bench
+       demo_tiny_render)
   add_test(NAME cli_${case_name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> ${case_name}
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
@@ -10,3 +11,6 @@ endforeach()
 set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 1800)
 # scikit-image needs about 3.5 GB and 30 s for the tiny scan.
 set_tests_properties(cli_crosscheck_skimage PROPERTIES TIMEOUT 900 RESOURCE_LOCK memory)
+# The tiny demo runs the whole pipeline (~1.5 min in release) and renders every movie kind.
+set_tests_properties(cli_demo_tiny_render PROPERTIES TIMEOUT 1800 ENVIRONMENT
+                     "BASELINE=${CMAKE_SOURCE_DIR}/tests/data/baseline/orbit-tiny.png")

@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem"; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces render; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -48,7 +48,7 @@ PY
     expect_error 1 "no case matches" "$cli" verify --case nothing_like_this
     ;;
   demo_and_info)
-    "$cli" demo --out d --no-gui --quiet || fail "demo"
+    "$cli" demo --preset starter --out d --no-gui --quiet || fail "demo"
     [ -f d/demo.burrow ] || fail "no d/demo.burrow"
     ls -a d | grep -q tmp && fail "temporary file left: $(ls -a d)"
     "$cli" info d/demo.burrow --json > info.json || fail "info --json"
@@ -70,8 +70,97 @@ with h5py.File("d/demo.burrow", "r") as f:
 PY
     "$cli" info d/demo.burrow | grep -q "grains:" || fail "info text"
     ;;
+  demo_tiny_render)
+    # README command 1 on the tiny preset (a short simulation budget), then every movie kind
+    # and format from its project, stills against a baseline, and the refusals.
+    "$cli" demo --preset tiny --out d --no-gui --max-steps 300 --size 320x180 --json -q > demo.json || fail "demo --preset tiny"
+    ls -a d d/movies | grep -q "part" && fail "partial files left: $(ls -a d d/movies)"
+    /usr/bin/python3 - <<'PY' || fail "demo artefacts"
+import json, os, subprocess, h5py
+d = json.load(open("demo.json"))
+steps = [s["step"] for s in d["steps"]]
+assert steps == ["synthesise", "segment", "track", "tunnels", "simulate", "forces", "save", "render"], steps
+assert d["grains"] > 250 and d["tunnels"] >= 1 and d["simulation_frames"] == 5, d
+kinds = {m["kind"]: m for m in d["media"]}
+assert set(kinds) == {"timeline", "cross-sections", "surface", "flythrough", "orbit", "repose"}, kinds
+html = open("d/report.html").read()
+for kind, m in kinds.items():
+    if kind == "repose":
+        continue
+    assert m["movie"] and os.path.getsize("d/" + m["movie"]) > 1000 and os.path.getsize("d/" + m["still"]) > 1000, m
+    assert m["movie"] in html and m["still"] in html, kind
+    out = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                          "-show_entries", "stream=nb_read_frames,width,height", "-of", "csv=p=0",
+                          "d/" + m["movie"]], capture_output=True, text=True, check=True).stdout
+    w, h, n = map(int, out.strip().split(","))
+    assert (w, h) == (320, 180) and n == int(m["note"].split()[0]), (kind, out, m)
+for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels", "total"]:
+    assert word in html, word
+with h5py.File("d/demo.burrow") as f:
+    assert len(f["simulation/frames"]) == 5 and len(f["tunnels"]) >= 1
+PY
+    # PNG frames of each kind: the size asked for, and consecutive frames differ where the
+    # content moves (the camera turns, flies, or the scan changes).
+    for kind in orbit timeline flythrough cross-sections surface; do
+      "$cli" render --project d/demo.burrow --movie $kind --out frames-$kind --size 160x96 --fps 6 --duration 1 -q || fail "render $kind"
+    done
+    /usr/bin/python3 - <<'PY' || fail "PNG frames"
+import glob
+import numpy as np
+from PIL import Image
+for kind in ["orbit", "timeline", "flythrough", "cross-sections", "surface"]:
+    files = sorted(glob.glob(f"frames-{kind}/frame_*.png"))
+    assert len(files) == 6, (kind, files)
+    frames = [np.asarray(Image.open(f).convert("RGB"), dtype=float) for f in files]
+    assert all(f.shape == (96, 160, 3) for f in frames), kind
+    assert frames[0].std() > 5, f"{kind}: the first frame is blank"
+    moved = [np.abs(a - b).mean() for a, b in zip(frames, frames[1:])]
+    # Scan-by-scan kinds change at scan boundaries only; the others every frame.
+    assert max(moved) > 0.5, (kind, moved)
+    if kind in ("orbit", "flythrough", "cross-sections"):
+        assert min(moved) > 0.05, (kind, moved)
+PY
+    # Every format, probed independently.
+    for fmt in mp4 webm gif ogv; do
+      "$cli" render --project d/demo.burrow --movie orbit --out orbit.$fmt --size 160x96 --fps 6 --duration 1 -q || fail "render $fmt"
+      n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 orbit.$fmt)
+      [ "$n" = "160,96,6" ] || fail "orbit.$fmt: ffprobe says $n, expected 160,96,6"
+    done
+    # A still against the stored baseline (llvmpipe; a tolerance for Mesa versions).
+    "$cli" render --project d/demo.burrow --still orbit --size 320x180 --out still.png -q || fail "still"
+    /usr/bin/python3 - "$BASELINE" <<'PY' || fail "still differs from the baseline (tests/data/baseline/orbit-tiny.png)"
+import sys
+import numpy as np
+from PIL import Image
+a = np.asarray(Image.open("still.png").convert("RGB"), dtype=float)
+b = np.asarray(Image.open(sys.argv[1]).convert("RGB"), dtype=float)
+assert a.shape == b.shape, (a.shape, b.shape)
+d = np.abs(a - b)
+print("mean difference", d.mean(), "pixels off by > 48:", (d.max(axis=2) > 48).mean())
+assert d.mean() < 4 and (d.max(axis=2) > 48).mean() < 0.02
+PY
+    # Refusals: one line, exit 1, nothing left behind.
+    expect_error 1 "movie kind 'spin' is unknown" "$cli" render --project d/demo.burrow --movie spin --out x.mp4
+    expect_error 1 "expected even width and height" "$cli" render --project d/demo.burrow --movie orbit --size 161x96 --out x.mp4
+    expect_error 1 "x.avi.*expected .mp4" "$cli" render --project d/demo.burrow --movie orbit --out x.avi
+    expect_error 1 "colour map 'rainbow' is unknown" "$cli" render --project d/demo.burrow --movie orbit --colour-map rainbow --out x.mp4
+    expect_error 1 "ffmpeg was not found" env PATH=/nonexistent "$cli" render --project d/demo.burrow --movie orbit --size 160x96 --out x.mp4
+    /usr/bin/python3 -c '
+import h5py, shutil
+shutil.copy("d/demo.burrow", "plain.burrow")
+with h5py.File("plain.burrow", "a") as f:
+    del f["simulation"]
+'
+    expect_error 1 "no simulation frames; run burrow-cli simulate" "$cli" render --project plain.burrow --movie surface --out x.mp4
+    ls -a | grep -E "x\.(mp4|avi)|part" && fail "a refused render left files: $(ls -a)"
+    # Ctrl-C stops a render with exit 130 and leaves no movie.
+    "$cli" render --project d/demo.burrow --movie orbit --size 640x360 --duration 60 --out long.mp4 -q &
+    pid=$!; sleep 6; kill -INT $pid; wait $pid; rc=$?
+    [ $rc -eq 130 ] || fail "interrupted render exited $rc, expected 130"
+    ls -a | grep -E "long|part" && fail "an interrupted render left files: $(ls -a)"
+    ;;
   info_truncated)
-    "$cli" demo --out d --no-gui --quiet || fail "demo"
+    "$cli" demo --preset starter --out d --no-gui --quiet || fail "demo"
     head -c 4000 d/demo.burrow > cut.burrow
     expect_error 1 "cut.burrow.*truncated" "$cli" info cut.burrow
     ;;
@@ -89,7 +178,7 @@ PY
     expect_error 1 "negative.toml.*dem.normal_stiffness.*-1" "$cli" params --check negative.toml
     printf '[dem]\nfriction = nan\n' > nan.toml
     expect_error 1 "dem.friction.*finite" "$cli" params --check nan.toml
-    expect_error 1 "dem.friction.*finite" "$cli" demo --out d --no-gui --quiet --params nan.toml
+    expect_error 1 "dem.friction.*finite" "$cli" demo --preset starter --out d --no-gui --quiet --params nan.toml
     [ ! -e d/demo.burrow ] || fail "demo wrote a project despite bad parameters"
     ;;
   volume_tifffile)
@@ -167,7 +256,7 @@ PY
     # evaluate: the truth's own labels are a perfect segmentation; a project without
     # stages has no removal or tunnel metrics.
     "$cli" evaluate --truth exp/truth.h5 --labels exp/truth.h5 --json eval.json -q || fail "evaluate"
-    "$cli" demo --out d --no-gui -q || fail "demo"
+    "$cli" demo --preset starter --out d --no-gui -q || fail "demo"
     "$cli" evaluate --truth exp/truth.h5 --project d/demo.burrow --json eval2.json -q || fail "evaluate project"
     /usr/bin/python3 - <<'PY' || fail "evaluate JSON"
 import json

@@ -1,5 +1,6 @@
-// Geometry behind the movies, with known answers: the flythrough camera's parallel-
-// transported up vector, and the angle of repose of a synthetic cone of grains.
+// Geometry behind the movies and the repose validation, with known answers: the
+// flythrough camera's parallel-transported up vector, the angle of repose of a synthetic
+// cone of grains, and the simulated pile's physical properties.
 
 #include <gtest/gtest.h>
 
@@ -8,6 +9,7 @@
 #include <random>
 
 #include "burrow/analysis/angle_of_repose.h"
+#include "burrow/dem/pile.h"
 #include "burrow/error.h"
 #include "burrow/tunnel/camera_path.h"
 #include "burrow/tunnel/spline.h"
@@ -146,6 +148,52 @@ TEST(AngleOfRepose, RefusesBadInput) {
   EXPECT_THROW((void)analysis::measure_angle_of_repose(cone, band), ParameterError);
   cone[3][2] = std::nan("");
   EXPECT_THROW((void)analysis::measure_angle_of_repose(cone), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow
+
+namespace burrow {
+namespace {
+
+TEST(Pile, ColumnCollapsesIntoARestingPileTheSameOnAnyThreadCount) {
+  dem::PileOptions o;
+  o.grains = 40;
+  o.nodes = 80;
+  // A short wide column: it collapses within 0.3 s of simulated time (100k steps).
+  o.column_radius_diameters = 4;
+  o.max_steps = 150000;
+  o.check_interval_steps = 500;
+  o.threads = 1;
+  const dem::PileResult one = dem::run_pile(Parameters{}, o);
+  o.threads = 2;
+  const dem::PileResult two = dem::run_pile(Parameters{}, o);
+  EXPECT_EQ(one.steps, two.steps);
+  EXPECT_EQ(one.project.grains.centroid, two.project.grains.centroid);
+
+  const GrainTable& g = one.project.grains;
+  ASSERT_EQ(g.size(), 40u);
+  ASSERT_EQ(one.project.avatars.size(), 40u);
+  ASSERT_EQ(one.project.simulation_frames.size(), 1u);
+  // The column stood four layers (≈ 7 d) tall with no centre farther than 3.2 d from the
+  // axis; at rest the grains are lower and spread wider, every one on the plate or on
+  // others (no centre below a fraction of its radius), and they stopped moving.
+  double top = 0, reach = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    EXPECT_GT(g.centroid[i][2], 0.4 * g.equivalent_radius[i]) << i;
+    top = std::max(top, g.centroid[i][2]);
+    reach = std::max(reach, std::hypot(g.centroid[i][0], g.centroid[i][1]));
+    // The avatars sit where the grains came to rest.
+    EXPECT_EQ(one.project.avatars.center_of_mass[i], g.centroid[i]);
+  }
+  EXPECT_GT(reach, 3.3 * 2.3e-3);
+  EXPECT_LT(top, 3 * 2.3e-3);
+  EXPECT_TRUE(one.converged);
+  EXPECT_LT(one.kinetic_energy, one.kinetic_energy_threshold);
+  EXPECT_GT(one.measurement.flanks, 0u);
+
+  o.grains = 5;
+  EXPECT_THROW((void)dem::run_pile(Parameters{}, o), ParameterError);
 }
 
 }  // namespace

@@ -5,7 +5,8 @@
 # hide (or fake) a result.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
-execute_process(COMMAND ${CLI} demo --out ${WORK}/demo --no-gui --quiet RESULT_VARIABLE rc)
+execute_process(COMMAND ${CLI} demo --preset starter --out ${WORK}/demo --no-gui --quiet
+                RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "burrow-cli demo failed: ${rc}")
 endif()

@@ -7,6 +7,7 @@
 #include <vtkProperty.h>
 #include <vtkSphereSource.h>
 #include <QApplication>
+#include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
@@ -28,11 +29,13 @@
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/scene/virtual_display.h"
 #include "burrow/synth/experiment.h"
 #include "burrow/synth/starter_sample.h"
 #include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
+#include "burrow/ui/movie_export_dialog.h"
 #include "burrow/ui/vtk_view.h"
 
 using burrow::ui::MainWindow;
@@ -425,9 +428,54 @@ class UiTest : public QObject {
     QCOMPARE(finished.count(), 1);
     QVERIFY(finished.front().at(2).toBool());  // cancelled
   }
+
+  void movie_export_renders_off_screen_on_the_worker_while_the_view_draws() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(640, 400);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    burrow::synth::StarterOptions options;
+    options.grains = 30;
+    window.set_project(burrow::synth::make_starter_project(options), {});
+    QTemporaryDir dir;
+    // The dialog's defaults: a file beside the project named after the kind.
+    burrow::ui::MovieExportDialog dialog(*window.project(), dir.filePath("p.burrow"));
+    burrow::ui::MovieExportRequest request = dialog.request();
+    QCOMPARE(request.kind, burrow::scene::MovieKind::orbit);  // no tunnels: the turntable
+    QCOMPARE(request.path, dir.filePath("p-orbit.mp4"));
+    request.options.width = 160;
+    request.options.height = 96;
+    request.options.fps = 6;
+    request.options.duration_s = 1;
+    request.format = burrow::scene::MovieFormat::png;
+    request.path = dir.filePath("frames");
+    const int renders = window.view()->render_count();
+    window.export_movie(request);
+    // The GUI thread stays free: the view can draw while the job runs.
+    window.view()->request_render();
+    QVERIFY(wait_for_render(*window.view(), renders));
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    QDir frames(dir.filePath("frames"));
+    QCOMPARE(frames.entryList({"frame_*.png"}, QDir::Files).size(), 6);
+    const QImage first(frames.filePath("frame_00000.png"));
+    QCOMPARE(first.size(), QSize(160, 96));
+    QVERIFY(differing_pixels(first, first.pixel(1, 1)) > 100);
+    // A kind the project cannot show is an error, and leaves nothing.
+    request.kind = burrow::scene::MovieKind::flythrough;
+    request.path = dir.filePath("fly");
+    window.export_movie(request);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 1);
+    QVERIFY(errors.front().at(0).toString().contains("needs tunnels"));
+    QVERIFY(!QFileInfo::exists(dir.filePath("fly")));
+  }
 };
 
 int main(int argc, char** argv) {
+  burrow::scene::enable_threaded_x11();
   VtkView::set_default_surface_format();
   QApplication app(argc, argv);
   QApplication::setOrganizationName("BurrowTests");

@@ -4,9 +4,11 @@ add_library(burrow_ui SHARED
   include/burrow/ui/vtk_view.h
   include/burrow/ui/job_runner.h
   include/burrow/ui/main_window.h
+  include/burrow/ui/movie_export_dialog.h
   src/vtk_view.cpp
   src/job_runner.cpp
   src/main_window.cpp
+  src/movie_export_dialog.cpp
 )
 set_target_properties(burrow_ui PROPERTIES OUTPUT_NAME burrow-ui VERSION ${PROJECT_VERSION}
                                            SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -32,11 +32,14 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/vdb_export.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/scene/movie_writer.h"
+#include "burrow/scene/movies.h"
 #include "burrow/scene/project_scene.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/track/track_stage.h"
 #include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/job_runner.h"
+#include "burrow/ui/movie_export_dialog.h"
 #include "burrow/ui/vtk_view.h"
 #include "burrow/version.h"
 
@@ -163,6 +166,17 @@ void MainWindow::build_menus() {
         export_project(format, path);
     });
   }
+  export_menu->addSeparator();
+  export_menu->addAction(tr("&Movie…"), this, [this] {
+    if (project_->grains.size() == 0) {
+      report_error(tr("The project has no grains to render (open or segment one first)."));
+      return;
+    }
+    MovieExportDialog dialog(*project_, path_, this);
+    if (dialog.exec() == QDialog::Accepted) {
+      export_movie(dialog.request());
+    }
+  });
   save_action_ = file->addAction(tr("&Save"), this, [this] { save_project(); });
   save_action_->setShortcut(QKeySequence::Save);
   save_as_action_ = file->addAction(tr("Save &As…"), this, [this] {
@@ -438,6 +452,22 @@ void MainWindow::export_project(ExportFormat format, const QString& path) {
                                          progress);
             break;
         }
+      },
+      [] {});
+}
+
+void MainWindow::export_movie(const MovieExportRequest& request) {
+  std::shared_ptr<const Project> snapshot = project_;
+  jobs_->start(
+      tr("Rendering %1").arg(QFileInfo(request.path).fileName()),
+      [snapshot, request](Progress progress) {
+        // Off screen on this worker thread, on its own X connection: the view keeps drawing.
+        scene::MovieWriter writer(request.path.toStdString(), request.format, request.options.width,
+                                  request.options.height, request.options.fps);
+        scene::render_movie(
+            *snapshot, request.kind, request.options,
+            [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); }, progress);
+        writer.finish();
       },
       [] {});
 }

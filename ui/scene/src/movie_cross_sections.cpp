@@ -217,12 +217,16 @@ class CrossSectionScene final : public MovieScene {
       p.back->SetOrigin(back_origin.data());
       p.back->SetNormal(-t[0], -t[1], -t[2]);
 
-      // The section of the removed grains so far: projected centroids, hull, radius.
+      // The section of this tunnel's removed grains so far: projected centroids, hull,
+      // radius. Only grains within the tunnel analysis's reach (four half-widths) of the
+      // centreline point count, so a neighbouring tunnel crossing the plane stays out.
+      const double reach_of_tunnel = 4 * half_width_;
       std::vector<tunnel::Point2> in_plane;
       for (const Vec3& x : removed_centroids) {
         const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
-        if (std::abs(dot(d, t)) <= half_width_) {
-          in_plane.push_back({dot(d, right), dot(d, up)});
+        const double u = dot(d, right), v = dot(d, up);
+        if (std::abs(dot(d, t)) <= half_width_ && std::hypot(u, v) <= reach_of_tunnel) {
+          in_plane.push_back({u, v});
         }
       }
       const auto to_world = [&](const tunnel::Point2& q) {

@@ -95,19 +95,24 @@ std::size_t movie_frame_count(const Project& project, MovieKind kind,
 
 MovieReport render_movie(const Project& project, MovieKind kind, const RenderOptions& options,
                          const FrameSink& sink, Progress progress) {
+  (void)recipe_for(project, kind, options);  // refuse before meshing
+  const GrainMeshes meshes(project, options.mesh_cells_per_radius, progress.sub_range(0, 0.1));
+  return render_movie(project, meshes, kind, options, sink, progress.sub_range(0.1, 1));
+}
+
+MovieReport render_movie(const Project& project, const GrainMeshes& meshes, MovieKind kind,
+                         const RenderOptions& options, const FrameSink& sink, Progress progress) {
   const auto start = std::chrono::steady_clock::now();
   const detail::MovieRecipe recipe = recipe_for(project, kind, options);
-  const GrainMeshes meshes(project, options.mesh_cells_per_radius, progress.sub_range(0, 0.1));
   OffscreenCanvas canvas(options.width, options.height);
   const auto scene = recipe.build({project, options, meshes, canvas});
-  Progress frames = progress.sub_range(0.1, 1.0);
-  frames.begin_step("rendering " + std::string(movie_kind_name(kind)));
+  progress.begin_step("rendering " + std::string(movie_kind_name(kind)));
   for (std::size_t i = 0; i < recipe.frames; ++i) {
-    frames.check_cancelled();
+    progress.check_cancelled();
     scene->draw(i);
     sink(canvas.render());
-    frames.update(double(i + 1) / double(recipe.frames),
-                  "frame " + std::to_string(i + 1) + "/" + std::to_string(recipe.frames));
+    progress.update(double(i + 1) / double(recipe.frames),
+                    "frame " + std::to_string(i + 1) + "/" + std::to_string(recipe.frames));
   }
   MovieReport report;
   report.frames = recipe.frames;
@@ -118,20 +123,26 @@ MovieReport render_movie(const Project& project, MovieKind kind, const RenderOpt
 
 std::vector<std::uint8_t> render_still(const Project& project, MovieKind kind,
                                        const RenderOptions& options, double at, Progress progress) {
+  (void)recipe_for(project, kind, options);
+  const GrainMeshes meshes(project, options.mesh_cells_per_radius, progress.sub_range(0, 0.8));
+  auto rgb = render_still(project, meshes, kind, options, at);
+  progress.update(1.0);
+  return rgb;
+}
+
+std::vector<std::uint8_t> render_still(const Project& project, const GrainMeshes& meshes,
+                                       MovieKind kind, const RenderOptions& options, double at) {
   if (!(at >= 0 && at <= 1)) {
     throw ParameterError("still at " + std::to_string(at) +
                          "; expected a fraction of the movie in [0, 1]");
   }
   const detail::MovieRecipe recipe = recipe_for(project, kind, options);
-  const GrainMeshes meshes(project, options.mesh_cells_per_radius, progress.sub_range(0, 0.8));
   OffscreenCanvas canvas(options.width, options.height);
   const auto scene = recipe.build({project, options, meshes, canvas});
   const auto frame =
       std::min(recipe.frames - 1, static_cast<std::size_t>(std::floor(at * double(recipe.frames))));
   scene->draw(frame);
-  auto rgb = canvas.render();
-  progress.update(1.0);
-  return rgb;
+  return canvas.render();
 }
 
 }  // namespace burrow::scene

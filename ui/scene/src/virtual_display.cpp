@@ -20,6 +20,10 @@ extern char** environ;
 
 namespace burrow::scene {
 
+void enable_threaded_x11() {
+  XInitThreads();
+}
+
 bool x_display_reachable() {
   const char* name = std::getenv("DISPLAY");
   if (name == nullptr || *name == '\0') {

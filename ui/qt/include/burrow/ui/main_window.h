@@ -22,6 +22,7 @@ class ProjectScene;
 
 namespace burrow::ui {
 
+struct MovieExportRequest;
 class JobRunner;
 class VtkView;
 
@@ -51,6 +52,10 @@ class MainWindow : public QMainWindow {
   /// What File ▸ Export writes; runs on the worker thread.
   enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
   void export_project(ExportFormat format, const QString& path);
+  /// Renders a movie of the current project (scene::render_movie, the code behind
+  /// `burrow-cli render`) on the worker thread into request.path, atomically; cancel stops
+  /// it and leaves nothing behind.
+  void export_movie(const MovieExportRequest& request);
   /// Shows `project` as an unsaved project (used by tests and by stages run in the app).
   void set_project(Project project, const QString& path);
 

@@ -13,6 +13,7 @@
 
 #include "burrow/model/project.h"
 #include "burrow/progress.h"
+#include "burrow/scene/grain_meshes.h"
 #include "burrow/scene/offscreen_canvas.h"
 
 namespace burrow::scene {
@@ -73,6 +74,15 @@ MovieReport render_movie(const Project& project, MovieKind kind, const RenderOpt
 [[nodiscard]] std::vector<std::uint8_t> render_still(const Project& project, MovieKind kind,
                                                      const RenderOptions& options, double at,
                                                      Progress progress = {});
+
+/// The same with grain meshes made beforehand (GrainMeshes of `project` at the options'
+/// detail), so that several movies and stills of one project mesh its grains once.
+MovieReport render_movie(const Project& project, const GrainMeshes& meshes, MovieKind kind,
+                         const RenderOptions& options, const FrameSink& sink,
+                         Progress progress = {});
+[[nodiscard]] std::vector<std::uint8_t> render_still(const Project& project,
+                                                     const GrainMeshes& meshes, MovieKind kind,
+                                                     const RenderOptions& options, double at);
 
 /// Frames the movie will have (without rendering); throws like render_movie.
 [[nodiscard]] std::size_t movie_frame_count(const Project& project, MovieKind kind,

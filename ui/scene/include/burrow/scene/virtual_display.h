@@ -32,6 +32,11 @@ class VirtualDisplay {
   std::string name_;
 };
 
+/// Makes Xlib safe for rendering windows on several threads (XInitThreads). An app that
+/// renders movies on a worker thread while its GUI draws calls this first thing in main,
+/// before any X connection is opened.
+void enable_threaded_x11();
+
 /// True when an X server answers on the display that DISPLAY names.
 [[nodiscard]] bool x_display_reachable();
 
