@@ -13,8 +13,10 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "burrow/analysis/tunnel_forces.h"
+#include "burrow/dem/pile.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
@@ -269,9 +271,29 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             analysis::tunnel_forces(project, parameters.tunnel.surface_distance_mm * 1e-3, 10e-3);
         record("forces", t, format("%zu frames", report.forces.size()));
 
+        // 7. The angle-of-repose validation: a small pile poured in LS-DEM.
+        t = {};
+        dem::PileOptions pile_options;
+        pile_options.grains = 150;
+        pile_options.nodes = 120;
+        pile_options.seed = o->seed;
+        pile_options.threads = o->threads;
+        const dem::PileResult pile =
+            dem::run_pile(parameters, pile_options, progress.sub_range(0.8, 0.82));
+        const fs::path pile_path = dir / "pile.burrow";
+        io::save_project(pile.project, pile_path);
+        report.repose = pile.measurement;
+        report.repose_converged = pile.converged;
+        report.repose_grains = pile_options.grains;
+        record("repose", t,
+               format("%zu grains, angle of repose %.1f° ± %.1f° over %zu flanks%s",
+                      pile_options.grains, pile.measurement.mean_angle_rad * 180 / std::numbers::pi,
+                      pile.measurement.std_angle_rad * 180 / std::numbers::pi,
+                      pile.measurement.flanks, pile.converged ? "" : " (not at rest)"));
+
         t = {};
         const fs::path project_path = dir / "demo.burrow";
-        io::save_project(project, project_path, progress.sub_range(0.8, 0.83));
+        io::save_project(project, project_path, progress.sub_range(0.82, 0.83));
         record("save", t, project_path.filename().string());
         report.project = &project;
 
@@ -294,7 +316,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             scene::RenderOptions render;
             render.width = width;
             render.height = height;
-            render.duration_s = kinds[k] == scene::MovieKind::cross_sections ? 6 : 4;
+            render.duration_s = 4;
             const Progress part =
                 movies.sub_range(double(k) / kinds.size(), double(k + 1) / kinds.size());
             try {
@@ -314,11 +336,26 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             }
             report.media.push_back(std::move(media));
           }
-          report.media.push_back(
-              {"repose", "", "",
-               "needs a pile of grains: burrow-cli repose makes one, then render --movie "
-               "repose"});
-          record("render", t, format("%zu movies", kinds.size()));
+          {
+            DemoMedia media{"repose", "movies/repose.mp4", "figures/repose.png", ""};
+            scene::RenderOptions render;
+            render.width = width;
+            render.height = height;
+            render.duration_s = 4;
+            const auto still =
+                scene::render_still(pile.project, scene::MovieKind::repose, render, 0.3);
+            io::write_png(dir / media.still, width, height, 3, still);
+            scene::MovieWriter writer(dir / media.movie, scene::MovieFormat::mp4, width, height,
+                                      render.fps);
+            const scene::MovieReport r = scene::render_movie(
+                pile.project, scene::MovieKind::repose, render,
+                [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); });
+            writer.finish();
+            media.note =
+                format("%zu frames, %.1f frames/s (pile.burrow)", r.frames, r.frames_per_second);
+            report.media.push_back(std::move(media));
+          }
+          record("render", t, format("%zu movies", kinds.size() + 1));
         }
 #else
         (void)width;

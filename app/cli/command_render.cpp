@@ -133,6 +133,11 @@ Command add_render_command(CLI::App& app, const GlobalOptions& global) {
                                    o->out + "'");
             }
 
+            // Everything that can be refused without the project is refused first.
+            scene::check_render_options(o->render);
+            if (!is_still) {
+              scene::check_movie_encoder(format);
+            }
             TerminalProgress sink(global.verbosity(), CancelToken{});
             Progress progress = sink.progress();
             const Project project = io::load_project(o->project, progress.sub_range(0, 0.05));

@@ -139,6 +139,16 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
     h << "</table>\n";
   }
 
+  if (r.repose_grains > 0) {
+    h << "<h2>Angle of repose</h2>\n<p>The SI's first validation: " << r.repose_grains
+      << " ellipsoidal grains poured from a column onto a plate in LS-DEM"
+      << (r.repose_converged ? " and run to rest" : " (not at rest within the step budget)")
+      << " (<code>pile.burrow</code>); in 18 vertical sections through its axis the "
+         "centroids' convex hull and a line fitted to each flank give "
+      << number(r.repose.mean_angle_rad * degrees, "%.1f") << "° ± "
+      << number(r.repose.std_angle_rad * degrees, "%.1f") << "° over " << r.repose.flanks
+      << " flanks. Ants dig at about this angle (the digging angles above).</p>\n";
+  }
   h << "<h2>Movies</h2>\n";
   for (const DemoMedia& m : r.media) {
     h << "<figure>";

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "burrow/analysis/angle_of_repose.h"
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/model/project.h"
@@ -34,6 +35,9 @@ struct DemoReport {
   std::int64_t max_steps_per_frame = 0;
   double kinetic_energy_threshold = 0;  ///< J
   std::vector<analysis::TunnelForceFrame> forces;
+  analysis::ReposeMeasurement repose;
+  bool repose_converged = false;
+  std::size_t repose_grains = 0;
   std::vector<DemoStep> steps;
   std::vector<DemoMedia> media;
 };

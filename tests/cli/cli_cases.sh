@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces render; do
+    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces render repose; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
@@ -79,14 +79,12 @@ PY
 import json, os, subprocess, h5py
 d = json.load(open("demo.json"))
 steps = [s["step"] for s in d["steps"]]
-assert steps == ["synthesise", "segment", "track", "tunnels", "simulate", "forces", "save", "render"], steps
+assert steps == ["synthesise", "segment", "track", "tunnels", "simulate", "forces", "repose", "save", "render"], steps
 assert d["grains"] > 250 and d["tunnels"] >= 1 and d["simulation_frames"] == 5, d
 kinds = {m["kind"]: m for m in d["media"]}
 assert set(kinds) == {"timeline", "cross-sections", "surface", "flythrough", "orbit", "repose"}, kinds
 html = open("d/report.html").read()
 for kind, m in kinds.items():
-    if kind == "repose":
-        continue
     assert m["movie"] and os.path.getsize("d/" + m["movie"]) > 1000 and os.path.getsize("d/" + m["still"]) > 1000, m
     assert m["movie"] in html and m["still"] in html, kind
     out = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
@@ -94,7 +92,7 @@ for kind, m in kinds.items():
                           "d/" + m["movie"]], capture_output=True, text=True, check=True).stdout
     w, h, n = map(int, out.strip().split(","))
     assert (w, h) == (320, 180) and n == int(m["note"].split()[0]), (kind, out, m)
-for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels", "total"]:
+for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels", "Angle of repose", "total"]:
     assert word in html, word
 with h5py.File("d/demo.burrow") as f:
     assert len(f["simulation/frames"]) == 5 and len(f["tunnels"]) >= 1
@@ -104,11 +102,12 @@ PY
     for kind in orbit timeline flythrough cross-sections surface; do
       "$cli" render --project d/demo.burrow --movie $kind --out frames-$kind --size 160x96 --fps 6 --duration 1 -q || fail "render $kind"
     done
+    "$cli" render --project d/pile.burrow --movie repose --out frames-repose --size 160x96 --fps 6 --duration 1 -q || fail "render repose"
     /usr/bin/python3 - <<'PY' || fail "PNG frames"
 import glob
 import numpy as np
 from PIL import Image
-for kind in ["orbit", "timeline", "flythrough", "cross-sections", "surface"]:
+for kind in ["orbit", "timeline", "flythrough", "cross-sections", "surface", "repose"]:
     files = sorted(glob.glob(f"frames-{kind}/frame_*.png"))
     assert len(files) == 6, (kind, files)
     frames = [np.asarray(Image.open(f).convert("RGB"), dtype=float) for f in files]
@@ -117,7 +116,7 @@ for kind in ["orbit", "timeline", "flythrough", "cross-sections", "surface"]:
     moved = [np.abs(a - b).mean() for a, b in zip(frames, frames[1:])]
     # Scan-by-scan kinds change at scan boundaries only; the others every frame.
     assert max(moved) > 0.5, (kind, moved)
-    if kind in ("orbit", "flythrough", "cross-sections"):
+    if kind in ("orbit", "flythrough", "cross-sections", "repose"):
         assert min(moved) > 0.05, (kind, moved)
 PY
     # Every format, probed independently.
@@ -139,19 +138,23 @@ d = np.abs(a - b)
 print("mean difference", d.mean(), "pixels off by > 48:", (d.max(axis=2) > 48).mean())
 assert d.mean() < 4 and (d.max(axis=2) > 48).mean() < 0.02
 PY
+    "$cli" info d/pile.burrow --json > pile.json || fail "info pile"
+    /usr/bin/python3 -c 'import json; d = json.load(open("pile.json")); assert d["grains"] == 150 and d["simulation_frames"] == 1, d' || fail "pile project"
+    expect_error 1 "pile: 5 grains" "$cli" repose --out p.burrow --grains 5
+    [ ! -e p.burrow ] || fail "a refused repose wrote a project"
     # Refusals: one line, exit 1, nothing left behind.
-    expect_error 1 "movie kind 'spin' is unknown" "$cli" render --project d/demo.burrow --movie spin --out x.mp4
-    expect_error 1 "expected even width and height" "$cli" render --project d/demo.burrow --movie orbit --size 161x96 --out x.mp4
-    expect_error 1 "x.avi.*expected .mp4" "$cli" render --project d/demo.burrow --movie orbit --out x.avi
-    expect_error 1 "colour map 'rainbow' is unknown" "$cli" render --project d/demo.burrow --movie orbit --colour-map rainbow --out x.mp4
-    expect_error 1 "ffmpeg was not found" env PATH=/nonexistent "$cli" render --project d/demo.burrow --movie orbit --size 160x96 --out x.mp4
+    expect_error 1 "movie kind 'spin' is unknown" "$cli" render --project d/demo.burrow --movie spin --out x.mp4 -q
+    expect_error 1 "161x96.*expected an even size" "$cli" render --project d/demo.burrow --movie orbit --size 161x96 --out x.mp4 -q
+    expect_error 1 "x.avi.*expected .mp4" "$cli" render --project d/demo.burrow --movie orbit --out x.avi -q
+    expect_error 1 "colour map 'rainbow' is unknown" "$cli" render --project d/demo.burrow --movie orbit --colour-map rainbow --out x.mp4 -q
+    expect_error 1 "ffmpeg was not found" env PATH=/nonexistent "$cli" render --project d/demo.burrow --movie orbit --size 160x96 --out x.mp4 -q
     /usr/bin/python3 -c '
 import h5py, shutil
 shutil.copy("d/demo.burrow", "plain.burrow")
 with h5py.File("plain.burrow", "a") as f:
     del f["simulation"]
 '
-    expect_error 1 "no simulation frames; run burrow-cli simulate" "$cli" render --project plain.burrow --movie surface --out x.mp4
+    expect_error 1 "no simulation frames; run burrow-cli simulate" "$cli" render --project plain.burrow --movie surface --out x.mp4 -q
     ls -a | grep -E "x\.(mp4|avi)|part" && fail "a refused render left files: $(ls -a)"
     # Ctrl-C stops a render with exit 130 and leaves no movie.
     "$cli" render --project d/demo.burrow --movie orbit --size 640x360 --duration 60 --out long.mp4 -q &

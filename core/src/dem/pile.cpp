@@ -130,9 +130,10 @@ PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   // The fall. Under the paper's damping (100/s) a grain falls at most at g/α = 0.1 m/s,
   // so a column 0.1 m tall would take a second of simulated time to come down; the fall
-  // runs with `fall_damping` (10/s: 1 m/s, which the node springs stop within a fraction
-  // of a radius) for 1.5 × the time a grain from the top needs, the rest to rest with the
-  // paper's damping (the benchmark settles its packings the same way).
+  // runs with `fall_damping` (30/s by default: 0.33 m/s, which the node springs stop
+  // within a fraction of a radius) for 1.5 × the time a grain from the top needs, the
+  // rest to rest with the paper's damping (the benchmark settles its packings the same
+  // way). Faster falls (10/s) splash the grains into a flat heap.
   std::int64_t steps = 0;
   if (o.fall_damping > 0 && o.fall_damping < model.global_damping) {
     DemModel falling = model;

@@ -87,7 +87,8 @@ class ReposeScene final : public MovieScene {
     flat->SetFocalPoint(0, 0, m_.base_z + 0.5 * h);
     flat->SetPosition(0, -1, m_.base_z + 0.5 * h);
     flat->SetViewUp(0, 0, 1);
-    flat->SetParallelScale(1.15 * std::max(0.5 * h, 0.5 * reach * 0.5625 * 2));
+    const double aspect = (0.5 * c.options.width) / ((1 - band) * c.options.height);
+    flat->SetParallelScale(1.1 * std::max(0.6 * h, reach / aspect));
     flat->SetClippingRange(0.5, 1.5);
     reach_ = reach;
   }

@@ -18,7 +18,9 @@ constexpr std::array<MovieKind, 6> all_kinds{MovieKind::cross_sections, MovieKin
 constexpr std::array<std::string_view, 6> kind_names{"cross-sections", "surface", "flythrough",
                                                      "repose",         "orbit",   "timeline"};
 
-void check(const RenderOptions& o) {
+}  // namespace
+
+void check_render_options(const RenderOptions& o) {
   const bool ok = o.width >= 16 && o.height >= 16 && o.width <= 8192 && o.height <= 8192 &&
                   o.width % 2 == 0 && o.height % 2 == 0 && o.fps > 0 && o.fps <= 240 &&
                   std::isfinite(o.duration_s) && o.duration_s >= 0 && o.duration_s <= 3600 &&
@@ -42,9 +44,11 @@ void check(const RenderOptions& o) {
   }
 }
 
+namespace {
+
 detail::MovieRecipe recipe_for(const Project& project, MovieKind kind,
                                const RenderOptions& options) {
-  check(options);
+  check_render_options(options);
   if (project.grains.size() == 0) {
     throw ParameterError("project '" + project.name +
                          "' has no grains to render; run "

@@ -23,10 +23,10 @@ struct PileOptions {
   double middle_to_long = 0.85, short_to_long = 0.7;
   std::size_t nodes = 250;  ///< surface nodes per grain
   /// Radius of the column the grains fall from, in grain diameters.
-  double column_radius_diameters = 2;
+  double column_radius_diameters = 4;
   bool cohesion = false;  ///< moisture bonds (bonds.*) on; the SI's piles are dry
   /// Global damping (1/s) while the grains fall (run_pile); 0 keeps dem.global_damping.
-  double fall_damping = 10;
+  double fall_damping = 30;
   std::int64_t max_steps = 600'000;
   std::int64_t check_interval_steps = 200;
   int threads = 0;  ///< 0: every core; results do not depend on it

@@ -84,6 +84,10 @@ MovieReport render_movie(const Project& project, const GrainMeshes& meshes, Movi
                                                      const GrainMeshes& meshes, MovieKind kind,
                                                      const RenderOptions& options, double at);
 
+/// Throws the ParameterError render_movie would for options out of range (before any
+/// project is loaded).
+void check_render_options(const RenderOptions& options);
+
 /// Frames the movie will have (without rendering); throws like render_movie.
 [[nodiscard]] std::size_t movie_frame_count(const Project& project, MovieKind kind,
                                             const RenderOptions& options);
