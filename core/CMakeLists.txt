@@ -68,6 +68,7 @@ add_library(burrow_core SHARED
   src/dem/simulate_stage.cpp
   src/dem/benchmark.cpp
   src/dem/pile.cpp
+  src/dem/silo.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)

@@ -79,7 +79,7 @@ int open_in_app(const fs::path& project) {
 // tiny experiment to settle visibly in CI, and for the demo to stay within its minutes.
 // `burrow-cli simulate` on the result runs every frame to equilibrium.
 std::int64_t default_step_budget(const std::string& preset) {
-  return preset == "tiny" ? 3000 : 400;
+  return preset == "tiny" ? 3000 : 300;
 }
 
 struct Timer {
@@ -153,7 +153,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(20, 100000));
   cmd->add_option("--max-steps", o->max_steps,
-                  "simulation steps per frame at most (default: 3000 tiny, 400 demo; 0 runs "
+                  "simulation steps per frame at most (default: 3000 tiny, 300 demo; 0 runs "
                   "every frame to equilibrium)");
   cmd->add_option("--threads", o->threads, "simulation threads (0: every core)")
       ->capture_default_str();

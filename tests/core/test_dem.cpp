@@ -11,6 +11,7 @@
 
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/shapes.h"
+#include "burrow/dem/silo.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/dem/simulation.h"
 #include "burrow/dem/verification.h"
@@ -310,3 +311,57 @@ TEST(TunnelForces, SplitsLoadsIntoTunnelSurfaceAndFarGrains) {
 
 }  // namespace
 }  // namespace burrow::analysis
+
+namespace burrow::dem {
+namespace {
+
+// A sphere of radius r dropped on a floor with a hole of radius R < r comes to rest on
+// the hole's rim with its centre √(r² − R²) above the floor; with R > r it falls through.
+double rest_height_over_hole(double sphere_radius, double hole_radius, double seconds) {
+  auto shapes = std::make_shared<AvatarSet>();
+  append_sphere(*shapes, sphere_radius, 2650, fibonacci_directions(3000));
+  DemModel model;
+  model.shapes = shapes;
+  model.add_body(0, 0);
+  model.walls = {floor_with_hole_wall({0, 0, 0}, hole_radius)};
+  model.time_step = 0.1 * model.stability_time_step();
+  model.verlet_skin = 0.1 * sphere_radius;
+  DemState state;
+  state.resize(1);
+  state.position[0] = {0.2 * (sphere_radius - hole_radius), 0, 1.3 * sphere_radius};
+  Simulation sim(model, state);
+  sim.step(static_cast<std::int64_t>(seconds / model.time_step));
+  return sim.state().position[0][2];
+}
+
+TEST(DemWalls, SphereRestsOnAHoleRimOrFallsThrough) {
+  const double r = 1e-3;
+  for (const double hole : {0.4e-3, 0.6e-3, 0.8e-3}) {
+    const double expected = std::sqrt(r * r - hole * hole);
+    EXPECT_NEAR(rest_height_over_hole(r, hole, 0.15), expected, 0.01 * r) << hole;
+  }
+  EXPECT_LT(rest_height_over_hole(r, 1.2e-3, 0.1), -2 * r);
+}
+
+TEST(DemSilo, NothingPassesAHoleSmallerThanAGrainEverythingAnOpenFloor) {
+  SiloOptions o;
+  o.fill.grains = 30;
+  o.fill.nodes = 80;
+  o.fill.max_steps = 120000;
+  o.fill.check_interval_steps = 500;
+  o.silo_radius_mm = 4;
+  // 1 mm: less than the shortest axis of any grain; 8 mm: the whole floor.
+  o.hole_diameters_mm = {1.0, 8.0};
+  o.discharge_time_s = 0.3;
+  const SiloResult r = run_silo(Parameters{}, o);
+  ASSERT_EQ(r.runs.size(), 2u);
+  EXPECT_EQ(r.runs[0].discharged, 0u);
+  EXPECT_TRUE(r.runs[0].arrested);
+  EXPECT_EQ(r.runs[1].discharged, 30u);
+  EXPECT_FALSE(r.runs[1].arrested);
+  o.hole_diameters_mm = {9.0};
+  EXPECT_THROW((void)run_silo(Parameters{}, o), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow::dem

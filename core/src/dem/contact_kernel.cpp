@@ -226,7 +226,9 @@ void Simulation::Impl::compute_wall_contacts() {
           const double d_center = wall_distance(wall, xc, center_normal);
           const Vec3 normal_body = mul_transposed(R, center_normal);
           double margin = 0;
-          if (wall.kind == Wall::Kind::frustum_side) {
+          if (wall.kind == Wall::Kind::floor_with_hole) {
+            margin = 1e300;  // not a plane near the hole: test every node
+          } else if (wall.kind == Wall::Kind::frustum_side) {
             const double r = model.bounding_radius[i];
             const double wall_radius =
                 wall.bottom_radius + (xc[2] - wall.center[2]) * wall.tan_beta - r;

@@ -143,6 +143,37 @@ inline double wall_distance(const Wall& wall, const Vec3& x, Vec3& normal_into_s
     normal_into_sand = wall.normal;
     return detail::dot(wall.normal, x) - wall.offset;
   }
+  if (wall.kind == Wall::Kind::floor_with_hole) {
+    // In the (ρ, h) half-plane the solid is ρ ≥ R, h ≤ 0: its boundary is the floor, the
+    // hole's wall and the rim corner between them.
+    const double dx = x[0] - wall.center[0], dy = x[1] - wall.center[1];
+    const double h = x[2] - wall.center[2];
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const double inv = rho > 0 ? 1 / rho : 0;
+    const double rx = rho > 0 ? dx * inv : 1, ry = dy * inv;  // ρ̂
+    const double beyond = rho - wall.hole_radius;             // > 0 over the floor
+    if (h >= 0 && beyond >= 0) {
+      normal_into_sand = {0, 0, 1};
+      return h;
+    }
+    if (h >= 0) {  // over the hole: the rim edge is nearest
+      const double d = std::sqrt(beyond * beyond + h * h);
+      const double s = d > 0 ? 1 / d : 0;
+      normal_into_sand = {beyond * rx * s, beyond * ry * s, d > 0 ? h * s : 1};
+      return d;
+    }
+    if (beyond < 0) {  // inside the hole, below the floor's top: its wall is nearest
+      normal_into_sand = {-rx, -ry, 0};
+      return -beyond;
+    }
+    // Inside the solid: out through the nearer of the floor and the hole's wall.
+    if (-h <= beyond) {
+      normal_into_sand = {0, 0, 1};
+      return h;
+    }
+    normal_into_sand = {-rx, -ry, 0};
+    return -beyond;
+  }
   // Cone R(z) = R0 + (z − z0) tan β: in the (ρ, z) half-plane the wall is a line, and the
   // distance to it is (R(z) − ρ) cos β, with inward normal (−cos β ρ̂ + sin β ẑ).
   const double dx = x[0] - wall.center[0], dy = x[1] - wall.center[1];

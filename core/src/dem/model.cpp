@@ -25,6 +25,15 @@ Wall plane_wall(const Vec3& point, const Vec3& normal_into_sand) {
   return w;
 }
 
+Wall floor_with_hole_wall(const Vec3& hole_center, double hole_radius) {
+  assert(hole_radius > 0);
+  Wall w;
+  w.kind = Wall::Kind::floor_with_hole;
+  w.center = hole_center;
+  w.hole_radius = hole_radius;
+  return w;
+}
+
 Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius, double top_radius,
                        double height) {
   Wall w;

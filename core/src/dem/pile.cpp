@@ -24,6 +24,34 @@ constexpr double reference_voxel_m = 70e-6;
 
 }  // namespace
 
+void apply_free_grain_laws(DemModel& model, const Parameters& parameters, bool cohesion,
+                           double grain_diameter) {
+  const DemParameters& p = parameters.dem;
+  model.contact.normal_stiffness = p.normal_stiffness;
+  model.contact.shear_stiffness = p.normal_stiffness * p.shear_to_normal_stiffness;
+  model.contact.friction = p.friction;
+  model.contact.restitution = p.restitution;
+  model.contact.max_contact_nodes = p.max_contact_nodes;
+  model.global_damping = p.global_damping;
+  model.gravity = {0, 0, -p.gravity};
+  model.bonds = BondLaw{};
+  if (cohesion) {
+    const BondParameters& b = parameters.bonds;
+    const double strength = capillary_bond_strength(b);
+    model.bonds.enabled = true;
+    model.bonds.area = b.area_mm2 * 1e-6;
+    model.bonds.normal_strength = b.normal_strength_factor * strength;
+    model.bonds.shear_strength = b.shear_to_normal_strength * model.bonds.normal_strength;
+    model.bonds.normal_stiffness = b.stiffness_factor * strength / reference_voxel_m;
+    model.bonds.shear_stiffness = b.shear_to_normal_stiffness * model.bonds.normal_stiffness;
+    model.bonds.gap = b.gap_mm * 1e-3;
+    model.bonds.creation_interval_steps = b.creation_interval_steps;
+  }
+  model.verlet_skin = std::max(0.1 * grain_diameter, 1.05 * model.bonds.gap);
+  model.time_step =
+      p.time_step > 0 ? p.time_step : p.time_step_factor * model.stability_time_step();
+}
+
 PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress progress) {
   if (o.grains < 20 || !(o.grain_diameter_mm > 0) || !(o.size_spread >= 0) ||
       !(o.size_spread < 0.5) || o.nodes < 20 || !(o.middle_to_long > 0) ||
@@ -72,7 +100,9 @@ PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress
   state.resize(model.size());
   const double spacing = 2.04 * longest_semi_axis;
   const double layer_height = 2.1 * o.short_to_long * longest_semi_axis;
-  const double column = o.column_radius_diameters * d;
+  const double column = o.container_radius_mm > 0 ? std::min(o.column_radius_diameters * d,
+                                                             o.container_radius_mm * 1e-3 - 0.1 * d)
+                                                  : o.column_radius_diameters * d;
   std::vector<Vec3> sites;
   for (int layer = 0; sites.size() < o.grains; ++layer) {
     const double z = 0.8 * d + layer * layer_height;
@@ -99,29 +129,12 @@ PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress
   const double column_top = sites.back()[2];
 
   const DemParameters& p = parameters.dem;
-  model.contact.normal_stiffness = p.normal_stiffness;
-  model.contact.shear_stiffness = p.normal_stiffness * p.shear_to_normal_stiffness;
-  model.contact.friction = p.friction;
-  model.contact.restitution = p.restitution;
-  model.contact.max_contact_nodes = p.max_contact_nodes;
-  model.global_damping = p.global_damping;
-  model.gravity = {0, 0, -p.gravity};
-  if (o.cohesion) {
-    const BondParameters& b = parameters.bonds;
-    const double strength = capillary_bond_strength(b);
-    model.bonds.enabled = true;
-    model.bonds.area = b.area_mm2 * 1e-6;
-    model.bonds.normal_strength = b.normal_strength_factor * strength;
-    model.bonds.shear_strength = b.shear_to_normal_strength * model.bonds.normal_strength;
-    model.bonds.normal_stiffness = b.stiffness_factor * strength / reference_voxel_m;
-    model.bonds.shear_stiffness = b.shear_to_normal_stiffness * model.bonds.normal_stiffness;
-    model.bonds.gap = b.gap_mm * 1e-3;
-    model.bonds.creation_interval_steps = b.creation_interval_steps;
-  }
+  apply_free_grain_laws(model, parameters, o.cohesion, d);
   model.walls = {plane_wall({0, 0, 0}, {0, 0, 1})};
-  model.verlet_skin = std::max(0.1 * d, 1.05 * model.bonds.gap);
-  model.time_step =
-      p.time_step > 0 ? p.time_step : p.time_step_factor * model.stability_time_step();
+  if (o.container_radius_mm > 0) {
+    model.walls.push_back(frustum_side_wall({0, 0, 0}, o.container_radius_mm * 1e-3,
+                                            o.container_radius_mm * 1e-3, 2 * column_top));
+  }
 
   PileResult out;
   out.time_step = model.time_step;

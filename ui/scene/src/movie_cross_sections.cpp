@@ -87,18 +87,7 @@ class CrossSectionScene final : public MovieScene {
     }
     up_ = tunnel::parallel_transport_up(positions, tangents, Vec3{0, 0, 1});
 
-    // Colours: 12 sand tones, then yellow for "removed before the next scan".
-    palette_ = vtkSmartPointer<vtkLookupTable>::New();
-    palette_->SetNumberOfTableValues(13);
-    const auto sand = sand_palette();
-    for (int k = 0; k < 12; ++k) {
-      std::array<double, 4> rgba{};
-      sand->GetTableValue(k, rgba.data());
-      palette_->SetTableValue(k, rgba.data());
-    }
-    palette_->SetTableValue(12, 1.0, 0.85, 0.1, 1.0);
-    palette_->SetTableRange(0, 12);
-    palette_->Build();
+    palette_ = sand_palette_with(removal_yellow);
 
     // Forces: one scale for the whole movie, so panels and frames compare.
     double f_max = 0;
@@ -147,13 +136,13 @@ class CrossSectionScene final : public MovieScene {
       inside->SetColor(0.35, 0.3, 0.22);
       p.grains->SetBackfaceProperty(inside);
       p.renderer->AddActor(p.grains);
-      p.outline = overlay_actor({0.95, 0.95, 0.95}, 2.0);
-      p.centroids = overlay_actor({0.3, 0.85, 1.0}, 1.0);
+      p.outline = plain_actor({0.95, 0.95, 0.95}, 2.0);
+      p.centroids = plain_actor({0.3, 0.85, 1.0}, 1.0);
       p.centroids->GetProperty()->SetPointSize(std::max(3.0, c.options.height / 180.0));
       p.centroids->GetProperty()->SetRepresentationToPoints();
       p.renderer->AddActor(p.outline);
       p.renderer->AddActor(p.centroids);
-      p.forces = overlay_actor({1, 1, 1}, 1.0);
+      p.forces = plain_actor({1, 1, 1}, 1.0);
       vtkPolyDataMapper::SafeDownCast(p.forces->GetMapper())->SetLookupTable(force_colours_);
       p.forces->GetMapper()->SetScalarRange(0, tube_radius(force_scale_));
       p.forces->GetMapper()->ScalarVisibilityOn();
@@ -285,18 +274,6 @@ class CrossSectionScene final : public MovieScene {
  private:
   [[nodiscard]] double tube_radius(double force) const {
     return 0.25 * grain_radius_ * std::min(1.5, force / force_scale_);
-  }
-
-  static vtkSmartPointer<vtkActor> overlay_actor(const Colour& colour, double width) {
-    vtkNew<vtkPolyDataMapper> mapper;
-    mapper->SetInputData(vtkNew<vtkPolyData>());
-    mapper->ScalarVisibilityOff();
-    auto actor = vtkSmartPointer<vtkActor>::New();
-    actor->SetMapper(mapper);
-    actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
-    actor->GetProperty()->SetLineWidth(static_cast<float>(width));
-    actor->GetProperty()->LightingOff();
-    return actor;
   }
 
   // Branch vectors of contacts whose point lies within a grain radius of the plane,

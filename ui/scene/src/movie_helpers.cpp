@@ -10,6 +10,7 @@
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
@@ -164,6 +165,49 @@ vtkSmartPointer<vtkLookupTable> sand_palette() {
   palette->SetTableRange(0, tones - 1);
   palette->Build();
   return palette;
+}
+
+vtkSmartPointer<vtkLookupTable> sand_palette_with(const Colour& highlight) {
+  auto palette = vtkSmartPointer<vtkLookupTable>::New();
+  palette->SetNumberOfTableValues(13);
+  const auto sand = sand_palette();
+  for (int k = 0; k < 12; ++k) {
+    std::array<double, 4> rgba{};
+    sand->GetTableValue(k, rgba.data());
+    palette->SetTableValue(k, rgba.data());
+  }
+  palette->SetTableValue(12, highlight[0], highlight[1], highlight[2], 1.0);
+  palette->SetTableRange(0, 12);
+  palette->Build();
+  return palette;
+}
+
+vtkSmartPointer<vtkActor> plain_actor(const Colour& colour, double line_width) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(vtkNew<vtkPolyData>());
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(line_width));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+void add_colour_bar(vtkRenderer* renderer, vtkLookupTable* table, const std::string& title,
+                    const char* format, int labels, double x, const RenderOptions& options) {
+  vtkNew<vtkScalarBarActor> bar;
+  bar->SetLookupTable(table);
+  bar->SetTitle(title.c_str());
+  bar->SetNumberOfLabels(labels);
+  bar->SetLabelFormat(format);
+  bar->SetPosition(x, 0.12);
+  bar->SetWidth(0.98 - x);
+  bar->SetHeight(0.6);
+  bar->UnconstrainedFontSizeOn();
+  bar->GetTitleTextProperty()->SetFontSize(font_pixels(options, 0.022));
+  bar->GetLabelTextProperty()->SetFontSize(font_pixels(options, 0.018));
+  renderer->AddActor2D(bar);
 }
 
 std::vector<float> sand_values(std::size_t rows) {

@@ -29,17 +29,6 @@ namespace {
 
 constexpr double degrees = 180 / std::numbers::pi;
 
-vtkSmartPointer<vtkActor> plain_actor(const Colour& colour) {
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(vtkNew<vtkPolyData>());
-  mapper->ScalarVisibilityOff();
-  auto actor = vtkSmartPointer<vtkActor>::New();
-  actor->SetMapper(mapper);
-  actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
-  actor->GetProperty()->LightingOff();
-  return actor;
-}
-
 class ReposeScene final : public MovieScene {
  public:
   ReposeScene(const MovieContext& c, std::vector<Vec3> centroids, GrainPoses poses,

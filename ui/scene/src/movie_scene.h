@@ -83,6 +83,19 @@ vtkTextActor* add_title(vtkRenderer* renderer, const RenderOptions& options,
 /// Per row: float(row % 12), for sand_palette.
 [[nodiscard]] std::vector<float> sand_values(std::size_t rows);
 
+/// sand_palette's 12 tones as values 0–11 and `highlight` as value 12 (the paper's yellow
+/// for grains removed before the next scan).
+[[nodiscard]] vtkSmartPointer<vtkLookupTable> sand_palette_with(const Colour& highlight);
+inline constexpr Colour removal_yellow{1.0, 0.85, 0.1};
+
+/// An unlit actor of one colour (points and lines drawn over the scene), empty until
+/// set_mesh gives it data.
+vtkSmartPointer<vtkActor> plain_actor(const Colour& colour, double line_width = 1.0);
+
+/// A vertical colour bar for `table` at `x` (normalised viewport), labelled with `format`.
+void add_colour_bar(vtkRenderer* renderer, vtkLookupTable* table, const std::string& title,
+                    const char* format, int labels, double x, const RenderOptions& options);
+
 /// An actor for `mesh` coloured by its cell scalars through `table` over [low, high].
 vtkSmartPointer<vtkActor> mesh_actor(vtkPolyData* mesh, vtkLookupTable* table, double low,
                                      double high);

@@ -68,17 +68,7 @@ class SurfaceScene final : public MovieScene {
     add_label(left_, "yellow: removed before the next scan", 2, font_pixels(c.options, 0.024));
     add_label(right_, "contact force on each grain", 2, font_pixels(c.options, 0.024));
 
-    palette_ = vtkSmartPointer<vtkLookupTable>::New();
-    palette_->SetNumberOfTableValues(13);
-    const auto sand = sand_palette();
-    for (int k = 0; k < 12; ++k) {
-      std::array<double, 4> rgba{};
-      sand->GetTableValue(k, rgba.data());
-      palette_->SetTableValue(k, rgba.data());
-    }
-    palette_->SetTableValue(12, 1.0, 0.85, 0.1, 1.0);
-    palette_->SetTableRange(0, 12);
-    palette_->Build();
+    palette_ = sand_palette_with(removal_yellow);
     removal_ = mesh_actor(vtkNew<vtkPolyData>(), palette_, 0, 12);
     left_->AddActor(removal_);
 
@@ -96,18 +86,7 @@ class SurfaceScene final : public MovieScene {
     forces_->SetBelowRangeColor(0.3, 0.3, 0.3, 1);
     force_actor_ = mesh_actor(vtkNew<vtkPolyData>(), forces_, 0, high);
     right_->AddActor(force_actor_);
-    vtkNew<vtkScalarBarActor> bar;
-    bar->SetLookupTable(forces_);
-    bar->SetTitle("N");
-    bar->SetNumberOfLabels(5);
-    bar->SetLabelFormat("%.1e");
-    bar->SetPosition(0.86, 0.12);
-    bar->SetWidth(0.12);
-    bar->SetHeight(0.6);
-    bar->UnconstrainedFontSizeOn();
-    bar->GetTitleTextProperty()->SetFontSize(font_pixels(c.options, 0.022));
-    bar->GetLabelTextProperty()->SetFontSize(font_pixels(c.options, 0.018));
-    right_->AddActor2D(bar);
+    add_colour_bar(right_, forces_, "N", "%.1e", 5, 0.86, c.options);
 
     // Frame every surface grain of the movie, seen from the side and a little above.
     std::array<double, 6> bounds{1e9, -1e9, 1e9, -1e9, 1e9, -1e9};

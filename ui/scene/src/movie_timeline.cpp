@@ -51,18 +51,8 @@ class TimelineScene final : public MovieScene {
     ghost_->GetProperty()->SetOpacity(0.05);
     renderer_->AddActor(ghost_);
 
-    vtkNew<vtkScalarBarActor> bar;
-    bar->SetLookupTable(removed_colours_);
-    bar->SetTitle("removed at scan");
-    bar->SetNumberOfLabels(std::min(6, std::max(2, last_)));
-    bar->SetLabelFormat("%.0f");
-    bar->SetPosition(0.9, 0.1);
-    bar->SetWidth(0.07);
-    bar->SetHeight(0.6);
-    bar->UnconstrainedFontSizeOn();
-    bar->GetTitleTextProperty()->SetFontSize(font_pixels(c.options, 0.022));
-    bar->GetLabelTextProperty()->SetFontSize(font_pixels(c.options, 0.02));
-    renderer_->AddActor2D(bar);
+    add_colour_bar(renderer_, removed_colours_, "removed at scan", "%.0f",
+                   std::min(6, std::max(2, last_)), 0.9, c.options);
     add_title(renderer_, c.options, "excavation");
     add_label(renderer_, "white: removed before the next scan", 2, font_pixels(c.options, 0.024));
     if (c.options.time_label) {

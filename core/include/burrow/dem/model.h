@@ -42,6 +42,9 @@ struct Wall {
   enum class Kind : std::uint8_t {
     plane,         ///< d = normal·x − offset
     frustum_side,  ///< conical side of the paper's container, axis along +z through `center`
+    /// a horizontal floor (the solid below z = center.z) with a vertical cylindrical hole
+    /// of `hole_radius` about `center`: a silo's outlet (notes/science.md §4 (b))
+    floor_with_hole,
   };
   Kind kind = Kind::plane;
   Vec3 normal{0, 0, 1};  ///< plane: unit normal pointing into the sand
@@ -49,9 +52,14 @@ struct Wall {
   Vec3 center{0, 0, 0};  ///< frustum: centre of the bottom disc (m)
   double bottom_radius = 0, top_radius = 0, height = 1;  ///< frustum: m; the cone continues above
   double tan_beta = 0, cos_beta = 1, sin_beta = 0;       ///< frustum: the side's tilt β
+  double hole_radius = 0;                                ///< floor_with_hole: m
 };
 
 [[nodiscard]] Wall plane_wall(const Vec3& point, const Vec3& normal_into_sand);
+/// The floor z = hole_center.z (solid below) pierced by a vertical hole of `hole_radius`
+/// about hole_center: distances are exact — to the floor, to the hole's rim edge over the
+/// hole, to the hole's wall inside it.
+[[nodiscard]] Wall floor_with_hole_wall(const Vec3& hole_center, double hole_radius);
 [[nodiscard]] Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius,
                                      double top_radius, double height);
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "burrow/analysis/angle_of_repose.h"
+#include "burrow/dem/model.h"
 #include "burrow/model/project.h"
 #include "burrow/params/parameters.h"
 #include "burrow/progress.h"
@@ -25,6 +26,9 @@ struct PileOptions {
   /// Radius of the column the grains fall from, in grain diameters.
   double column_radius_diameters = 4;
   bool cohesion = false;  ///< moisture bonds (bonds.*) on; the SI's piles are dry
+  /// > 0: pour into a vertical cylinder of this radius (a silo; the column is no wider)
+  /// instead of onto an open plate.
+  double container_radius_mm = 0;
   /// Global damping (1/s) while the grains fall (run_pile); 0 keeps dem.global_damping.
   double fall_damping = 30;
   std::int64_t max_steps = 600'000;
@@ -43,6 +47,12 @@ struct PileResult {
   double time_step = 0;  ///< s
   double seconds = 0;
 };
+
+/// The paper's laws for grains without a scan (dem.*, and bonds.* when `cohesion`, with
+/// the 70 µm reference voxel for the bond stiffness), the Verlet skin and the time step,
+/// set on `model` (whose bodies must be added).
+void apply_free_grain_laws(DemModel& model, const Parameters& parameters, bool cohesion,
+                           double grain_diameter);
 
 /// Builds the column (ellipsoids on a jittered lattice, lying flat with random headings,
 /// at rest), pours it onto the plate at z = 0 — with `fall_damping` for the fall, then the
