@@ -1,6 +1,5 @@
 foreach(case_name version help demo_and_info info_truncated info_foreign params volume_tifffile synth_tiny
-       segment_bad_input crosscheck_skimage real_removals verify_and_bench
-       demo_tiny_render)
+       segment_bad_input crosscheck_skimage real_removals verify_and_bench)
   add_test(NAME cli_${case_name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> ${case_name}
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})
@@ -11,6 +10,12 @@ endforeach()
 set_tests_properties(cli_synth_tiny PROPERTIES TIMEOUT 1800)
 # scikit-image needs about 3.5 GB and 30 s for the tiny scan.
 set_tests_properties(cli_crosscheck_skimage PROPERTIES TIMEOUT 900 RESOURCE_LOCK memory)
-# The tiny demo runs the whole pipeline (~1.5 min in release) and renders every movie kind.
-set_tests_properties(cli_demo_tiny_render PROPERTIES TIMEOUT 1800 ENVIRONMENT
-                     "BASELINE=${CMAKE_SOURCE_DIR}/tests/data/baseline/orbit-tiny.png")
+# The tiny demo runs the whole pipeline (~2 min in release) and renders every movie kind:
+# only where the CLI can render (builds with the UI).
+if(TARGET burrow_scene)
+  add_test(NAME cli_demo_tiny_render
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> demo_tiny_render
+            ${CMAKE_CURRENT_BINARY_DIR}/work/demo_tiny_render)
+  set_tests_properties(cli_demo_tiny_render PROPERTIES LABELS cli TIMEOUT 1800 ENVIRONMENT
+                       "BASELINE=${CMAKE_SOURCE_DIR}/tests/data/baseline/orbit-tiny.png")
+endif()

@@ -22,7 +22,10 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    for sub in "" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces render repose; do
+    subs=("" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces repose silo)
+    # render comes with the VTK scene (builds with the UI).
+    "$cli" --help | grep -qE '^ +render' && subs+=(render)
+    for sub in "${subs[@]}"; do
       "$cli" $sub --help >/dev/null || fail "--help of '$sub'"
     done
     expect_error 1 'subcommand is required|A subcommand' "$cli" --quiet
