@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -153,8 +154,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(20, 100000));
   cmd->add_option("--max-steps", o->max_steps,
-                  "simulation steps per frame at most (default: 3000 tiny, 300 demo; 0 runs "
-                  "every frame to equilibrium)");
+                  "simulation steps per frame at most (default: 3000 tiny, 300 demo, or the "
+                  "--params file's; 0 runs every frame to equilibrium)");
   cmd->add_option("--threads", o->threads, "simulation threads (0: every core)")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "movie size WxH")->capture_default_str();
@@ -168,12 +169,15 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         if (ec) {
           throw FileError("cannot create output directory '" + dir.string() + "': " + ec.message());
         }
-        Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
+        const Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
+        // The step budget applies to the demo's simulation only: the project keeps the
+        // parameters without it, so `burrow-cli simulate` on it runs to equilibrium.
         const std::int64_t budget = o->max_steps >= 0
                                         ? o->max_steps
                                         : (o->params.empty() ? default_step_budget(o->preset) : 0);
+        Parameters simulation_parameters = parameters;
         if (budget > 0) {
-          parameters.dem.max_steps_per_frame = budget;
+          simulation_parameters.dem.max_steps_per_frame = budget;
         }
         int width = 0, height = 0;
         char x = 0;
@@ -184,8 +188,16 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           return write_starter(*o, parameters, dir, global);
         }
 #ifdef BURROW_HAS_SCENE
+        // What the movies need is checked now, not after the pipeline: the size, the
+        // encoder and a display (started here and kept for the run).
+        std::unique_ptr<scene::VirtualDisplay> display;
         if (!o->no_movies) {
-          scene::check_movie_encoder(scene::MovieFormat::mp4);  // refuse now, not at the end
+          scene::RenderOptions sized;
+          sized.width = width;
+          sized.height = height;
+          scene::check_render_options(sized);
+          scene::check_movie_encoder(scene::MovieFormat::mp4);
+          display = scene::VirtualDisplay::ensure(width, height);
         }
 #endif
         TerminalProgress sink(global.verbosity(), CancelToken{});
@@ -249,18 +261,22 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         t = {};
         dem::SimulateOptions simulate;
         simulate.threads = o->threads;
-        dem::SimulateResult simulated =
-            dem::run_simulate_stage(project, parameters, simulate, progress.sub_range(0.5, 0.8));
+        dem::SimulateResult simulated = dem::run_simulate_stage(
+            project, simulation_parameters, simulate, progress.sub_range(0.5, 0.8));
         report.simulated = simulated.report;
         report.kinetic_energy_threshold = simulated.kinetic_energy_threshold;
-        report.max_steps_per_frame = budget;
+        report.max_steps_per_frame =
+            simulation_parameters.dem.max_steps_per_frame < Parameters{}.dem.max_steps_per_frame
+                ? simulation_parameters.dem.max_steps_per_frame
+                : 0;
         std::size_t converged = 0;
         for (const auto& f : simulated.report) {
           converged += f.converged ? 1 : 0;
         }
         const std::size_t simulated_frames = simulated.report.size();
         const std::int64_t total_steps = simulated.total_steps;
-        dem::apply_simulate_result(project, std::move(simulated), parameters);
+        dem::apply_simulate_result(project, std::move(simulated), simulation_parameters);
+        project.parameters.dem.max_steps_per_frame = parameters.dem.max_steps_per_frame;
         record("simulate", t,
                format("%zu frames, %lld steps, %zu at equilibrium", simulated_frames,
                       static_cast<long long>(total_steps), converged));
@@ -303,7 +319,6 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           t = {};
           fs::create_directories(dir / "movies");
           fs::create_directories(dir / "figures");
-          const auto display = scene::VirtualDisplay::ensure(width, height);
           const std::vector<scene::MovieKind> kinds{
               scene::MovieKind::timeline, scene::MovieKind::cross_sections,
               scene::MovieKind::surface, scene::MovieKind::flythrough, scene::MovieKind::orbit};
@@ -312,7 +327,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           const Progress movies = progress.sub_range(0.85, 1.0);
           for (std::size_t k = 0; k < kinds.size(); ++k) {
             const std::string name(scene::movie_kind_name(kinds[k]));
-            DemoMedia media{name, "movies/" + name + ".mp4", "figures/" + name + ".png", ""};
+            DemoMedia media{name, "movies/" + name + ".mp4", "", ""};
             scene::RenderOptions render;
             render.width = width;
             render.height = height;
@@ -321,7 +336,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
                 movies.sub_range(double(k) / kinds.size(), double(k + 1) / kinds.size());
             try {
               const auto still = scene::render_still(project, meshes, kinds[k], render, 0.6);
-              io::write_png(dir / media.still, width, height, 3, still);
+              io::write_png(dir / "figures" / (name + ".png"), width, height, 3, still);
+              media.still = "figures/" + name + ".png";
               scene::MovieWriter writer(dir / media.movie, scene::MovieFormat::mp4, width, height,
                                         render.fps);
               const scene::MovieReport r = scene::render_movie(
@@ -336,7 +352,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             }
             report.media.push_back(std::move(media));
           }
-          {
+          try {
             DemoMedia media{"repose", "movies/repose.mp4", "figures/repose.png", ""};
             scene::RenderOptions render;
             render.width = width;
@@ -354,6 +370,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             media.note =
                 format("%zu frames, %.1f frames/s (pile.burrow)", r.frames, r.frames_per_second);
             report.media.push_back(std::move(media));
+          } catch (const ParameterError& e) {
+            report.media.push_back({"repose", "", "", e.what()});
           }
           record("render", t, format("%zu movies", kinds.size() + 1));
         }

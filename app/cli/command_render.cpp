@@ -142,7 +142,7 @@ Command add_render_command(CLI::App& app, const GlobalOptions& global) {
             Progress progress = sink.progress();
             const Project project = io::load_project(o->project, progress.sub_range(0, 0.05));
             // Checks the options and the data before a display or an encoder is started.
-            const std::size_t frames = scene::movie_frame_count(project, kind, o->render);
+            (void)scene::movie_frame_count(project, kind, o->render);
             const auto display = scene::VirtualDisplay::ensure(o->render.width, o->render.height);
             nlohmann::json j{{"kind", std::string(scene::movie_kind_name(kind))},
                              {"out", o->out},
@@ -169,7 +169,6 @@ Command add_render_command(CLI::App& app, const GlobalOptions& global) {
               j["fps"] = o->render.fps;
               j["seconds"] = report.seconds;
               j["frames_per_second"] = report.frames_per_second;
-              (void)frames;
             }
             if (o->json) {
               std::cout << j.dump(1) << "\n";

@@ -147,7 +147,8 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
          "centroids' convex hull and a line fitted to each flank give "
       << number(r.repose.mean_angle_rad * degrees, "%.1f") << "° ± "
       << number(r.repose.std_angle_rad * degrees, "%.1f") << "° over " << r.repose.flanks
-      << " flanks. Ants dig at about this angle (the digging angles above).</p>\n";
+      << " flanks. The paper finds that ants dig at about the angle of repose: compare the "
+         "digging angles above.</p>\n";
   }
   h << "<h2>Movies</h2>\n";
   for (const DemoMedia& m : r.media) {

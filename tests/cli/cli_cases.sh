@@ -99,6 +99,10 @@ for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels",
     assert word in html, word
 with h5py.File("d/demo.burrow") as f:
     assert len(f["simulation/frames"]) == 5 and len(f["tunnels"]) >= 1
+    # The budget was the demo's: the project keeps the default, so simulate can finish.
+    toml = f["parameters"].attrs["toml"]
+    toml = toml.decode() if isinstance(toml, bytes) else toml
+    assert "max_steps_per_frame = 2000000" in toml, toml
 PY
     # PNG frames of each kind: the size asked for, and consecutive frames differ where the
     # content moves (the camera turns, flies, or the scan changes).

@@ -148,7 +148,8 @@ PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress
   // rest to rest with the paper's damping (the benchmark settles its packings the same
   // way). Faster falls (10/s) splash the grains into a flat heap.
   std::int64_t steps = 0;
-  if (o.fall_damping > 0 && o.fall_damping < model.global_damping) {
+  const bool poured = o.fall_damping > 0 && o.fall_damping < model.global_damping;
+  if (poured) {
     DemModel falling = model;
     falling.global_damping = o.fall_damping;
     const double terminal = std::abs(model.gravity[2]) / o.fall_damping;
@@ -178,7 +179,7 @@ PileResult run_pile(const Parameters& parameters, const PileOptions& o, Progress
     const double ratio = sim.statistics().unbalanced_force_ratio;
     // Not before the grains have had time to fall: at rest in the column's first steps
     // the energy is below any threshold.
-    const bool fallen = steps * model.time_step > 0.05 || o.fall_damping > 0;
+    const bool fallen = steps * model.time_step > 0.05 || poured;
     if (fallen && ke < out.kinetic_energy_threshold && ratio < p.unbalanced_force_tolerance) {
       out.converged = true;
       break;

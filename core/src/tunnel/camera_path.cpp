@@ -76,6 +76,10 @@ std::vector<CameraPose> flythrough_path(const Tunnel& tunnel, double step_m, dou
   }
   // Sample finely enough for both the camera step and a smooth transport.
   const double length = sample_by_arc_length(tunnel.knots, 2).back().arc_length;
+  if (!(length > 0)) {
+    throw ParameterError("flythrough: tunnel " + std::to_string(tunnel.id) +
+                         " has zero length (all its knots coincide); expected a curve");
+  }
   const auto fine_count = static_cast<std::size_t>(
       std::clamp(std::ceil(length / std::min(step_m, length / 200)), 2.0, 1.0e6));
   const std::vector<TunnelSample> fine = sample_by_arc_length(tunnel.knots, fine_count + 1);
@@ -106,8 +110,10 @@ std::vector<CameraPose> flythrough_path(const Tunnel& tunnel, double step_m, dou
     pose.arc_length = s;
     pose.position = lerp(positions[i], positions[i + 1], w);
     Vec3 forward = normalised(lerp(tangents[i], tangents[i + 1], w));
-    if (look_ahead_m > 0 && s + look_ahead_m <= length) {
-      const auto [j, wj] = at(s + look_ahead_m);
+    // Towards the point ahead, clamped to the tunnel's end so the view does not snap back
+    // to the tangent there; at the very end the tangent.
+    if (look_ahead_m > 0 && s < length) {
+      const auto [j, wj] = at(std::min(length, s + look_ahead_m));
       const Vec3 target = lerp(positions[j], positions[j + 1], wj);
       const Vec3 towards = sub(target, pose.position);
       if (dot(towards, towards) > 0) {

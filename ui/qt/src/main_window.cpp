@@ -457,8 +457,9 @@ void MainWindow::export_project(ExportFormat format, const QString& path) {
 }
 
 void MainWindow::export_movie(const MovieExportRequest& request) {
-  std::shared_ptr<const Project> snapshot = project_;
-  jobs_->start(
+  // A copy: edits (and their undo) stay possible while a long render runs.
+  auto snapshot = std::make_shared<const Project>(*project_);
+  const bool started = jobs_->start(
       tr("Rendering %1").arg(QFileInfo(request.path).fileName()),
       [snapshot, request](Progress progress) {
         // Off screen on this worker thread, on its own X connection: the view keeps drawing.
@@ -470,6 +471,9 @@ void MainWindow::export_movie(const MovieExportRequest& request) {
         writer.finish();
       },
       [] {});
+  if (!started) {
+    report_error(tr("Another job is running; export the movie when it has finished."));
+  }
 }
 
 void MainWindow::save_project(const QString& path) {

@@ -96,9 +96,14 @@ GrainMeshes::GrainMeshes(const Project& project, int cells_per_radius, Progress 
       const auto stride = static_cast<std::int64_t>(
           std::max(1.0, std::floor(radius_cells / std::max(2, cells_per_radius))));
       std::array<std::int64_t, 3> dims{};
+      // Rounded up, the last coarse sample clamped onto the last fine one, so that the
+      // margin of the avatar's grid is never cut off.
       for (int i = 0; i < 3; ++i) {
-        dims[i] = (v.grid_dims[i] - 1) / stride + 1;
+        dims[i] = (v.grid_dims[i] - 1 + stride - 1) / stride + 1;
       }
+      const auto fine = [&](std::int64_t coarse, int axis) {
+        return std::min(coarse * stride, v.grid_dims[axis] - 1);
+      };
       vtkNew<vtkImageData> grid;
       grid->SetDimensions(static_cast<int>(dims[0]), static_cast<int>(dims[1]),
                           static_cast<int>(dims[2]));
@@ -112,7 +117,7 @@ GrainMeshes::GrainMeshes(const Project& project, int cells_per_radius, Progress 
         for (std::int64_t y = 0; y < dims[1]; ++y) {
           for (std::int64_t x = 0; x < dims[0]; ++x) {
             *out++ = v.phi[static_cast<std::size_t>(
-                (z * stride * v.grid_dims[1] + y * stride) * v.grid_dims[0] + x * stride)];
+                (fine(z, 2) * v.grid_dims[1] + fine(y, 1)) * v.grid_dims[0] + fine(x, 0))];
           }
         }
       }

@@ -66,7 +66,7 @@ class CrossSectionScene final : public MovieScene {
  public:
   CrossSectionScene(const MovieContext& c, const Tunnel& tunnel, std::vector<TunnelSample> path,
                     std::size_t frames)
-      : c_(c), tunnel_(tunnel), path_(std::move(path)), frames_(frames) {
+      : c_(c), path_(std::move(path)), frames_(frames) {
     const GrainTable& g = c.project.grains;
     grain_radius_ = median(g.equivalent_radius);
     for (std::size_t r = 0; r < g.size(); ++r) {
@@ -329,7 +329,6 @@ class CrossSectionScene final : public MovieScene {
   }
 
   const MovieContext c_;
-  const Tunnel& tunnel_;
   std::vector<TunnelSample> path_;
   std::vector<Vec3> up_;
   std::size_t frames_;

@@ -129,7 +129,7 @@ class ReposeScene final : public MovieScene {
     vtkNew<vtkCellArray> fl;
     std::string text;
     for (int side = 0; side < 2; ++side) {
-      if (!std::isfinite(s.angle_rad[side])) {
+      if (!std::isfinite(s.angle_rad[side]) || s.slope[side] == 0) {
         continue;
       }
       // The fitted line over the flank's height band.

@@ -83,7 +83,6 @@ class SurfaceScene final : public MovieScene {
     std::sort(all.begin(), all.end());
     const double high = all.empty() ? 1.0 : std::max(1e-12, double(all[all.size() * 98 / 100]));
     forces_ = make_colour_map(c.options.colour_map, 0, high);
-    forces_->SetBelowRangeColor(0.3, 0.3, 0.3, 1);
     force_actor_ = mesh_actor(vtkNew<vtkPolyData>(), forces_, 0, high);
     right_->AddActor(force_actor_);
     add_colour_bar(right_, forces_, "N", "%.1e", 5, 0.86, c.options);

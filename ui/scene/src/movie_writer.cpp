@@ -67,7 +67,8 @@ std::optional<std::string> capture_output(std::vector<std::string> args) {
   }
   close(fds[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) == -1 && errno == EINTR) {
+  }
   return out;
 }
 
@@ -178,6 +179,11 @@ void check_movie_encoder(MovieFormat format) {
 
 MovieWriter::MovieWriter(fs::path out, MovieFormat format, int width, int height, double fps)
     : out_(std::move(out)), format_(format), width_(width), height_(height) {
+  // "frames/" names the folder "frames", not a nameless entry inside it.
+  out_ = out_.lexically_normal();
+  if (!out_.has_filename() && out_.has_parent_path()) {
+    out_ = out_.parent_path();
+  }
   if (width < 16 || height < 16 || width % 2 != 0 || height % 2 != 0 || width > 8192 ||
       height > 8192) {
     throw ParameterError("movie size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -261,6 +267,8 @@ MovieWriter::MovieWriter(fs::path out, MovieFormat format, int width, int height
   if (spawned != 0) {
     close(fds[1]);
     encoder_ = -1;
+    std::error_code ignored;
+    fs::remove(log_, ignored);
     throw Error("cannot start ffmpeg for '" + out_.string() + "': " + std::strerror(spawned));
   }
   pipe_ = fds[1];
@@ -279,7 +287,8 @@ void MovieWriter::abandon() noexcept {
   }
   if (encoder_ > 0) {
     kill(encoder_, SIGTERM);
-    waitpid(encoder_, nullptr, 0);
+    while (waitpid(encoder_, nullptr, 0) == -1 && errno == EINTR) {
+    }
     encoder_ = -1;
   }
   std::error_code ec;
@@ -351,6 +360,10 @@ void MovieWriter::finish() {
     }
     if (!ec) {
       fs::rename(temporary_, out_, ec);
+      if (ec && had_old) {
+        std::error_code restored;
+        fs::rename(old, out_, restored);  // the earlier frames stay where they were
+      }
     }
     if (ec) {
       throw FileError("cannot move the frames into '" + out_.string() + "': " + ec.message());
@@ -362,8 +375,13 @@ void MovieWriter::finish() {
   close(pipe_);
   pipe_ = -1;
   int status = 0;
-  waitpid(encoder_, &status, 0);
+  pid_t waited = 0;
+  while ((waited = waitpid(encoder_, &status, 0)) == -1 && errno == EINTR) {
+  }
   encoder_ = -1;
+  if (waited == -1) {
+    status = -1;  // unknown: not a success
+  }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const std::string log = tail_of(log_, 6);
     abandon();

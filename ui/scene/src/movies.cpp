@@ -127,6 +127,10 @@ MovieReport render_movie(const Project& project, const GrainMeshes& meshes, Movi
 
 std::vector<std::uint8_t> render_still(const Project& project, MovieKind kind,
                                        const RenderOptions& options, double at, Progress progress) {
+  if (!(at >= 0 && at <= 1)) {
+    throw ParameterError("still at " + std::to_string(at) +
+                         "; expected a fraction of the movie in [0, 1]");
+  }
   (void)recipe_for(project, kind, options);
   const GrainMeshes meshes(project, options.mesh_cells_per_radius, progress.sub_range(0, 0.8));
   auto rgb = render_still(project, meshes, kind, options, at);

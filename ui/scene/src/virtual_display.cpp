@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <string>
@@ -94,7 +95,11 @@ std::unique_ptr<VirtualDisplay> VirtualDisplay::ensure(int width, int height) {
                           deadline - std::chrono::steady_clock::now())
                           .count();
     pollfd p{pipe_fds[0], POLLIN, 0};
-    if (left <= 0 || poll(&p, 1, static_cast<int>(left)) <= 0) {
+    const int ready = left > 0 ? poll(&p, 1, static_cast<int>(left)) : 0;
+    if (ready < 0 && errno == EINTR) {
+      continue;
+    }
+    if (ready <= 0) {
       break;
     }
     std::array<char, 32> buffer{};
@@ -106,8 +111,15 @@ std::unique_ptr<VirtualDisplay> VirtualDisplay::ensure(int width, int height) {
   }
   close(pipe_fds[0]);
   if (number.find('\n') == std::string::npos) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      throw Error("Xvfb exited at start (status " +
+                  std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                  "); run `Xvfb -displayfd 1` to see why, or set DISPLAY");
+    }
     kill(pid, SIGTERM);
-    waitpid(pid, nullptr, 0);
+    while (waitpid(pid, nullptr, 0) == -1 && errno == EINTR) {
+    }
     throw Error("Xvfb did not start within 20 s (no display number on -displayfd)");
   }
   number.erase(number.find('\n'));
@@ -119,7 +131,8 @@ std::unique_ptr<VirtualDisplay> VirtualDisplay::ensure(int width, int height) {
 VirtualDisplay::~VirtualDisplay() {
   unsetenv("DISPLAY");
   kill(pid_, SIGTERM);
-  waitpid(pid_, nullptr, 0);
+  while (waitpid(pid_, nullptr, 0) == -1 && errno == EINTR) {
+  }
 }
 
 }  // namespace burrow::scene
