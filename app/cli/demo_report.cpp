@@ -127,7 +127,18 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
       << number(p.parameters.tunnel.surface_distance_mm, "%.1f")
       << " mm of an excavated grain; the depth-matched ratio compares them with far grains "
          "at the same height (the paper finds surface grains lightly loaded: arches shield "
-         "the tunnel).</p>\n<table><tr><th>frame</th><th>excavated</th><th>surface grains"
+         "the tunnel).</p>\n";
+    bool all_at_rest = !r.simulated.empty();
+    for (const auto& f : r.simulated) {
+      all_at_rest = all_at_rest && f.converged;
+    }
+    if (!all_at_rest) {
+      h << "<p class=\"note\">Frames that are not at equilibrium still carry the loads of "
+           "grains in motion: their ratios are not the settled ones and say nothing yet "
+           "about arching. Run <code>burrow-cli simulate --project demo.burrow</code>, then "
+           "<code>burrow-cli forces --project demo.burrow</code>.</p>\n";
+    }
+    h << "<table><tr><th>frame</th><th>excavated</th><th>surface grains"
          "</th><th>surface load (mN)</th><th>far load (mN)</th><th>surface / far</th>"
          "<th>depth-matched ratio</th></tr>\n";
     for (const auto& f : r.forces) {
