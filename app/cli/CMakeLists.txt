@@ -4,6 +4,7 @@ add_executable(burrow-cli
   command_basic.cpp
   command_demo.cpp
   demo_report.cpp
+  size_option.cpp
   command_volume.cpp
   command_synth.cpp
   command_evaluate.cpp

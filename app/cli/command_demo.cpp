@@ -31,6 +31,7 @@
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
 #include "demo_report.h"
+#include "size_option.h"
 #ifdef BURROW_HAS_SCENE
 #include "burrow/io/png.h"
 #include "burrow/scene/movie_writer.h"
@@ -179,11 +180,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         if (budget > 0) {
           simulation_parameters.dem.max_steps_per_frame = budget;
         }
-        int width = 0, height = 0;
-        char x = 0;
-        if (std::sscanf(o->size.c_str(), "%d%c%d", &width, &x, &height) != 3 || x != 'x') {
-          throw ParameterError("demo: --size '" + o->size + "'; expected WxH, e.g. 960x540");
-        }
+        const auto [width, height] = parse_size(o->size);
         if (o->preset == "starter") {
           return write_starter(*o, parameters, dir, global);
         }
