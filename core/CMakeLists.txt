@@ -40,6 +40,7 @@ add_library(burrow_core SHARED
   src/tunnel/tunnels.cpp
   src/tunnel/straight_segments.cpp
   src/tunnel/camera_path.cpp
+  src/tunnel/knot_edit.cpp
   src/tunnel/statistics.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp

@@ -10,6 +10,7 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/removal_import.h"
 #include "burrow/params/parameters_io.h"
+#include "burrow/tunnel/knot_edit.h"
 #include "burrow/tunnel/statistics.h"
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
@@ -181,6 +182,7 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
     int tunnel = 0;
     std::vector<double> move, insert;
     int remove = -1;
+    bool lock = false, unlock = false;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -189,54 +191,50 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--move", o->move, "K X Y Z: move knot K (from 0) to X Y Z (mm)")->expected(4);
   cmd->add_option("--insert", o->insert, "K X Y Z: insert a knot before knot K")->expected(4);
   cmd->add_option("--delete", o->remove, "K: delete knot K (at least 4 remain)");
+  cmd->add_flag("--lock", o->lock, "lock the tunnel: knot edits are refused until --unlock");
+  cmd->add_flag("--unlock", o->unlock, "unlock the tunnel");
   cmd->add_flag("--json", o->json, "print the re-derived tunnel as JSON");
-  return {cmd, [o, &global] {
-            const int edits =
-                (o->move.empty() ? 0 : 1) + (o->insert.empty() ? 0 : 1) + (o->remove >= 0 ? 1 : 0);
-            if (edits != 1)
-              throw ParameterError("knots: give one of --move, --insert, --delete");
-            Project p = io::load_project(o->project);
-            auto it = std::find_if(p.tunnels.begin(), p.tunnels.end(),
-                                   [&](const Tunnel& t) { return t.id == o->tunnel; });
-            if (it == p.tunnels.end())
-              throw ParameterError("knots: '" + o->project + "' has no tunnel " +
-                                   std::to_string(o->tunnel) + " (burrow-cli tunnels lists them)");
-            Tunnel& t = *it;
-            if (t.locked)
-              throw ParameterError("knots: tunnel " + std::to_string(t.id) + " is locked");
-            const auto& edit = o->move.empty() ? o->insert : o->move;
-            const auto n = static_cast<long>(t.knots.size());
-            const long k = static_cast<long>(o->remove >= 0 ? o->remove : std::lround(edit[0]));
-            const long limit = o->insert.empty() ? n - 1 : n;
-            if (k < 0 || k > limit || (!edit.empty() && edit[0] != std::floor(edit[0])))
-              throw ParameterError("knots: knot " + std::to_string(k) + " of tunnel " +
-                                   std::to_string(t.id) + "; expected 0.." + std::to_string(limit));
-            for (std::size_t i = 1; i < edit.size(); ++i)
-              if (!std::isfinite(edit[i]))
-                throw ParameterError("knots: coordinates must be finite (mm)");
-            const Vec3 at =
-                edit.empty() ? Vec3{} : Vec3{edit[1] * 1e-3, edit[2] * 1e-3, edit[3] * 1e-3};
-            if (!o->move.empty())
-              t.knots[static_cast<std::size_t>(k)] = at;
-            else if (!o->insert.empty())
-              t.knots.insert(t.knots.begin() + k, at);
-            else if (n <= 4)
-              throw ParameterError("knots: tunnel " + std::to_string(t.id) +
-                                   " has 4 knots, the fewest a cubic spline needs");
-            else
-              t.knots.erase(t.knots.begin() + k);
-            tunnel::derive_tunnel(t, p.grains, p.excavation, p.parameters.tunnel);
-            io::save_project(p, o->project);
-            if (o->json) {
-              Project one;
-              one.tunnels = {t};
-              std::cout << tunnels_json(one).dump(1) << "\n";
-            } else if (global.verbosity() != Verbosity::quiet) {
-              std::cout << "tunnel " << t.id << ": " << t.knots.size() << " knots, "
-                        << t.samples.back().arc_length * 1e3 << " mm\n";
-            }
-            return 0;
-          }};
+  return {
+      cmd, [o, &global] {
+        const int edits = (o->move.empty() ? 0 : 1) + (o->insert.empty() ? 0 : 1) +
+                          (o->remove >= 0 ? 1 : 0) + (o->lock ? 1 : 0) + (o->unlock ? 1 : 0);
+        if (edits != 1)
+          throw ParameterError("knots: give one of --move, --insert, --delete, --lock, --unlock");
+        Project p = io::load_project(o->project);
+        auto it = std::find_if(p.tunnels.begin(), p.tunnels.end(),
+                               [&](const Tunnel& t) { return t.id == o->tunnel; });
+        if (it == p.tunnels.end())
+          throw ParameterError("knots: '" + o->project + "' has no tunnel " +
+                               std::to_string(o->tunnel) + " (burrow-cli tunnels lists them)");
+        Tunnel& t = *it;
+        const auto& values = o->move.empty() ? o->insert : o->move;
+        tunnel::KnotEdit edit;
+        if (o->lock || o->unlock) {
+          edit.kind = o->lock ? tunnel::KnotEdit::Kind::lock : tunnel::KnotEdit::Kind::unlock;
+        } else {
+          edit.kind = !o->move.empty()     ? tunnel::KnotEdit::Kind::move
+                      : !o->insert.empty() ? tunnel::KnotEdit::Kind::insert
+                                           : tunnel::KnotEdit::Kind::remove;
+          const double k = o->remove >= 0 ? o->remove : values[0];
+          if (k < 0 || k != std::floor(k))
+            throw ParameterError("knots: knot " + std::to_string(k) +
+                                 " is not a knot index (0, 1, 2, ...)");
+          edit.knot = static_cast<std::size_t>(k);
+          if (!values.empty())
+            edit.position = {values[1] * 1e-3, values[2] * 1e-3, values[3] * 1e-3};
+        }
+        tunnel::apply_knot_edit(t, edit, p.grains, p.excavation, p.parameters.tunnel);
+        io::save_project(p, o->project);
+        if (o->json) {
+          Project one;
+          one.tunnels = {t};
+          std::cout << tunnels_json(one).dump(1) << "\n";
+        } else if (global.verbosity() != Verbosity::quiet) {
+          std::cout << "tunnel " << t.id << ": " << t.knots.size() << " knots, "
+                    << t.samples.back().arc_length * 1e3 << " mm\n";
+        }
+        return 0;
+      }};
 }
 
 }  // namespace burrow::cli

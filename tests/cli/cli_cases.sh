@@ -490,6 +490,10 @@ info = json.load(open("exp1b.json"))
 assert info["tunnels"] == len(d["tunnels"]) and "tunnels" in info["stages"], info
 PY
     expect_error 1 "has no tunnel 99" "$cli" knots --project exp1.burrow --tunnel 99 --delete 0 -q
+    "$cli" knots --project exp1.burrow --tunnel 1 --lock -q || fail "knots --lock"
+    expect_error 1 "tunnel 1 is locked" "$cli" knots --project exp1.burrow --tunnel 1 --move 2 40 40 80 -q
+    "$cli" knots --project exp1.burrow --tunnel 1 --unlock -q || fail "knots --unlock"
+    expect_error 1 "expected 0.." "$cli" knots --project exp1.burrow --tunnel 1 --delete 400 -q
     "$cli" export --project exp1.burrow --tunnels-csv tunnel-tables --knots-json knots.json --tunnels-vtp tunnels.vtp -q || fail "export tunnels"
     # SciPy rebuilds the splines from the knots and the sections from the removed centroids.
     /usr/bin/python3 "$(dirname "$0")/../crosscheck/scipy_tunnels.py" "$data" 0.14 knots.json tunnel-tables 2.3 || fail "SciPy cross-check"

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "burrow/error.h"
+#include "burrow/tunnel/knot_edit.h"
 #include "burrow/tunnel/ks_test.h"
 #include "burrow/tunnel/spline.h"
 
@@ -371,6 +372,75 @@ TEST(TunnelDetection, AKnotEditReDerivesTheTunnel) {
   derive_tunnel(edited, d.grains, d.excavation, p);
   EXPECT_NE(edited.samples[20].position, tunnels[0].samples[20].position);
   EXPECT_EQ(edited.samples.size(), 300u);
+}
+
+TEST(KnotEdit, InsertThenDeleteRestoresTheTunnelExactlyAndRefusalsChangeNothing) {
+  const Dig d = two_tunnels();
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
+  ASSERT_FALSE(tunnels.empty());
+  const Tunnel original = tunnels[0];
+  Tunnel t = original;
+  const Vec3 on_curve = t.samples[120].position;
+  const double at = nearest_parameter(t.knots, on_curve);
+  const std::size_t index = knot_insertion_index(t.knots.size(), at);
+  apply_knot_edit(t, {KnotEdit::Kind::insert, index, on_curve}, d.grains, d.excavation, p);
+  EXPECT_EQ(t.knots.size(), original.knots.size() + 1);
+  EXPECT_EQ(t.knots[index], on_curve);
+  apply_knot_edit(t, {KnotEdit::Kind::remove, index, {}}, d.grains, d.excavation, p);
+  EXPECT_EQ(t, original);
+
+  apply_knot_edit(t, {KnotEdit::Kind::move, 1, {0.01, 0.01, 0.02}}, d.grains, d.excavation, p);
+  EXPECT_EQ(t.knots[1], (Vec3{0.01, 0.01, 0.02}));
+  EXPECT_NE(t.samples, original.samples);
+
+  Tunnel before = t;
+  EXPECT_THROW(apply_knot_edit(t, {KnotEdit::Kind::move, t.knots.size(), {0, 0, 0}}, d.grains,
+                               d.excavation, p),
+               ParameterError);
+  EXPECT_THROW(apply_knot_edit(t, {KnotEdit::Kind::move, 0, {0, std::nan(""), 0}}, d.grains,
+                               d.excavation, p),
+               ParameterError);
+  apply_knot_edit(t, {KnotEdit::Kind::lock, 0, {}}, d.grains, d.excavation, p);
+  before.locked = true;
+  EXPECT_EQ(t, before);
+  EXPECT_THROW(apply_knot_edit(t, {KnotEdit::Kind::remove, 0, {}}, d.grains, d.excavation, p),
+               ParameterError);
+  EXPECT_EQ(t, before);
+  apply_knot_edit(t, {KnotEdit::Kind::unlock, 0, {}}, d.grains, d.excavation, p);
+  while (t.knots.size() > 4) {
+    apply_knot_edit(t, {KnotEdit::Kind::remove, 0, {}}, d.grains, d.excavation, p);
+  }
+  const Tunnel four = t;
+  EXPECT_THROW(apply_knot_edit(t, {KnotEdit::Kind::remove, 0, {}}, d.grains, d.excavation, p),
+               ParameterError);
+  EXPECT_EQ(t, four);
+}
+
+TEST(KnotEdit, NearestParameterFindsTheCurvePointAndInsertionFollowsTheSpan) {
+  const std::vector<Vec3> knots{{0, 0, 0}, {1, 0, 0}, {2, 1, 0}, {3, 1, 1},
+                                {4, 0, 1}, {5, 0, 0}, {6, 1, 0}};
+  for (const double t : {0.0, 0.13, 0.5, 0.77, 1.0}) {
+    EXPECT_NEAR(nearest_parameter(knots, evaluate_spline(knots, t).position), t, 1e-7) << t;
+  }
+  // A point off the curve: the foot of the perpendicular, where the tangent is normal to
+  // the offset.
+  const CurvePoint c = evaluate_spline(knots, 0.4);
+  const Vec3 off{c.position[0] - 0.05 * c.derivative[1], c.position[1] + 0.05 * c.derivative[0],
+                 c.position[2]};
+  const double t = nearest_parameter(knots, off);
+  const CurvePoint foot = evaluate_spline(knots, t);
+  const double along = (off[0] - foot.position[0]) * foot.derivative[0] +
+                       (off[1] - foot.position[1]) * foot.derivative[1] +
+                       (off[2] - foot.position[2]) * foot.derivative[2];
+  EXPECT_NEAR(along, 0, 1e-6);
+  EXPECT_NEAR(t, 0.4, 0.02);
+  // 7 knots: 4 spans, span j is weighted most by knots j+1 and j+2.
+  EXPECT_EQ(knot_insertion_index(7, 0.1), 2u);
+  EXPECT_EQ(knot_insertion_index(7, 0.6), 4u);
+  EXPECT_EQ(knot_insertion_index(7, 1.0), 5u);
+  EXPECT_EQ(knot_insertion_index(4, 0.5), 2u);
 }
 
 }  // namespace

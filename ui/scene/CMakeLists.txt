@@ -7,6 +7,7 @@ add_library(burrow_scene SHARED
   src/movie_writer.cpp
   src/colour_map.cpp
   src/grain_meshes.cpp
+  src/explorer_scene.cpp
   src/movie_helpers.cpp
   src/movies.cpp
   src/movie_orbit.cpp

@@ -12,6 +12,7 @@
 #include <vtkPolyDataNormals.h>
 #include <vtkSphereSource.h>
 #include <vtkTriangleFilter.h>
+#include <vtkUnsignedIntArray.h>
 
 #include <algorithm>
 #include <array>
@@ -186,6 +187,9 @@ vtkSmartPointer<vtkPolyData> GrainMeshes::assemble(const GrainPoses& poses,
   nxyz->SetNumberOfTuples(static_cast<vtkIdType>(vertices));
   values->SetName("value");
   values->SetNumberOfTuples(static_cast<vtkIdType>(triangles));
+  vtkNew<vtkUnsignedIntArray> rows;  // for picking: which grain a triangle belongs to
+  rows->SetName("grain_row");
+  rows->SetNumberOfValues(static_cast<vtkIdType>(triangles));
   vtkNew<vtkIdTypeArray> offsets, connectivity;
   offsets->SetNumberOfValues(static_cast<vtkIdType>(triangles + 1));
   connectivity->SetNumberOfValues(static_cast<vtkIdType>(3 * triangles));
@@ -218,6 +222,7 @@ vtkSmartPointer<vtkPolyData> GrainMeshes::assemble(const GrainPoses& poses,
         conn[3 * t_out + k] = static_cast<vtkIdType>(v0 + triangles_[3 * tri + k]);
       }
       values->SetValue(static_cast<vtkIdType>(t_out), v);
+      rows->SetValue(static_cast<vtkIdType>(t_out), static_cast<unsigned>(g));
     }
   }
   off[triangles] = static_cast<vtkIdType>(3 * triangles);
@@ -230,6 +235,7 @@ vtkSmartPointer<vtkPolyData> GrainMeshes::assemble(const GrainPoses& poses,
   mesh->SetPolys(polys);
   mesh->GetPointData()->SetNormals(nxyz);
   mesh->GetCellData()->SetScalars(values);
+  mesh->GetCellData()->AddArray(rows);
   return mesh;
 }
 

@@ -44,7 +44,8 @@ class GrainMeshes {
 
   /// One mesh of the grains with `poses.present[row]` and `select[row]` (an empty
   /// `select` takes all), placed at their poses, with a cell array "value" holding
-  /// `value[row]` (an empty `value` gives 0) and point normals.
+  /// `value[row]` (an empty `value` gives 0), a cell array "grain_row" (for picking) and point
+  /// normals.
   [[nodiscard]] vtkSmartPointer<vtkPolyData> assemble(const GrainPoses& poses,
                                                       std::span<const std::uint8_t> select,
                                                       std::span<const float> value) const;
