@@ -41,6 +41,8 @@ add_library(burrow_core SHARED
   src/tunnel/straight_segments.cpp
   src/tunnel/camera_path.cpp
   src/tunnel/knot_edit.cpp
+  src/avatar/slice_labels.cpp
+  src/io/scan_files.cpp
   src/tunnel/statistics.cpp
   src/io/lsdem_morphology.cpp
   src/io/vdb_export.cpp

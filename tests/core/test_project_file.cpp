@@ -313,5 +313,27 @@ TEST_F(ProjectFile, QuantisedLevelSetsAreWithinAThousandthOfACell) {
   EXPECT_EQ(io::load_project(file("q.burrow")).avatars.phi, p.avatars.phi);
 }
 
+TEST(Provenance, AStageIsStaleWhenAnInputRanAfterItAndStalenessPropagates) {
+  Project p;
+  const auto stamp = [&](const std::string& stage, const std::string& when,
+                         std::vector<std::string> inputs) {
+    Provenance record = make_provenance(stage, p.parameters, std::move(inputs));
+    record.created_utc = when;
+    p.set_provenance(record);
+  };
+  stamp("segment", "2026-01-01T10:00:00Z", {"/data/scan.tif sha256:00"});
+  stamp("track", "2026-01-01T11:00:00Z", {"stage:segment"});
+  stamp("tunnels", "2026-01-01T12:00:00Z", {"stage:track"});
+  stamp("simulate", "2026-01-01T13:00:00Z", {"stage:segment", "stage:track"});
+  EXPECT_TRUE(p.stale_stages().empty());
+  // Tracking again makes the tunnels and the simulation out of date, not the segmentation.
+  stamp("track", "2026-01-01T14:00:00Z", {"stage:segment"});
+  EXPECT_EQ(p.stale_stages(), (std::vector<std::string>{"tunnels", "simulate"}));
+  // Segmenting again: everything downstream, through track, which itself is stale.
+  stamp("tunnels", "2026-01-01T15:00:00Z", {"stage:track"});
+  stamp("segment", "2026-01-01T16:00:00Z", {"/data/scan.tif sha256:00"});
+  EXPECT_EQ(p.stale_stages(), (std::vector<std::string>{"track", "tunnels", "simulate"}));
+}
+
 }  // namespace
 }  // namespace burrow

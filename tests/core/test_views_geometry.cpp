@@ -198,3 +198,88 @@ TEST(Pile, ColumnCollapsesIntoARestingPileTheSameOnAnyThreadCount) {
 
 }  // namespace
 }  // namespace burrow
+
+#include "burrow/avatar/slice_labels.h"
+#include "burrow/synth/starter_sample.h"
+
+namespace burrow {
+namespace {
+
+// The starter sample's avatars are exact spheres: a pixel centre is labelled with a grain
+// exactly when it lies inside that sphere (up to the level set's grid error), on every
+// axis, and through a registration transform.
+TEST(SliceLabels, AvatarSpheresLabelThePixelsInsideThem) {
+  const Project p = synth::make_starter_project({});
+  const Volume& v = p.scans[0].volume;
+  const double h = v.spacing[0];
+  // A frame scan seen through a small rotation and shift.
+  const double angle = 0.05;
+  const RigidTransform turned{{std::cos(angle / 2), 0.3 * std::sin(angle / 2),
+                               0.2 * std::sin(angle / 2), std::sqrt(0.87) * std::sin(angle / 2)},
+                              {2 * h, -h, 0.5 * h}};
+  for (const RigidTransform& to_reference : {RigidTransform{}, turned}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto a = static_cast<std::size_t>(axis);
+      const std::int64_t index = v.dims[a] / 2;
+      const auto geometry = avatar::slice_geometry(v, axis, index);
+      const auto labels = avatar::label_slice(p.avatars, p.grains, v, axis, index, to_reference);
+      ASSERT_EQ(labels.size(), static_cast<std::size_t>(geometry.width * geometry.height));
+      const std::size_t ua = axis == 0 ? 1 : 0, va = axis == 2 ? 1 : 2;
+      std::size_t labelled = 0, checked = 0;
+      for (std::int64_t pv = 0; pv < geometry.height; ++pv) {
+        for (std::int64_t pu = 0; pu < geometry.width; ++pu) {
+          Vec3 x{};
+          x[a] = v.origin[a] + static_cast<double>(index) * v.spacing[a];
+          x[ua] = v.origin[ua] + static_cast<double>(pu) * v.spacing[ua];
+          x[va] = v.origin[va] + static_cast<double>(pv) * v.spacing[va];
+          const Vec3 w = transform_point(to_reference, x);
+          // The sphere the pixel is deepest in, if any, by the exact distance.
+          std::int64_t inside = -1;
+          double depth = 0;
+          bool ambiguous = false;
+          for (std::size_t g = 0; g < p.avatars.size(); ++g) {
+            const Vec3& c = p.avatars.center_of_mass[g];
+            const double d =
+                std::hypot(w[0] - c[0], w[1] - c[1], w[2] - c[2]) - p.avatars.bounding_radius[g];
+            ambiguous = ambiguous || std::abs(d) < 0.5 * h;
+            if (d < depth) {
+              depth = d;
+              inside = static_cast<std::int64_t>(g);
+            }
+          }
+          const std::uint32_t label = labels[static_cast<std::size_t>(pu + geometry.width * pv)];
+          labelled += label != 0 ? 1 : 0;
+          if (ambiguous) {
+            continue;  // within half a voxel of a surface: the grid's error decides
+          }
+          ++checked;
+          ASSERT_EQ(label, static_cast<std::uint32_t>(inside + 1))
+              << "axis " << axis << " pixel " << pu << "," << pv;
+        }
+      }
+      EXPECT_GT(labelled, 100u) << axis;
+      EXPECT_GT(checked, labels.size() / 2) << axis;
+    }
+  }
+  // Absent grains are left out; a project without avatars uses the equivalent spheres.
+  const std::int64_t mid = v.dims[2] / 2;
+  const auto all = avatar::label_slice(p.avatars, p.grains, v, 2, mid);
+  std::vector<std::uint8_t> present(p.grains.size(), 1);
+  const std::uint32_t some = *std::max_element(all.begin(), all.end());
+  present[some - 1] = 0;
+  const auto without = avatar::label_slice(p.avatars, p.grains, v, 2, mid, {}, present);
+  EXPECT_EQ(std::count(without.begin(), without.end(), some), 0);
+  EXPECT_EQ(std::count(without.begin(), without.end(), 0u),
+            std::count(all.begin(), all.end(), 0u) + std::count(all.begin(), all.end(), some));
+  const auto spheres = avatar::label_slice(AvatarSet{}, p.grains, v, 2, mid);
+  std::size_t agree = 0;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    agree += spheres[k] == all[k] ? 1 : 0;
+  }
+  EXPECT_GT(agree, all.size() * 95 / 100);
+  EXPECT_THROW((void)avatar::label_slice(p.avatars, p.grains, v, 3, 0), ParameterError);
+  EXPECT_THROW((void)avatar::label_slice(p.avatars, p.grains, v, 2, v.dims[2]), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow

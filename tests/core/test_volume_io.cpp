@@ -256,3 +256,38 @@ TEST_F(VolumeIo, Hdf5DatasetIsFoundByName) {
 
 }  // namespace
 }  // namespace burrow
+
+#include "burrow/io/scan_files.h"
+
+namespace burrow {
+namespace {
+
+// A project moved with its scans: the stored path no longer exists, the file is found in
+// the project's folder tree; its voxels come back with the stored geometry.
+TEST_F(VolumeIo, AMovedScanIsFoundBesideTheProject) {
+  Volume original = random_volume(VoxelType::uint16, {9, 8, 7});
+  original.spacing = {7e-5, 7e-5, 7e-5};
+  fs::create_directories(dir_ / "experiment");
+  io::write_volume(original, dir_ / "experiment" / "scan-hr.tif");
+  Scan scan;
+  scan.name = "scan-hr.tif";
+  scan.volume = original;
+  scan.volume.voxels = {};
+  scan.volume.source_path = "/nowhere/else/scan-hr.tif";
+  const fs::path project = dir_ / "demo.burrow";
+  EXPECT_EQ(io::locate_scan_file(scan.volume, project), dir_ / "experiment" / "scan-hr.tif");
+  const Volume loaded = io::load_scan_voxels(scan, project);
+  EXPECT_EQ(loaded.dims, original.dims);
+  EXPECT_EQ(loaded.origin, original.origin);
+  EXPECT_EQ(loaded.voxels, original.voxels);
+
+  scan.volume.dims = {9, 8, 6};  // not the scan the project was made from
+  EXPECT_NE(error_of([&] { (void)io::load_scan_voxels(scan, project); }).find("9×8×7 voxels"),
+            std::string::npos);
+  scan.volume.source_path = "/nowhere/else/missing.tif";
+  const std::string missing = error_of([&] { (void)io::locate_scan_file(scan.volume, project); });
+  EXPECT_NE(missing.find("'/nowhere/else/missing.tif' not found"), std::string::npos) << missing;
+}
+
+}  // namespace
+}  // namespace burrow

@@ -299,6 +299,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     last_checkpoint = std::chrono::steady_clock::now();
   };
   std::int64_t steps_this_call = 0;
+  auto last_snapshot = std::chrono::steady_clock::now();
   progress.begin_step("simulating the excavation");
   while (run.frame_cursor < frames.size()) {
     const std::int32_t frame = frames[run.frame_cursor];
@@ -336,6 +337,14 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       std::snprintf(detail, sizeof detail, "frame %d, step %lld, KE %.3g J, unbalanced %.3g", frame,
                     static_cast<long long>(run.frame_steps), ke, ratio);
       progress.update(fraction, detail);
+      if (options.on_snapshot &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >=
+              options.snapshot_interval_s) {
+        SimulationFrame snapshot = sim.frame(frame);
+        snapshot.steps = run.frame_steps;
+        options.on_snapshot(std::move(snapshot));
+        last_snapshot = std::chrono::steady_clock::now();
+      }
       if (converged)
         break;
       const bool stop = options.stop_after_steps > 0 && steps_this_call >= options.stop_after_steps;

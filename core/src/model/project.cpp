@@ -36,4 +36,37 @@ void Project::set_provenance(Provenance p) {
   }
 }
 
+std::vector<std::string> Project::stale_stages() const {
+  // Inputs form a DAG of a handful of stages: iterate to a fixed point.
+  std::vector<char> stale(provenance.size(), 0);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t k = 0; k < provenance.size(); ++k) {
+      if (stale[k] != 0) {
+        continue;
+      }
+      for (const std::string& input : provenance[k].inputs) {
+        if (!input.starts_with("stage:")) {
+          continue;
+        }
+        const std::string input_stage = input.substr(6);
+        for (std::size_t j = 0; j < provenance.size(); ++j) {
+          if (j != k && provenance[j].stage == input_stage &&
+              (provenance[j].created_utc > provenance[k].created_utc || stale[j] != 0)) {
+            stale[k] = 1;
+            changed = true;
+          }
+        }
+      }
+    }
+  }
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < provenance.size(); ++k) {
+    if (stale[k] != 0) {
+      names.push_back(provenance[k].stage);
+    }
+  }
+  return names;
+}
+
 }  // namespace burrow

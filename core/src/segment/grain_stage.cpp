@@ -88,7 +88,10 @@ Project make_segmented_project(GrainStageResult&& stage, const Volume& scan,
   reference.volume.spacing = scan.spacing;
   reference.volume.origin = scan.origin;
   reference.volume.type = scan.type;
-  reference.volume.source_path = scan.source_path;
+  // Absolute, so the project finds its scan from wherever it is opened.
+  reference.volume.source_path = scan.source_path.empty()
+                                     ? std::string{}
+                                     : std::filesystem::absolute(scan.source_path).string();
   reference.volume.source_checksum = scan.source_checksum;
   project.scans.push_back(std::move(reference));
   project.grains = std::move(stage.segmentation.grains);

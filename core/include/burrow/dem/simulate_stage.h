@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,13 @@ struct SimulateOptions {
   /// Stop after this many steps in total (tests of resumption; 0: no limit). Throws
   /// Cancelled after writing a checkpoint, as an interrupted run would.
   std::int64_t stop_after_steps = 0;
+  /// Called on the simulating thread about every `snapshot_interval_s` of wall-clock time
+  /// with the state at that step as a SimulationFrame (poses, contacts with forces, kinetic
+  /// energy, `steps` so far in that frame): what the app's live view draws. It must only
+  /// hand the snapshot over (copy it under a short lock); it does not change the run, whose
+  /// results stay those of a run without it. Empty: no snapshots.
+  std::function<void(SimulationFrame&&)> on_snapshot;
+  double snapshot_interval_s = 0.5;
 };
 
 struct SimulatedFrame {

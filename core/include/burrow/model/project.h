@@ -59,6 +59,11 @@ struct Project {
   [[nodiscard]] const Provenance* provenance_of(const std::string& stage) const;
   /// Replaces (or adds) the provenance record of `p.stage`.
   void set_provenance(Provenance p);
+  /// The stages whose results are out of date, in the order of `provenance`: a stage is
+  /// stale when a stage it lists as an input ("stage:NAME") ran after it (its created_utc
+  /// is later) or is stale itself — e.g. tunnels found before the frames were tracked
+  /// again. Hand edits restamp the stage they edit (tunnels after a knot edit).
+  [[nodiscard]] std::vector<std::string> stale_stages() const;
 
   friend bool operator==(const Project&, const Project&) = default;
 };
