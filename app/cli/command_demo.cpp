@@ -15,6 +15,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/pile.h"
@@ -102,7 +103,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   std::int64_t grains = 0, max_steps = -1;
   int threads = 0;
-  bool no_gui = false, no_movies = false, json = false;
+  bool no_gui = false, no_movies = false, no_repose = false, json = false;
 };
 
 // The starter preset: spheres deposited in a frustum, written as a project at once (what
@@ -151,6 +152,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_flag("--no-gui", o->no_gui, "do not open the desktop app afterwards");
   cmd->add_flag("--no-movies", o->no_movies, "skip rendering the movies and stills");
+  cmd->add_flag("--no-repose", o->no_repose, "skip the angle-of-repose pile (pile.burrow)");
   cmd->add_option("--seed", o->seed, "random seed of the experiment")->capture_default_str();
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(20, 100000));
@@ -285,24 +287,27 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         record("forces", t, format("%zu frames", report.forces.size()));
 
         // 7. The angle-of-repose validation: a small pile poured in LS-DEM.
-        t = {};
-        dem::PileOptions pile_options;
-        pile_options.grains = 150;
-        pile_options.nodes = 120;
-        pile_options.seed = o->seed;
-        pile_options.threads = o->threads;
-        const dem::PileResult pile =
-            dem::run_pile(parameters, pile_options, progress.sub_range(0.8, 0.82));
-        const fs::path pile_path = dir / "pile.burrow";
-        io::save_project(pile.project, pile_path);
-        report.repose = pile.measurement;
-        report.repose_converged = pile.converged;
-        report.repose_grains = pile_options.grains;
-        record("repose", t,
-               format("%zu grains, angle of repose %.1f° ± %.1f° over %zu flanks%s",
-                      pile_options.grains, pile.measurement.mean_angle_rad * 180 / std::numbers::pi,
-                      pile.measurement.std_angle_rad * 180 / std::numbers::pi,
-                      pile.measurement.flanks, pile.converged ? "" : " (not at rest)"));
+        std::optional<dem::PileResult> pile;
+        if (!o->no_repose) {
+          t = {};
+          dem::PileOptions pile_options;
+          pile_options.grains = 150;
+          pile_options.nodes = 120;
+          pile_options.seed = o->seed;
+          pile_options.threads = o->threads;
+          pile = dem::run_pile(parameters, pile_options, progress.sub_range(0.8, 0.82));
+          const fs::path pile_path = dir / "pile.burrow";
+          io::save_project(pile->project, pile_path);
+          report.repose = pile->measurement;
+          report.repose_converged = pile->converged;
+          report.repose_grains = pile_options.grains;
+          record(
+              "repose", t,
+              format("%zu grains, angle of repose %.1f° ± %.1f° over %zu flanks%s",
+                     pile_options.grains, pile->measurement.mean_angle_rad * 180 / std::numbers::pi,
+                     pile->measurement.std_angle_rad * 180 / std::numbers::pi,
+                     pile->measurement.flanks, pile->converged ? "" : " (not at rest)"));
+        }
 
         t = {};
         const fs::path project_path = dir / "demo.burrow";
@@ -350,18 +355,21 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             report.media.push_back(std::move(media));
           }
           try {
+            if (!pile) {
+              throw ParameterError("skipped (--no-repose)");
+            }
             DemoMedia media{"repose", "movies/repose.mp4", "figures/repose.png", ""};
             scene::RenderOptions render;
             render.width = width;
             render.height = height;
             render.duration_s = 4;
             const auto still =
-                scene::render_still(pile.project, scene::MovieKind::repose, render, 0.3);
+                scene::render_still(pile->project, scene::MovieKind::repose, render, 0.3);
             io::write_png(dir / media.still, width, height, 3, still);
             scene::MovieWriter writer(dir / media.movie, scene::MovieFormat::mp4, width, height,
                                       render.fps);
             const scene::MovieReport r = scene::render_movie(
-                pile.project, scene::MovieKind::repose, render,
+                pile->project, scene::MovieKind::repose, render,
                 [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); });
             writer.finish();
             media.note =

@@ -8,3 +8,7 @@ target_link_libraries(burrow_benchmarks PRIVATE burrow_core burrow_warnings benc
                                                 benchmark::benchmark_main Eigen3::Eigen)
 add_test(NAME benchmarks_smoke COMMAND burrow_benchmarks --benchmark_list_tests)
 set_tests_properties(benchmarks_smoke PROPERTIES LABELS bench)
+
+# A paper-scale project for the app's interaction measurements (docs/performance.md).
+add_executable(burrow_tile_project tile_project.cpp)
+target_link_libraries(burrow_tile_project PRIVATE burrow_core burrow_warnings)

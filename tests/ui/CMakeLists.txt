@@ -16,6 +16,16 @@ add_test(NAME ui_widgets COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests>)
 set_tests_properties(ui_widgets PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300
                                            RESOURCE_LOCK xvfb)
 
+# The app's views on the demo project; the project is made by burrow-cli demo.
+add_executable(burrow_ui_view_tests test_views.cpp)
+target_link_libraries(burrow_ui_view_tests PRIVATE burrow_ui burrow_warnings Qt6::Test)
+target_compile_definitions(burrow_ui_view_tests PRIVATE BURROW_CLI="$<TARGET_FILE:burrow-cli>")
+add_dependencies(burrow_ui_view_tests burrow-cli)
+vtk_module_autoinit(TARGETS burrow_ui_view_tests MODULES ${VTK_LIBRARIES})
+add_test(NAME ui_views COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_view_tests>)
+set_tests_properties(ui_views PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 600
+                                         RESOURCE_LOCK xvfb)
+
 # The app's --screenshot on the demo project: a PNG whose 3D view is not empty.
 add_test(NAME app_screenshot
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:burrow-cli> -DAPP=$<TARGET_FILE:burrow>

@@ -34,6 +34,25 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the screenshot's 3D view is empty or the size is wrong: ${checked}")
 endif()
 
+# Each view on its own: the 3D view, the slices (their scan loads first), the cross
+# section and the plots.
+foreach(view 3d slices section plots)
+  run_app(rc err --screenshot ${WORK}/view-${view}.png --size 1280x860 --view ${view}
+          ${WORK}/demo/demo.burrow)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "burrow --screenshot --view ${view} failed (${rc}): ${err}")
+  endif()
+  execute_process(COMMAND ${PYTHON} ${CHECKER} ${WORK}/view-${view}.png view 0.05
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE checked)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the ${view} screenshot looks empty: ${checked}")
+  endif()
+endforeach()
+run_app(rc err --screenshot ${WORK}/bad.png --view nowhere ${WORK}/demo/demo.burrow)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "--view 'nowhere'")
+  message(FATAL_ERROR "burrow --view nowhere: exit ${rc}, stderr '${err}'")
+endif()
+
 file(WRITE ${WORK}/text.burrow "not a project\n")
 foreach(bad text.burrow missing.burrow)
   run_app(rc err --screenshot ${WORK}/bad.png ${WORK}/${bad})

@@ -1,4 +1,5 @@
-"""Checks a burrow --screenshot PNG: size as asked, and a 3D view with drawn content.
+"""Checks a burrow --screenshot PNG: size as asked, and a 3D view with drawn content;
+or, with `view FRACTION`, that a view's own screenshot has that fraction of drawn pixels.
 
 The view is the largest region right of the project dock; grains are sand-coloured, the
 background is a blue-grey gradient, so "drawn" means many warm pixels (red > blue + 40).
@@ -44,7 +45,24 @@ def read_png_rgb(path):
     return width, height, channels, rows
 
 
+def drawn_view(path, minimum_fraction):
+    """A view's own screenshot: enough pixels that differ from its background corner."""
+    w, h, ch, rows = read_png_rgb(path)
+    corner = rows[h // 2][2 * ch:2 * ch + 3] if w > 4 else rows[0][0:3]
+    drawn = total = 0
+    for y in range(0, h, 3):
+        row = rows[y]
+        for x in range(0, w, 3):
+            total += 1
+            if sum(abs(row[x * ch + k] - corner[k]) for k in range(3)) > 40:
+                drawn += 1
+    print(f"{drawn} of {total} sampled pixels differ from the background ({w}x{h})")
+    return 0 if drawn >= minimum_fraction * total else 1
+
+
 def main():
+    if sys.argv[2] == "view":
+        return drawn_view(sys.argv[1], float(sys.argv[3]))
     path, want_w, want_h = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
     w, h, ch, rows = read_png_rgb(path)
     if (w, h) != (want_w, want_h):

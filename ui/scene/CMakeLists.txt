@@ -8,6 +8,8 @@ add_library(burrow_scene SHARED
   src/colour_map.cpp
   src/grain_meshes.cpp
   src/explorer_scene.cpp
+  src/cross_section_panel.cpp
+  src/slice_scene.cpp
   src/movie_helpers.cpp
   src/movies.cpp
   src/movie_orbit.cpp

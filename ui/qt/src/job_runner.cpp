@@ -35,7 +35,7 @@ JobRunner::~JobRunner() {
   }
 }
 
-bool JobRunner::start(const QString& name, Work work, Apply apply) {
+bool JobRunner::start(const QString& name, Work work, Apply apply, bool reads_project) {
   if (busy_) {
     return false;
   }
@@ -43,6 +43,7 @@ bool JobRunner::start(const QString& name, Work work, Apply apply) {
     worker_.join();  // the previous job has delivered its result already
   }
   busy_ = true;
+  reads_project_ = reads_project;
   token_ = CancelToken{};
   Q_EMIT started(name);
   worker_ = std::thread([this, name, work = std::move(work), apply = std::move(apply),

@@ -1,8 +1,11 @@
 #include "burrow/ui/main_window.h"
 
 #include <vtkActor.h>
+#include <vtkRenderer.h>
 #include <QApplication>
+#include <QBuffer>
 #include <QCloseEvent>
+#include <QDir>
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QFileDialog>
@@ -13,13 +16,17 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QMouseEvent>
 #include <QProgressBar>
 #include <QSettings>
+#include <QStandardPaths>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolButton>
 #include <QTreeWidget>
 #include <QUndoCommand>
 #include <QUndoStack>
+#include <QVBoxLayout>
 #include <cstdio>
 
 #include "burrow/avatar/surface_mesh.h"
@@ -30,16 +37,24 @@
 #include "burrow/io/lsdem_morphology.h"
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/scan_files.h"
 #include "burrow/io/vdb_export.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/scene/explorer_scene.h"
+#include "burrow/scene/grain_meshes.h"
 #include "burrow/scene/movie_writer.h"
 #include "burrow/scene/movies.h"
-#include "burrow/scene/project_scene.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/track/track_stage.h"
+#include "burrow/tunnel/knot_edit.h"
 #include "burrow/tunnel/tunnels.h"
+#include "burrow/ui/cross_section_view.h"
+#include "burrow/ui/explorer_controls.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/movie_export_dialog.h"
+#include "burrow/ui/plots_panel.h"
+#include "burrow/ui/slice_views.h"
+#include "burrow/ui/tunnel_panel.h"
 #include "burrow/ui/vtk_view.h"
 #include "burrow/version.h"
 
@@ -48,7 +63,16 @@ namespace burrow::ui {
 namespace {
 constexpr int max_recent_files = 8;
 const char* const recent_key = "recentFiles";
+const char* const autosave_minutes_key = "autosaveMinutes";
+
+bool same_grains(const std::vector<std::uint32_t>& ids, const Project& p) {
+  return ids == p.grains.id;
+}
 }  // namespace
+
+int mesh_detail_for(std::size_t grains) {
+  return grains <= 4000 ? 4 : (grains <= 15000 ? 3 : 2);
+}
 
 /// An edit is a value: the name before and after.
 class RenameProjectCommand : public QUndoCommand {
@@ -81,36 +105,140 @@ class ReplaceProjectCommand : public QUndoCommand {
   std::shared_ptr<Project> before_, after_;
 };
 
+/// A hand edit of one tunnel: the tunnel and the stages' provenance before and after, so
+/// undo restores it exactly (derived samples included).
+class TunnelEditCommand : public QUndoCommand {
+ public:
+  TunnelEditCommand(MainWindow* window, const QString& text, std::size_t index, Tunnel before,
+                    Tunnel after, std::vector<Provenance> stages_before,
+                    std::vector<Provenance> stages_after)
+      : QUndoCommand(text),
+        window_(window),
+        index_(index),
+        before_(std::move(before)),
+        after_(std::move(after)),
+        stages_before_(std::move(stages_before)),
+        stages_after_(std::move(stages_after)) {}
+  void undo() override { window_->apply_tunnel(index_, before_, stages_before_); }
+  void redo() override { window_->apply_tunnel(index_, after_, stages_after_); }
+
+ private:
+  MainWindow* window_;
+  std::size_t index_;
+  Tunnel before_, after_;
+  std::vector<Provenance> stages_before_, stages_after_;
+};
+
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent), project_(std::make_shared<Project>()) {
   setObjectName("MainWindow");
   setAcceptDrops(true);
   resize(1280, 800);
 
-  view_ = new VtkView(this);
+  auto* centre = new QWidget(this);
+  auto* centre_column = new QVBoxLayout(centre);
+  centre_column->setContentsMargins(0, 0, 0, 0);
+  centre_column->setSpacing(0);
+  view_ = new VtkView(centre);
   view_->setObjectName("view3d");
-  setCentralWidget(view_);
-  scene_ = std::make_unique<scene::ProjectScene>(view_->renderer());
-
-  tree_ = new QTreeWidget(this);
-  tree_->setObjectName("projectTree");
-  tree_->setColumnCount(2);
-  tree_->setHeaderLabels({tr("Item"), tr("Value")});
-  tree_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
-  auto* dock = new QDockWidget(tr("Project"), this);
-  dock->setObjectName("projectDock");
-  dock->setWidget(tree_);
-  addDockWidget(Qt::LeftDockWidgetArea, dock);
+  view_->setToolTip({});
+  time_bar_ = new TimeBar(centre);
+  centre_column->addWidget(view_, 1);
+  centre_column->addWidget(time_bar_);
+  setCentralWidget(centre);
+  scene_ = std::make_unique<scene::ExplorerScene>(view_->renderer());
+  view_->set_input_filter([this](QInputEvent* event) { return on_view_input(event); });
 
   jobs_ = new JobRunner(this);
   undo_ = new QUndoStack(this);
   connect(undo_, &QUndoStack::cleanChanged, this, [this] { refresh_title(); });
 
+  build_docks();
   build_menus();
-  menuBar()->findChild<QMenu*>("viewMenu")->addAction(dock->toggleViewAction());
   build_status_bar();
+  connect(time_bar_, &TimeBar::scan_changed, this, [this] {
+    refresh_scene();
+    if (section_dock_->isVisible()) {
+      refresh_tunnel_views(false);
+    }
+  });
+  connect(display_, &DisplayPanel::changed, this, [this] { refresh_scene(); });
+  connect(tunnels_, &TunnelPanel::selection_changed, this, [this] {
+    refresh_scene();
+    refresh_tunnel_views(true);
+  });
+  connect(tunnels_, &TunnelPanel::edit_requested, this,
+          [this](std::size_t t, const tunnel::KnotEdit& e) { edit_tunnel(t, e); });
+  connect(slices_, &SliceViews::scan_requested, this, [this](int scan) { load_slices(scan); });
+  connect(slices_dock_, &QDockWidget::visibilityChanged, this, [this](bool visible) {
+    if (visible && slices_->shown_scan() < 0 && slices_->chosen_scan() >= 0 && !jobs_->busy()) {
+      load_slices(slices_->chosen_scan());
+    }
+  });
+  connect(section_dock_, &QDockWidget::visibilityChanged, this, [this](bool visible) {
+    if (visible) {
+      refresh_tunnel_views(false);
+    }
+  });
+
+  // The panels as the user left them (the first run: the layout above).
+  QSettings settings;
+  restoreGeometry(settings.value("windowGeometry").toByteArray());
+  restoreState(settings.value("windowState").toByteArray());
+
+  autosave_timer_ = new QTimer(this);
+  const int minutes = QSettings().value(autosave_minutes_key, 2).toInt();
+  autosave_timer_->setInterval(std::max(1, minutes) * 60 * 1000);
+  connect(autosave_timer_, &QTimer::timeout, this, [this] { autosave(); });
+  autosave_timer_->start();
+
   refresh_views();
   refresh_title();
+}
+
+void MainWindow::build_docks() {
+  const auto add_dock = [this](const QString& title, const char* name, QWidget* widget,
+                               Qt::DockWidgetArea area) {
+    auto* dock = new QDockWidget(title, this);
+    dock->setObjectName(name);
+    dock->setWidget(widget);
+    addDockWidget(area, dock);
+    return dock;
+  };
+  tree_ = new QTreeWidget(this);
+  tree_->setObjectName("projectTree");
+  tree_->setColumnCount(2);
+  tree_->setHeaderLabels({tr("Item"), tr("Value")});
+  tree_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  QDockWidget* project = add_dock(tr("Project"), "projectDock", tree_, Qt::LeftDockWidgetArea);
+  selection_ = new QTreeWidget(this);
+  selection_->setObjectName("selectionTree");
+  selection_->setColumnCount(2);
+  selection_->setHeaderLabels({tr("Grain"), tr("Value")});
+  selection_->header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  selection_->setToolTip(tr("Click a grain in the 3D view to see its properties"));
+  QDockWidget* selection =
+      add_dock(tr("Selection"), "selectionDock", selection_, Qt::LeftDockWidgetArea);
+  splitDockWidget(project, selection, Qt::Vertical);
+
+  display_ = new DisplayPanel(this);
+  display_dock_ = add_dock(tr("Display"), "displayDock", display_, Qt::RightDockWidgetArea);
+  tunnels_ = new TunnelPanel(this);
+  tunnels_dock_ = add_dock(tr("Tunnels"), "tunnelsDock", tunnels_, Qt::RightDockWidgetArea);
+  tabifyDockWidget(display_dock_, tunnels_dock_);
+  display_dock_->raise();
+
+  slices_ = new SliceViews(this);
+  slices_dock_ = add_dock(tr("Slices"), "slicesDock", slices_, Qt::BottomDockWidgetArea);
+  section_ = new CrossSectionView(this);
+  section_dock_ =
+      add_dock(tr("Cross Section"), "crossSectionDock", section_, Qt::BottomDockWidgetArea);
+  plots_ = new PlotsPanel(this);
+  plots_dock_ = add_dock(tr("Plots"), "plotsDock", plots_, Qt::BottomDockWidgetArea);
+  tabifyDockWidget(slices_dock_, section_dock_);
+  tabifyDockWidget(section_dock_, plots_dock_);
+  section_dock_->raise();
+  resizeDocks({slices_dock_}, {260}, Qt::Vertical);
 }
 
 MainWindow::~MainWindow() {
@@ -230,18 +358,69 @@ void MainWindow::build_menus() {
   view->setObjectName("viewMenu");
   QAction* reset = view->addAction(tr("&Reset Camera"), this, [this] { view_->reset_camera(); });
   reset->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
-  container_action_ = view->addAction(tr("Show &Container"));
-  container_action_->setCheckable(true);
-  container_action_->setChecked(true);
-  connect(container_action_, &QAction::toggled, this, [this](bool on) {
-    if (scene_->container_actor() != nullptr) {
-      scene_->container_actor()->SetVisibility(on);
-      view_->request_render();
-    }
+  QAction* next = view->addAction(tr("&Next Scan"), this, [this] {
+    time_bar_->slider()->setValue(time_bar_->slider()->value() + 1);
   });
+  next->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Right));
+  QAction* previous = view->addAction(tr("&Previous Scan"), this, [this] {
+    time_bar_->slider()->setValue(time_bar_->slider()->value() - 1);
+  });
+  previous->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Left));
   view->addSeparator();
+  QMenu* shots = view->addMenu(tr("Save &Screenshot"));
+  const std::pair<const char*, const char*> views[] = {{"3D View…", "3d"},
+                                                       {"Slices…", "slices"},
+                                                       {"Cross Section…", "section"},
+                                                       {"Plots…", "plots"},
+                                                       {"Window…", "window"}};
+  for (const auto& [label, name] : views) {
+    const QString view_name = name;
+    shots->addAction(tr(label), this, [this, view_name] {
+      const QString path =
+          QFileDialog::getSaveFileName(this, tr("Save screenshot"), {}, tr("PNG images (*.png)"));
+      if (path.isEmpty()) {
+        return;
+      }
+      QWidget* widget = show_view(view_name);
+      QApplication::processEvents();
+      const QImage image = widget->grab().toImage();
+      QByteArray bytes;
+      QBuffer buffer(&bytes);
+      buffer.open(QIODevice::WriteOnly);
+      try {
+        if (!image.save(&buffer, "PNG")) {
+          throw FileError("cannot encode the screenshot as PNG");
+        }
+        io::write_file_atomically(
+            path.toStdString(),
+            std::string(bytes.constData(), static_cast<std::size_t>(bytes.size())));
+        status_text_->setText(tr("Saved %1").arg(path));
+      } catch (const Error& e) {
+        report_error(QString::fromStdString(e.what()));
+      }
+    });
+  }
+  view->addSeparator();
+  for (QDockWidget* dock : findChildren<QDockWidget*>()) {
+    view->addAction(dock->toggleViewAction());
+  }
 
   QMenu* help = menuBar()->addMenu(tr("&Help"));
+  QAction* keys = help->addAction(tr("&Mouse and Keys"), this, [this] {
+    QMessageBox::information(
+        this, tr("Mouse and keys"),
+        tr("<h3>3D view</h3><p>Left-drag rotates, middle-drag pans, right-drag or wheel zooms; "
+           "click a grain to see its properties.</p>"
+           "<h3>Tunnel knots</h3><p>Choose a tunnel in the Tunnels panel: its knots become "
+           "handles. Drag a knot to move it (the curve, angle and radius follow); Ctrl-click "
+           "the curve to insert a knot; Shift-click a knot to delete it; type coordinates in "
+           "the knot table. Lock a tunnel to protect it. Each edit is one undo step "
+           "(Ctrl+Z / Ctrl+Shift+Z).</p>"
+           "<h3>Time</h3><p>The time bar under the view steps through the scans "
+           "(Ctrl+← / Ctrl+→, Space plays).</p>"
+           "<h3>Slices</h3><p>Click to place the linked cursor; the wheel steps slices.</p>"));
+  });
+  keys->setShortcut(QKeySequence::HelpContents);
   help->addAction(tr("&About Burrow"), this, [this] {
     QMessageBox::about(
         this, tr("About Burrow"),
@@ -287,6 +466,10 @@ void MainWindow::build_status_bar() {
 
 void MainWindow::on_job_finished(const QString& name, bool ok, bool cancelled,
                                  const QString& message) {
+  if (scene_->live()) {
+    scene_->set_live_frame(nullptr);  // back to the stored frames (or the new ones)
+    view_->request_render();
+  }
   progress_bar_->setVisible(false);
   cancel_button_->setVisible(false);
   save_action_->setEnabled(true);
@@ -310,15 +493,45 @@ void MainWindow::report_error(const QString& message) {
 }
 
 void MainWindow::open_project(const QString& path) {
+  // Unsaved edits from a session that ended without saving: offer them back.
+  QString file_to_load = path;
+  bool recovered = false;
+  const QString autosave = path + ".autosave";
+  if (interactive_ && QFileInfo::exists(autosave) &&
+      QFileInfo(autosave).lastModified() > QFileInfo(path).lastModified()) {
+    const auto answer =
+        QMessageBox::question(this, tr("Burrow"),
+                              tr("%1 has unsaved edits from %2 (autosaved). Open them?")
+                                  .arg(QFileInfo(path).fileName(),
+                                       QFileInfo(autosave).lastModified().toString(Qt::TextDate)),
+                              QMessageBox::Open | QMessageBox::Discard, QMessageBox::Open);
+    if (answer == QMessageBox::Open) {
+      file_to_load = autosave;
+      recovered = true;
+    } else {
+      QFile::remove(autosave);
+    }
+  }
   auto loaded = std::make_shared<Project>();
-  const std::string file = path.toStdString();
+  auto meshes = std::make_shared<std::shared_ptr<const scene::GrainMeshes>>();
+  const std::string file = file_to_load.toStdString();
   jobs_->start(
       tr("Opening %1").arg(QFileInfo(path).fileName()),
-      [loaded, file](Progress progress) { *loaded = io::load_project(file, progress); },
-      [this, loaded, path] {
-        set_project(std::move(*loaded), path);
+      [loaded, meshes, file](Progress progress) {
+        *loaded = io::load_project(file, progress.sub_range(0, 0.6));
+        progress.begin_step("meshing the grains");
+        *meshes = std::make_shared<const scene::GrainMeshes>(
+            *loaded, mesh_detail_for(loaded->grains.size()), progress.sub_range(0.6, 1.0));
+      },
+      [this, loaded, meshes, path, recovered] {
+        path_ = path;
+        apply_project(std::make_shared<Project>(std::move(*loaded)), *meshes);
         undo_->clear();
         undo_->setClean();
+        if (recovered) {
+          // The recovered edits are not in the file yet: the project is modified.
+          undo_->resetClean();
+        }
         remember_recent(path);
         refresh_title();
       });
@@ -326,11 +539,12 @@ void MainWindow::open_project(const QString& path) {
 
 void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
   auto result = std::make_shared<Project>();
+  auto meshes = std::make_shared<std::shared_ptr<const scene::GrainMeshes>>();
   const std::string file = scan_path.toStdString();
   const Parameters parameters = project_->parameters;
   jobs_->start(
       tr("Segmenting %1").arg(QFileInfo(scan_path).fileName()),
-      [result, file, voxel_size_mm, parameters](Progress progress) {
+      [result, meshes, file, voxel_size_mm, parameters](Progress progress) {
         io::ReadOptions read;
         if (voxel_size_mm > 0)
           read.voxel_size_mm = voxel_size_mm;
@@ -338,9 +552,12 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
         segment::GrainStageResult stage =
             segment::run_grain_stage(scan, parameters, {}, {}, progress.sub_range(0.1, 1.0));
         *result = segment::make_segmented_project(std::move(stage), scan, file, parameters, {});
+        *meshes = std::make_shared<const scene::GrainMeshes>(
+            *result, mesh_detail_for(result->grains.size()));
       },
-      [this, result] {
-        set_project(std::move(*result), {});
+      [this, result, meshes] {
+        path_.clear();
+        apply_project(std::make_shared<Project>(std::move(*result)), *meshes);
         undo_->clear();
         refresh_title();
       });
@@ -391,13 +608,31 @@ void MainWindow::find_tunnels() {
 void MainWindow::simulate_excavation() {
   std::shared_ptr<Project> before = project_;
   auto after = std::make_shared<Project>();
+  plots_->clear_live();
+  // Snapshots travel worker → GUI through one slot: the latest wins, the view never queues
+  // more than one redraw.
+  const auto publish = [this](SimulationFrame&& snapshot) {
+    bool post = false;
+    {
+      const std::lock_guard lock(live_mutex_);
+      live_pending_ = std::make_shared<SimulationFrame>(std::move(snapshot));
+      post = !live_posted_;
+      live_posted_ = true;
+    }
+    if (post) {
+      QMetaObject::invokeMethod(
+          this, [this] { show_live_frame(); }, Qt::QueuedConnection);
+    }
+  };
   jobs_->start(
       tr("Simulating the excavation"),
-      [before, after](Progress progress) {
+      [before, after, publish](Progress progress) {
         // No checkpoint: the app's run is cancelled with the job and leaves the project as
         // it was; resumable runs are the command line's (burrow-cli simulate).
+        dem::SimulateOptions options;
+        options.on_snapshot = publish;
         dem::SimulateResult result =
-            dem::run_simulate_stage(*before, before->parameters, {}, progress);
+            dem::run_simulate_stage(*before, before->parameters, options, progress);
         *after = *before;
         dem::apply_simulate_result(*after, std::move(result), before->parameters);
       },
@@ -406,16 +641,89 @@ void MainWindow::simulate_excavation() {
       });
 }
 
-void MainWindow::apply_project(std::shared_ptr<Project> project) {
-  project_ = std::move(project);
-  scene_->show(*project_);
-  if (container_action_ != nullptr && scene_->container_actor() != nullptr) {
-    scene_->container_actor()->SetVisibility(container_action_->isChecked());
+void MainWindow::show_live_frame() {
+  std::shared_ptr<SimulationFrame> frame;
+  {
+    const std::lock_guard lock(live_mutex_);
+    frame = std::move(live_pending_);
+    live_posted_ = false;
   }
+  if (frame == nullptr || !jobs_->busy()) {
+    return;  // the run ended before this snapshot was drawn
+  }
+  plots_->add_live_point(*frame);
+  scene_->set_live_frame(std::move(frame));
   view_->request_render();
+  Q_EMIT live_frame_shown();
+}
+
+void MainWindow::apply_project(std::shared_ptr<Project> project,
+                               std::shared_ptr<const scene::GrainMeshes> meshes) {
+  project_ = std::move(project);
+  drag_.reset();
+  if (meshes != nullptr) {
+    meshes_ = std::move(meshes);
+    meshes_grain_ids_ = project_->grains.id;
+  } else if (meshes_ == nullptr || !same_grains(meshes_grain_ids_, *project_)) {
+    meshes_ = project_->grains.size() == 0
+                  ? nullptr
+                  : std::make_shared<const scene::GrainMeshes>(
+                        *project_, mesh_detail_for(project_->grains.size()));
+    meshes_grain_ids_ = project_->grains.id;
+  }
+  const bool first = scene_->project() == nullptr;
+  scene_->show(project_, meshes_, first || meshes != nullptr);
+  QStringList labels;
+  for (const int scan : scene::time_line(*project_)) {
+    std::string label = scan == 0 ? "reference scan" : "scan " + std::to_string(scan);
+    for (std::size_t k = 0; k < project_->excavation.frame_indices.size(); ++k) {
+      if (project_->excavation.frame_indices[k] == scan) {
+        label += " · " +
+                 std::to_string(
+                     static_cast<int>(std::lround(project_->excavation.frame_times_minutes[k]))) +
+                 " min";
+      }
+    }
+    labels << QString::fromStdString(label);
+  }
+  time_bar_->set_times(scene::time_line(*project_), labels);
+  tunnels_->show_project(*project_);
+  slices_->set_project(project_);  // keeps the loaded scan when this project has it too
+  if (slices_->shown_scan() < 0 && slices_dock_->isVisible() && !project_->scans.empty()) {
+    QTimer::singleShot(0, this, [this] {
+      if (slices_->shown_scan() < 0 && !jobs_->busy()) {
+        load_slices(slices_->chosen_scan());
+      }
+    });
+  }
+  refresh_scene();
+  refresh_tunnel_views(true);
   refresh_views();
   refresh_title();
   Q_EMIT project_changed();
+}
+
+scene::ExplorerSettings MainWindow::current_settings() const {
+  scene::ExplorerSettings s = display_->settings(time_bar_->scan());
+  s.selected_tunnel = tunnels_->selected_id();
+  return s;
+}
+
+void MainWindow::refresh_scene() {
+  if (scene_->live() && !jobs_->busy()) {
+    scene_->set_live_frame(nullptr);
+  }
+  scene_->update(current_settings());
+  view_->request_render();
+}
+
+void MainWindow::refresh_tunnel_views(bool plots) {
+  if (section_dock_->isVisible() || section_->panel() == nullptr) {
+    section_->show_section(project_, meshes_, tunnels_->selected_id(), time_bar_->scan());
+  }
+  if (plots) {
+    plots_->show_project(*project_, tunnels_->selected_id());
+  }
 }
 
 void MainWindow::export_project(ExportFormat format, const QString& path) {
@@ -470,7 +778,7 @@ void MainWindow::export_movie(const MovieExportRequest& request) {
             [&writer](std::span<const std::uint8_t> rgb) { writer.add_frame(rgb); }, progress);
         writer.finish();
       },
-      [] {});
+      [] {}, false);
   if (!started) {
     report_error(tr("Another job is running; export the movie when it has finished."));
   }
@@ -489,7 +797,9 @@ void MainWindow::save_project(const QString& path) {
       tr("Saving %1").arg(QFileInfo(target).fileName()),
       [snapshot, file](Progress progress) { io::save_project(*snapshot, file, progress); },
       [this, target] {
+        QFile::remove(autosave_path());
         path_ = target;
+        QFile::remove(autosave_path());
         undo_->setClean();
         remember_recent(target);
         refresh_title();
@@ -498,11 +808,289 @@ void MainWindow::save_project(const QString& path) {
 
 void MainWindow::set_project(Project project, const QString& path) {
   path_ = path;
-  apply_project(std::make_shared<Project>(std::move(project)));
+  auto shown = std::make_shared<Project>(std::move(project));
+  auto meshes = shown->grains.size() == 0 ? nullptr
+                                          : std::make_shared<const scene::GrainMeshes>(
+                                                *shown, mesh_detail_for(shown->grains.size()));
+  apply_project(std::move(shown), std::move(meshes));
+}
+
+bool MainWindow::edit_tunnel(std::size_t index, const tunnel::KnotEdit& edit) {
+  if (jobs_->reading_project()) {
+    status_text_->setText(tr("Tunnels can be edited when the running job has finished"));
+    return false;
+  }
+  if (index >= project_->tunnels.size()) {
+    return false;
+  }
+  Tunnel after = project_->tunnels[index];
+  try {
+    tunnel::apply_knot_edit(after, edit, project_->grains, project_->excavation,
+                            project_->parameters.tunnel);
+  } catch (const Error& e) {
+    report_error(QString::fromStdString(e.what()));
+    tunnels_->refresh_tunnel(*project_);  // puts back a coordinate typed in error
+    return false;
+  }
+  using Kind = tunnel::KnotEdit::Kind;
+  const int id = after.id;
+  const QString text =
+      edit.kind == Kind::move     ? tr("Move knot %1 of tunnel %2").arg(edit.knot).arg(id)
+      : edit.kind == Kind::insert ? tr("Insert knot %1 in tunnel %2").arg(edit.knot).arg(id)
+      : edit.kind == Kind::remove ? tr("Delete knot %1 of tunnel %2").arg(edit.knot).arg(id)
+      : edit.kind == Kind::lock   ? tr("Lock tunnel %1").arg(id)
+                                  : tr("Unlock tunnel %1").arg(id);
+  std::vector<Provenance> stages_after = project_->provenance;
+  if (edit.kind != Kind::lock && edit.kind != Kind::unlock) {
+    // The knots are the user's now: restamp the stage, so what depends on it shows stale.
+    Project stamped;
+    stamped.provenance = stages_after;
+    const Provenance* old = project_->provenance_of("tunnels");
+    std::vector<std::string> inputs = old != nullptr ? old->inputs : std::vector<std::string>{};
+    if (std::find(inputs.begin(), inputs.end(), "hand-edited knots") == inputs.end()) {
+      inputs.push_back("hand-edited knots");
+    }
+    stamped.set_provenance(make_provenance("tunnels", project_->parameters, std::move(inputs)));
+    stages_after = std::move(stamped.provenance);
+  }
+  undo_->push(new TunnelEditCommand(this, text, index, project_->tunnels[index], std::move(after),
+                                    project_->provenance, std::move(stages_after)));
+  return true;
+}
+
+bool MainWindow::begin_knot_drag(std::size_t tunnel, std::size_t knot) {
+  if (tunnel >= project_->tunnels.size() || knot >= project_->tunnels[tunnel].knots.size()) {
+    return false;
+  }
+  if (jobs_->reading_project()) {
+    status_text_->setText(tr("Tunnels can be edited when the running job has finished"));
+    return false;
+  }
+  if (project_->tunnels[tunnel].locked) {
+    status_text_->setText(tr("Tunnel %1 is locked").arg(project_->tunnels[tunnel].id));
+    return false;
+  }
+  drag_ = KnotDrag{tunnel, knot, project_->tunnels[tunnel], project_->provenance, false};
+  return true;
+}
+
+void MainWindow::drag_knot_to(const Vec3& position) {
+  if (!drag_) {
+    return;
+  }
+  Tunnel moved = drag_->before;
+  try {
+    tunnel::apply_knot_edit(moved, {tunnel::KnotEdit::Kind::move, drag_->knot, position},
+                            project_->grains, project_->excavation, project_->parameters.tunnel);
+  } catch (const Error&) {
+    return;  // a non-finite point under the cursor: keep the last good position
+  }
+  // Live, not yet an edit: the command is pushed once, when the drag ends.
+  project_->tunnels[drag_->tunnel] = std::move(moved);
+  drag_->moved = true;
+  scene_->update_tunnels();
+  tunnels_->refresh_tunnel(*project_);
+  if (section_dock_->isVisible()) {
+    section_->refresh();
+  }
+  view_->request_render();
+}
+
+void MainWindow::end_knot_drag() {
+  if (!drag_) {
+    return;
+  }
+  KnotDrag d = std::move(*drag_);
+  drag_.reset();
+  if (!d.moved) {
+    return;
+  }
+  const Tunnel after = project_->tunnels[d.tunnel];
+  project_->tunnels[d.tunnel] = d.before;  // the command applies `after` as it is pushed
+  tunnel::KnotEdit edit{tunnel::KnotEdit::Kind::move, d.knot, after.knots[d.knot]};
+  edit_tunnel(d.tunnel, edit);
+}
+
+void MainWindow::apply_tunnel(std::size_t index, const Tunnel& tunnel,
+                              const std::vector<Provenance>& stages) {
+  if (index >= project_->tunnels.size()) {
+    return;
+  }
+  project_->tunnels[index] = tunnel;
+  project_->provenance = stages;
+  scene_->update_tunnels();
+  view_->request_render();
+  tunnels_->refresh_tunnel(*project_);
+  refresh_tunnel_views(true);
+  refresh_views();
+  Q_EMIT project_changed();
+}
+
+bool MainWindow::on_view_input(QInputEvent* event) {
+  const auto type = event->type();
+  if (type != QEvent::MouseButtonPress && type != QEvent::MouseMove &&
+      type != QEvent::MouseButtonRelease) {
+    return false;
+  }
+  auto* mouse = static_cast<QMouseEvent*>(event);
+  const auto p = view_->display_point(mouse->position());
+  if (type == QEvent::MouseButtonPress && mouse->button() == Qt::LeftButton) {
+    const auto modifiers = mouse->modifiers();
+    if (modifiers & Qt::ShiftModifier) {
+      if (const auto knot = scene_->knot_at(p[0], p[1])) {
+        edit_tunnel(knot->tunnel, {tunnel::KnotEdit::Kind::remove, knot->knot, {}});
+        return true;
+      }
+    } else if (modifiers & Qt::ControlModifier) {
+      if (const auto on_curve = scene_->tunnel_point_at(p[0], p[1])) {
+        const Tunnel& t = project_->tunnels[on_curve->first];
+        const double at = tunnel::nearest_parameter(t.knots, on_curve->second);
+        const std::size_t k = tunnel::knot_insertion_index(t.knots.size(), at);
+        edit_tunnel(on_curve->first, {tunnel::KnotEdit::Kind::insert, k, on_curve->second});
+        return true;
+      }
+    } else if (const auto knot = scene_->knot_at(p[0], p[1])) {
+      begin_knot_drag(knot->tunnel, knot->knot);
+      return true;  // a press on a handle never rotates the camera
+    }
+    press_at_ = p;
+    return false;
+  }
+  if (type == QEvent::MouseMove && drag_) {
+    const Vec3& anchor = drag_->before.knots[drag_->knot];
+    drag_knot_to(scene_->point_at_depth_of(anchor, p[0], p[1]));
+    return true;
+  }
+  if (type == QEvent::MouseButtonRelease && mouse->button() == Qt::LeftButton) {
+    if (drag_) {
+      end_knot_drag();
+      return true;
+    }
+    if (press_at_ && std::abs((*press_at_)[0] - p[0]) + std::abs((*press_at_)[1] - p[1]) <= 3) {
+      if (const auto row = scene_->grain_at(p[0], p[1])) {
+        select_grain(*row);
+      }
+    }
+    press_at_.reset();
+  }
+  return false;
+}
+
+void MainWindow::select_grain(std::size_t row) {
+  selection_->clear();
+  const Project& p = *project_;
+  if (row >= p.grains.size()) {
+    return;
+  }
+  const GrainTable& g = p.grains;
+  const auto add = [this](const QString& key, const QString& value) {
+    new QTreeWidgetItem(selection_, {key, value});
+  };
+  const auto mm = [](const Vec3& x) {
+    return QStringLiteral("%1, %2, %3")
+        .arg(x[0] * 1e3, 0, 'f', 3)
+        .arg(x[1] * 1e3, 0, 'f', 3)
+        .arg(x[2] * 1e3, 0, 'f', 3);
+  };
+  add(tr("Row"), QString::number(row));
+  add(tr("Label id"), QString::number(g.id[row]));
+  add(tr("Volume"), tr("%1 mm³").arg(g.volume[row] * 1e9, 0, 'g', 4));
+  add(tr("Equivalent radius"), tr("%1 mm").arg(g.equivalent_radius[row] * 1e3, 0, 'f', 3));
+  add(tr("Radius (max)"), tr("%1 mm").arg(g.radius[row] * 1e3, 0, 'f', 3));
+  add(tr("Sphericity"), QString::number(g.sphericity[row], 'f', 3));
+  add(tr("Centroid"), tr("%1 mm").arg(mm(g.centroid[row])));
+  add(tr("Coordination (scan)"), QString::number(g.coordination[row]));
+  const auto& removal = p.excavation.removal_frame;
+  add(tr("Removed in scan"),
+      row < removal.size() && removal[row] >= 0 ? QString::number(removal[row]) : tr("never"));
+  const int scan = time_bar_->scan();
+  const auto force = scene::grain_values(p, scene::GrainColouring::contact_force, scan)[row];
+  const auto contacts = scene::grain_values(p, scene::GrainColouring::coordination, scan)[row];
+  add(tr("Σ|F| at this scan"),
+      std::isnan(force) ? tr("not simulated") : tr("%1 N").arg(force, 0, 'g', 4));
+  add(tr("Contacts at this scan"), std::isnan(contacts) ? tr("—") : QString::number(contacts));
+  status_text_->setText(tr("Grain %1 (row %2)").arg(g.id[row]).arg(row));
+}
+
+void MainWindow::load_slices(int scan) {
+  if (scan < 0 || static_cast<std::size_t>(scan) >= project_->scans.size()) {
+    return;
+  }
+  const Scan& s = project_->scans[static_cast<std::size_t>(scan)];
+  if (s.volume.in_memory()) {
+    // Aliasing: the volume lives as long as the project that holds it.
+    slices_->show_volume(static_cast<std::size_t>(scan),
+                         std::shared_ptr<const Volume>(project_, &s.volume));
+    return;
+  }
+  auto volume = std::make_shared<Volume>();
+  const Scan scan_copy{s.name,
+                       s.role,
+                       s.frame_index,
+                       s.time_minutes,
+                       Volume{},
+                       s.to_reference,
+                       s.registration_residual_voxels};
+  Scan geometry = scan_copy;
+  geometry.volume.dims = s.volume.dims;
+  geometry.volume.spacing = s.volume.spacing;
+  geometry.volume.origin = s.volume.origin;
+  geometry.volume.type = s.volume.type;
+  geometry.volume.source_path = s.volume.source_path;
+  const std::string project_file = path_.toStdString();
+  const bool started = jobs_->start(
+      tr("Loading %1").arg(QString::fromStdString(s.name)),
+      [volume, geometry, project_file](Progress progress) {
+        *volume = io::load_scan_voxels(geometry, project_file, progress);
+      },
+      [this, volume, scan] { slices_->show_volume(static_cast<std::size_t>(scan), volume); },
+      false);
+  if (!started) {
+    status_text_->setText(tr("The scan loads when the running job has finished"));
+  }
+}
+
+QWidget* MainWindow::show_view(const QString& name) {
+  if (name == "window") {
+    return this;
+  }
+  if (name == "3d") {
+    return centralWidget();
+  }
+  QDockWidget* dock = name == "slices"    ? slices_dock_
+                      : name == "section" ? section_dock_
+                      : name == "plots"   ? plots_dock_
+                                          : nullptr;
+  if (dock == nullptr) {
+    return nullptr;
+  }
+  dock->show();
+  dock->raise();
+  return dock->widget();
+}
+
+QString MainWindow::autosave_path() const {
+  if (!path_.isEmpty()) {
+    return path_ + ".autosave";
+  }
+  const QString folder = QStandardPaths::writableLocation(QStandardPaths::AppDataLocation);
+  QDir().mkpath(folder);
+  return QDir(folder).filePath("untitled.burrow.autosave");
+}
+
+void MainWindow::autosave() {
+  if (undo_->isClean() || jobs_->busy() || project_->grains.size() == 0) {
+    return;
+  }
+  std::shared_ptr<const Project> snapshot = project_;
+  const std::string file = autosave_path().toStdString();
+  jobs_->start(tr("Autosaving"), [snapshot, file](Progress progress) {
+    io::save_project(*snapshot, file, progress);
+  });
 }
 
 void MainWindow::rename_project(const QString& name) {
-  if (jobs_->busy() || name == QString::fromStdString(project_->name)) {
+  if (jobs_->reading_project() || name == QString::fromStdString(project_->name)) {
     return;
   }
   undo_->push(new RenameProjectCommand(this, QString::fromStdString(project_->name), name));
@@ -551,12 +1139,25 @@ void MainWindow::refresh_views() {
             .arg(p.container.top_radius * 1e3)
             .arg(p.container.height * 1e3));
   }
-  auto* stages = add(root, tr("Stages run"), QString::number(p.provenance.size()));
+  const std::vector<std::string> stale = p.stale_stages();
+  auto* stages =
+      add(root, tr("Stages run"),
+          stale.empty() ? QString::number(p.provenance.size())
+                        : tr("%1, %2 out of date").arg(p.provenance.size()).arg(stale.size()));
   for (const Provenance& s : p.provenance) {
-    add(stages, QString::fromStdString(s.stage),
-        QStringLiteral("Burrow %1, %2")
-            .arg(QString::fromStdString(s.software_version),
-                 QString::fromStdString(s.created_utc)));
+    const bool out_of_date = std::find(stale.begin(), stale.end(), s.stage) != stale.end();
+    auto* item = add(stages, QString::fromStdString(s.stage),
+                     (out_of_date ? tr("OUT OF DATE (an input changed after it) · ") : QString()) +
+                         QStringLiteral("Burrow %1, %2")
+                             .arg(QString::fromStdString(s.software_version),
+                                  QString::fromStdString(s.created_utc)));
+    if (out_of_date) {
+      item->setForeground(1, QBrush(Qt::darkRed));
+      item->setToolTip(1, tr("Run this stage again: a stage it depends on ran after it"));
+    }
+  }
+  if (!stale.empty()) {
+    tree_->expandItem(stages);
   }
   tree_->expandItem(root);
 }
@@ -620,6 +1221,14 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   }
   jobs_->cancel();
   jobs_->wait_for_idle();
+  if (!undo_->isClean()) {
+    QFile::remove(autosave_path());  // discarded on purpose
+  }
+  if (interactive_) {
+    QSettings settings;
+    settings.setValue("windowGeometry", saveGeometry());
+    settings.setValue("windowState", saveState());
+  }
   event->accept();
 }
 

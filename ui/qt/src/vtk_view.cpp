@@ -13,6 +13,7 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QWheelEvent>
+#include <cmath>
 
 namespace burrow::ui {
 
@@ -289,6 +290,13 @@ void VtkView::paintGL() {
   Q_EMIT frame_rendered();
 }
 
+std::array<int, 2> VtkView::display_point(const QPointF& position) const {
+  const double ratio = devicePixelRatioF();
+  const QPointF p = position * ratio;
+  const int height = interactor_->GetSize()[1];  // as SetEventInformationFlipY flips
+  return {static_cast<int>(p.x() + 1e-5), height - static_cast<int>(p.y() + 1e-5) - 1};
+}
+
 void VtkView::forward_mouse(QMouseEvent* event, unsigned long vtk_event) {
   if (interactor_->GetEnabled() == 0) {
     return;
@@ -305,6 +313,10 @@ void VtkView::forward_mouse(QMouseEvent* event, unsigned long vtk_event) {
 }
 
 void VtkView::mousePressEvent(QMouseEvent* event) {
+  if (input_filter_ && input_filter_(event)) {
+    event->accept();
+    return;
+  }
   switch (event->button()) {
     case Qt::LeftButton:
       forward_mouse(event, vtkCommand::LeftButtonPressEvent);
@@ -321,6 +333,10 @@ void VtkView::mousePressEvent(QMouseEvent* event) {
 }
 
 void VtkView::mouseReleaseEvent(QMouseEvent* event) {
+  if (input_filter_ && input_filter_(event)) {
+    event->accept();
+    return;
+  }
   switch (event->button()) {
     case Qt::LeftButton:
       forward_mouse(event, vtkCommand::LeftButtonReleaseEvent);
@@ -337,6 +353,10 @@ void VtkView::mouseReleaseEvent(QMouseEvent* event) {
 }
 
 void VtkView::mouseDoubleClickEvent(QMouseEvent* event) {
+  if (input_filter_ && input_filter_(event)) {
+    event->accept();
+    return;
+  }
   switch (event->button()) {
     case Qt::LeftButton:
       forward_mouse(event, vtkCommand::LeftButtonDoubleClickEvent);
@@ -353,10 +373,18 @@ void VtkView::mouseDoubleClickEvent(QMouseEvent* event) {
 }
 
 void VtkView::mouseMoveEvent(QMouseEvent* event) {
+  if (input_filter_ && input_filter_(event)) {
+    event->accept();
+    return;
+  }
   forward_mouse(event, vtkCommand::MouseMoveEvent);
 }
 
 void VtkView::wheelEvent(QWheelEvent* event) {
+  if (input_filter_ && input_filter_(event)) {
+    event->accept();
+    return;
+  }
   const double ratio = devicePixelRatioF();
   const QPointF p = event->position() * ratio;
   interactor_->SetEventInformationFlipY(static_cast<int>(p.x() + 1e-5),

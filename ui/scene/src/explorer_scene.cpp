@@ -105,10 +105,14 @@ std::vector<int> time_line(const Project& project) {
 }
 
 std::vector<float> grain_values(const Project& project, GrainColouring colouring, int scan) {
+  return grain_values(project, colouring, scan, detail::simulation_at(project, scan));
+}
+
+std::vector<float> grain_values(const Project& project, GrainColouring colouring, int /*scan*/,
+                                const SimulationFrame* frame) {
   const GrainTable& g = project.grains;
   const std::size_t n = g.size();
   std::vector<float> value(n, no_value);
-  const SimulationFrame* frame = detail::simulation_at(project, scan);
   switch (colouring) {
     case GrainColouring::grain:
       for (std::size_t r = 0; r < n; ++r) {
@@ -257,7 +261,11 @@ void ExplorerScene::update(const ExplorerSettings& settings) {
   update_tunnels();
   draw_force_chains();
   std::string text = detail::scan_label(*project_, settings_.scan);
-  if (detail::simulation_at(*project_, settings_.scan) != nullptr) {
+  if (live_ != nullptr) {
+    text = "simulating: scan " + std::to_string(live_->frame_index) + " · step " +
+           std::to_string(live_->steps) + " · " + std::to_string(live_->grain_rows.size()) +
+           " grains";
+  } else if (detail::simulation_at(*project_, settings_.scan) != nullptr) {
     text += settings_.simulated_poses ? " · simulated" : " · simulated (reference poses)";
   }
   label_->SetInput(text.c_str());
@@ -273,8 +281,11 @@ void ExplorerScene::draw_grains() {
     bar_->SetVisibility(false);
     return;
   }
-  const SimulationFrame* frame = detail::simulation_at(p, settings_.scan);
-  const std::vector<std::uint8_t> present = detail::present_at(p, settings_.scan);
+  const SimulationFrame* frame =
+      live_ != nullptr ? live_.get() : detail::simulation_at(p, settings_.scan);
+  // A live snapshot shows the scan being simulated, whatever the time bar says.
+  const int scan = live_ != nullptr ? live_->frame_index : settings_.scan;
+  const std::vector<std::uint8_t> present = detail::present_at(p, scan);
   GrainPoses poses = (frame != nullptr && settings_.simulated_poses) ? meshes_->simulated(*frame)
                                                                      : meshes_->reference();
   // A grain the simulation left out (it fell out of the container) is still drawn where
@@ -289,7 +300,7 @@ void ExplorerScene::draw_grains() {
     }
   }
 
-  std::vector<float> value = grain_values(p, settings_.colouring, settings_.scan);
+  std::vector<float> value = grain_values(p, settings_.colouring, scan, frame);
   std::vector<std::uint8_t> shown = present;
   vtkSmartPointer<vtkLookupTable> table;
   if (settings_.colouring == GrainColouring::grain) {
@@ -440,7 +451,8 @@ void ExplorerScene::update_tunnels() {
 void ExplorerScene::draw_force_chains() {
   drawn_chains_ = 0;
   const Project& p = *project_;
-  const SimulationFrame* frame = detail::simulation_at(p, settings_.scan);
+  const SimulationFrame* frame =
+      live_ != nullptr ? live_.get() : detail::simulation_at(p, settings_.scan);
   if (!settings_.show_force_chains || frame == nullptr || frame->contacts.empty()) {
     detail::set_mesh(chains_, vtkNew<vtkPolyData>());
     return;
@@ -502,6 +514,23 @@ void ExplorerScene::draw_force_chains() {
   mapper->SetLookupTable(make_colour_map("inferno", 0, 0.45 * grain_radius_));
   mapper->SetScalarRange(0, 0.45 * grain_radius_);
   mapper->ScalarVisibilityOn();
+}
+
+void ExplorerScene::set_live_frame(std::shared_ptr<const SimulationFrame> frame) {
+  live_ = std::move(frame);
+  update(settings_);
+}
+
+Vec3 ExplorerScene::point_at_depth_of(const Vec3& anchor, int x, int y) const {
+  const auto d = to_display(renderer_, anchor);
+  renderer_->SetDisplayPoint(x, y, d[2]);
+  renderer_->DisplayToWorld();
+  double w[4];
+  renderer_->GetWorldPoint(w);
+  if (w[3] == 0) {
+    return anchor;
+  }
+  return {w[0] / w[3], w[1] / w[3], w[2] / w[3]};
 }
 
 std::optional<std::size_t> ExplorerScene::grain_at(int x, int y) const {

@@ -29,9 +29,13 @@ class JobRunner : public QObject {
   ~JobRunner() override;
 
   /// Starts a job; returns false (and starts nothing) while another job runs.
-  bool start(const QString& name, Work work, Apply apply = {});
+  /// `reads_project`: the work reads the window's project in place (saving, stages), so
+  /// edits must wait; false for work on copies (loading a scan, rendering a movie).
+  bool start(const QString& name, Work work, Apply apply = {}, bool reads_project = true);
   void cancel();
   [[nodiscard]] bool busy() const { return busy_; }
+  /// A job runs that reads the project in place: edits wait for it.
+  [[nodiscard]] bool reading_project() const { return busy_ && reads_project_; }
   /// Blocks until the running job, if any, has finished and `finished` was emitted.
   /// For tests and for --screenshot; the GUI never calls it.
   void wait_for_idle();
@@ -50,6 +54,7 @@ class JobRunner : public QObject {
   std::thread worker_;
   CancelToken token_;
   bool busy_{false};
+  bool reads_project_{false};
 };
 
 }  // namespace burrow::ui

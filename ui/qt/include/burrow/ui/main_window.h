@@ -1,30 +1,50 @@
 #pragma once
-// The desktop application's main window: menus, the project tree, the 3D view, the status
-// bar with job progress, and the project's open/save life cycle.
+// The desktop application's main window: the 3D view with its time bar, the panels around
+// it (project, selection, display, tunnels, slices, cross section, plots), menus, the
+// status bar with job progress, undo/redo, and the project's open/save/autosave life cycle.
 
 #include <QMainWindow>
 #include <QString>
 #include <memory>
+#include <mutex>
+#include <optional>
 
 #include "burrow/model/project.h"
+#include "burrow/tunnel/knot_edit.h"
 
 class QAction;
+class QDockWidget;
+class QInputEvent;
 class QLabel;
 class QMenu;
 class QProgressBar;
+class QTimer;
 class QToolButton;
 class QTreeWidget;
 class QUndoStack;
 
 namespace burrow::scene {
-class ProjectScene;
-}
+class ExplorerScene;
+class GrainMeshes;
+struct ExplorerSettings;
+}  // namespace burrow::scene
 
 namespace burrow::ui {
 
 struct MovieExportRequest;
+class CrossSectionView;
+class DisplayPanel;
 class JobRunner;
+class PlotsPanel;
+class SliceViews;
+class TimeBar;
+class TunnelPanel;
 class VtkView;
+
+/// Surface-mesh detail (cells per grain radius) that keeps a project's 3D view
+/// interactive: 4 up to 4,000 grains, 3 up to 15,000, 2 beyond (60,000 grains ≈ 6 M
+/// triangles at 2).
+[[nodiscard]] int mesh_detail_for(std::size_t grains);
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -33,7 +53,8 @@ class MainWindow : public QMainWindow {
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
-  /// Loads a project on the worker thread; the window shows it when loading finished.
+  /// Loads a project on the worker thread (and meshes its grains there); the window shows
+  /// it when loading finished.
   void open_project(const QString& path);
   /// Saves on the worker thread (atomically); `path` empty means the current file.
   void save_project(const QString& path = {});
@@ -47,7 +68,8 @@ class MainWindow : public QMainWindow {
   /// Runs stage 3 (tunnel::detect_tunnels) on the worker thread; one undoable edit.
   void find_tunnels();
   /// Runs stage 4 (dem::run_simulate_stage, the project's parameters) on the worker
-  /// thread; its frames replace the project's as one undoable edit; cancel stops it.
+  /// thread; its frames replace the project's as one undoable edit; cancel stops it. While
+  /// it runs the 3D view and the Live plot draw its snapshots.
   void simulate_excavation();
   /// What File ▸ Export writes; runs on the worker thread.
   enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
@@ -57,11 +79,28 @@ class MainWindow : public QMainWindow {
   /// it and leaves nothing behind.
   void export_movie(const MovieExportRequest& request);
   /// Shows `project` as an unsaved project (used by tests and by stages run in the app).
+  /// Meshes its grains on this thread: for small projects.
   void set_project(Project project, const QString& path);
 
+  /// One hand edit of tunnel `tunnel` (index into Project::tunnels) as one undoable
+  /// command; refused (with a message) while a job runs or when the edit is invalid.
+  /// Returns whether it was applied.
+  bool edit_tunnel(std::size_t tunnel, const tunnel::KnotEdit& edit);
+  /// A knot drag as the mouse does it: begin at the knot, move (the curve, its metrics and
+  /// the cross section follow live), end (one undoable command for the whole drag).
+  bool begin_knot_drag(std::size_t tunnel, std::size_t knot);
+  void drag_knot_to(const Vec3& position);
+  void end_knot_drag();
+  /// Loads scan `scan` (index into Project::scans) for the slice views on the worker.
+  void load_slices(int scan);
+
   /// When false, errors go to stderr and the `error_reported` signal only, not a dialog
-  /// (for --screenshot and tests).
+  /// (for --screenshot and tests); autosave recovery is not offered.
   void set_interactive(bool interactive) { interactive_ = interactive; }
+
+  /// The widget a `burrow --screenshot --view NAME` pictures: "window", "3d", "slices",
+  /// "section", "plots"; raises its panel. Null for an unknown name.
+  QWidget* show_view(const QString& name);
 
   [[nodiscard]] const Project* project() const { return project_.get(); }
   [[nodiscard]] const QString& project_path() const { return path_; }
@@ -69,6 +108,21 @@ class MainWindow : public QMainWindow {
   [[nodiscard]] JobRunner* jobs() const { return jobs_; }
   [[nodiscard]] QUndoStack* undo_stack() const { return undo_; }
   [[nodiscard]] QTreeWidget* project_tree() const { return tree_; }
+  [[nodiscard]] QTreeWidget* selection_tree() const { return selection_; }
+  [[nodiscard]] scene::ExplorerScene* scene() const { return scene_.get(); }
+  [[nodiscard]] TimeBar* time_bar() const { return time_bar_; }
+  [[nodiscard]] DisplayPanel* display_panel() const { return display_; }
+  [[nodiscard]] TunnelPanel* tunnel_panel() const { return tunnels_; }
+  [[nodiscard]] SliceViews* slice_views() const { return slices_; }
+  [[nodiscard]] CrossSectionView* cross_section() const { return section_; }
+  [[nodiscard]] PlotsPanel* plots() const { return plots_; }
+  /// Where unsaved edits are autosaved (beside the project file, or in the app's data
+  /// folder for an untitled project).
+  [[nodiscard]] QString autosave_path() const;
+  /// Writes the autosave now (on the worker; skipped when nothing is unsaved or a job runs).
+  void autosave();
+  /// Shows the properties of grain `row` in the Selection panel.
+  void select_grain(std::size_t row);
 
   /// Renames the project as one undoable edit.
   void rename_project(const QString& name);
@@ -76,6 +130,8 @@ class MainWindow : public QMainWindow {
  Q_SIGNALS:
   void project_changed();
   void error_reported(const QString& message);
+  /// A running simulation published a snapshot (on the GUI thread).
+  void live_frame_shown();
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
@@ -84,26 +140,52 @@ class MainWindow : public QMainWindow {
 
  private:
   friend class RenameProjectCommand;
+  friend class ReplaceProjectCommand;
+  friend class TunnelEditCommand;
+  void build_docks();
   void build_menus();
   void build_status_bar();
   void refresh_views();
   void refresh_title();
   void refresh_recent_menu();
+  void refresh_scene();
+  void refresh_tunnel_views(bool plots);
   void remember_recent(const QString& path);
   void report_error(const QString& message);
   void on_job_finished(const QString& name, bool ok, bool cancelled, const QString& message);
   void apply_name(const QString& name);
-  friend class ReplaceProjectCommand;
-  /// Shows `project` in place of the current one, keeping the file path.
-  void apply_project(std::shared_ptr<Project> project);
+  /// Shows `project` in place of the current one, keeping the file path; `meshes` made
+  /// from it, or null to reuse the current ones when the grains are the same (else they
+  /// are made here).
+  void apply_project(std::shared_ptr<Project> project,
+                     std::shared_ptr<const scene::GrainMeshes> meshes = nullptr);
+  /// Sets tunnel `index` and the provenance (undo/redo of a tunnel edit).
+  void apply_tunnel(std::size_t index, const Tunnel& tunnel, const std::vector<Provenance>& stages);
+  bool on_view_input(QInputEvent* event);
+  void show_live_frame();
+  [[nodiscard]] scene::ExplorerSettings current_settings() const;
 
   std::shared_ptr<Project> project_;
+  std::shared_ptr<const scene::GrainMeshes> meshes_;
+  std::vector<std::uint32_t> meshes_grain_ids_;  ///< the grains meshes_ was made for
   QString path_;
   bool interactive_{true};
 
   VtkView* view_{nullptr};
-  std::unique_ptr<scene::ProjectScene> scene_;
+  std::unique_ptr<scene::ExplorerScene> scene_;
+  TimeBar* time_bar_{nullptr};
   QTreeWidget* tree_{nullptr};
+  QTreeWidget* selection_{nullptr};
+  DisplayPanel* display_{nullptr};
+  TunnelPanel* tunnels_{nullptr};
+  SliceViews* slices_{nullptr};
+  CrossSectionView* section_{nullptr};
+  PlotsPanel* plots_{nullptr};
+  QDockWidget* slices_dock_{nullptr};
+  QDockWidget* section_dock_{nullptr};
+  QDockWidget* plots_dock_{nullptr};
+  QDockWidget* display_dock_{nullptr};
+  QDockWidget* tunnels_dock_{nullptr};
   JobRunner* jobs_{nullptr};
   QUndoStack* undo_{nullptr};
   QLabel* status_text_{nullptr};
@@ -112,7 +194,21 @@ class MainWindow : public QMainWindow {
   QMenu* recent_menu_{nullptr};
   QAction* save_action_{nullptr};
   QAction* save_as_action_{nullptr};
-  QAction* container_action_{nullptr};
+  QTimer* autosave_timer_{nullptr};
+
+  struct KnotDrag {
+    std::size_t tunnel = 0, knot = 0;
+    Tunnel before;
+    std::vector<Provenance> stages_before;
+    bool moved = false;
+  };
+  std::optional<KnotDrag> drag_;
+  std::optional<std::array<int, 2>> press_at_;  ///< where a plain left press began (a click?)
+
+  // Snapshots of a running simulation: written by the worker, read on the GUI thread.
+  std::mutex live_mutex_;
+  std::shared_ptr<SimulationFrame> live_pending_;
+  bool live_posted_{false};
 };
 
 }  // namespace burrow::ui

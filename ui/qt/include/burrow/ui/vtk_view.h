@@ -13,8 +13,11 @@
 #include <vtkRenderer.h>
 #include <QOpenGLWidget>
 #include <QString>
+#include <array>
+#include <functional>
 #include <map>
 
+class QInputEvent;
 class QTimer;
 
 namespace burrow::ui {
@@ -41,6 +44,13 @@ class VtkView : public QOpenGLWidget {
   [[nodiscard]] const QString& context_error() const { return context_error_; }
   /// Number of completed VTK renders (tests use it to wait for a frame).
   [[nodiscard]] int render_count() const { return render_count_; }
+
+  /// The display pixel VTK uses for a widget position: device pixels, y up.
+  [[nodiscard]] std::array<int, 2> display_point(const QPointF& position) const;
+  /// Sees every mouse and wheel event before VTK's interactor does; returning true
+  /// consumes it (a knot drag, a click that places a cursor, a wheel that steps slices).
+  using InputFilter = std::function<bool(QInputEvent*)>;
+  void set_input_filter(InputFilter filter) { input_filter_ = std::move(filter); }
 
  Q_SIGNALS:
   void frame_rendered();
@@ -80,6 +90,7 @@ class VtkView : public QOpenGLWidget {
   bool gl_initialized_{false};
   bool painting_{false};
   int render_count_{0};
+  InputFilter input_filter_;
 };
 
 }  // namespace burrow::ui

@@ -48,6 +48,10 @@ enum class RemovedGrains : std::uint8_t { hide, ghost, highlight };
 /// grain never removed, or a force where the scan was not simulated).
 [[nodiscard]] std::vector<float> grain_values(const Project& project, GrainColouring colouring,
                                               int scan);
+/// The same with the forces and contacts of `frame` (null: none) instead of the stored
+/// simulation frame of `scan`.
+[[nodiscard]] std::vector<float> grain_values(const Project& project, GrainColouring colouring,
+                                              int scan, const SimulationFrame* frame);
 
 struct ExplorerSettings {
   int scan = 0;  ///< an entry of time_line
@@ -88,6 +92,10 @@ class ExplorerScene {
   void update(const ExplorerSettings& settings);
   /// Redraws the tunnels only (cheap: while a knot is dragged).
   void update_tunnels();
+  /// Draws a running simulation's snapshot (poses, forces, chains) instead of the stored
+  /// frame of the scan shown; null returns to the stored frames. The label says so.
+  void set_live_frame(std::shared_ptr<const SimulationFrame> frame);
+  [[nodiscard]] bool live() const { return live_ != nullptr; }
   void clear();
 
   [[nodiscard]] const ExplorerSettings& settings() const { return settings_; }
@@ -99,6 +107,9 @@ class ExplorerScene {
   /// The knot handle of the selected tunnel (or any tunnel when none is selected) nearest
   /// display pixel (x, y) within `tolerance_px`.
   [[nodiscard]] std::optional<KnotHandle> knot_at(int x, int y, double tolerance_px = 10) const;
+  /// The world point under display pixel (x, y) at the depth of `anchor` (on the plane
+  /// through it parallel to the screen): where a dragged knot goes.
+  [[nodiscard]] Vec3 point_at_depth_of(const Vec3& anchor, int x, int y) const;
   /// The point on a tunnel's centreline nearest display pixel (x, y) within `tolerance_px`:
   /// the tunnel's index and the point (m).
   [[nodiscard]] std::optional<std::pair<std::size_t, Vec3>> tunnel_point_at(
@@ -123,6 +134,7 @@ class ExplorerScene {
   std::shared_ptr<const Project> project_;
   std::shared_ptr<const GrainMeshes> meshes_;
   ExplorerSettings settings_;
+  std::shared_ptr<const SimulationFrame> live_;
   vtkSmartPointer<vtkActor> grains_, ghosts_, container_, tubes_, knots_, control_polygons_,
       chains_;
   vtkSmartPointer<vtkScalarBarActor> bar_;

@@ -1,0 +1,385 @@
+// The app's views on a demo project (`burrow-cli demo --preset tiny` with 150 grains:
+// synthesised, segmented, tracked, tunnels, simulated) under Xvfb: each view draws, the time bar
+// and the display settings change what is drawn as they should, a knot drag changes the tunnel's
+// metrics and undo restores them exactly, a simulation publishes live snapshots while the
+// GUI keeps processing events, and autosave writes the unsaved edits.
+
+#include <vtkCamera.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkRenderer.h>
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QFile>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMouseEvent>
+#include <QProcess>
+#include <QSignalSpy>
+#include <QSlider>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+#include <QTreeWidget>
+#include <QUndoStack>
+#include <cmath>
+
+#include "burrow/io/project_file.h"
+#include "burrow/scene/cross_section_panel.h"
+#include "burrow/scene/explorer_scene.h"
+#include "burrow/scene/virtual_display.h"
+#include "burrow/ui/cross_section_view.h"
+#include "burrow/ui/explorer_controls.h"
+#include "burrow/ui/job_runner.h"
+#include "burrow/ui/main_window.h"
+#include "burrow/ui/plots_panel.h"
+#include "burrow/ui/slice_views.h"
+#include "burrow/ui/tunnel_panel.h"
+#include "burrow/ui/vtk_view.h"
+
+using burrow::ui::MainWindow;
+using burrow::ui::VtkView;
+
+namespace {
+
+bool wait_for_render(VtkView& view, int timeout_ms = 15000) {
+  const int after = view.render_count();
+  view.request_render();
+  QElapsedTimer clock;
+  clock.start();
+  while (view.render_count() <= after && clock.elapsed() < timeout_ms) {
+    QApplication::processEvents(QEventLoop::AllEvents, 20);
+  }
+  return view.render_count() > after;
+}
+
+// Pixels (every other one) that differ from the view's corner, its background.
+int drawn_pixels(VtkView& view) {
+  if (!wait_for_render(view)) {
+    return -1;
+  }
+  const QImage image = view.grabFramebuffer();
+  const QRgb background = image.pixel(1, 1);
+  int count = 0;
+  for (int y = 0; y < image.height(); y += 2) {
+    for (int x = 0; x < image.width(); x += 2) {
+      const QRgb p = image.pixel(x, y);
+      count += std::abs(qRed(p) - qRed(background)) + std::abs(qGreen(p) - qGreen(background)) +
+                           std::abs(qBlue(p) - qBlue(background)) >
+                       24
+                   ? 1
+                   : 0;
+    }
+  }
+  return count;
+}
+
+void send_mouse(QWidget* w, QEvent::Type type, QPointF pos, Qt::MouseButton button,
+                Qt::MouseButtons buttons) {
+  QMouseEvent event(type, pos, w->mapToGlobal(pos), button, buttons, Qt::NoModifier);
+  QApplication::sendEvent(w, &event);
+}
+
+}  // namespace
+
+class ViewsTest : public QObject {
+  Q_OBJECT
+
+ private Q_SLOTS:
+  void initTestCase() {
+    QVERIFY(dir_.isValid());
+    QProcess cli;
+    // The tiny demo, smaller: 150 grains through every stage in about half a minute.
+    cli.start(BURROW_CLI,
+              {"demo", "--preset", "tiny", "--grains", "150", "--max-steps", "300", "--out",
+               dir_.filePath("demo"), "--no-gui", "--no-movies", "--no-repose", "--quiet"});
+    QVERIFY(cli.waitForFinished(600000));
+    QVERIFY2(cli.exitCode() == 0, cli.readAllStandardError().constData());
+    project_path_ = dir_.filePath("demo/demo.burrow");
+    QVERIFY(QFileInfo::exists(project_path_));
+  }
+
+  void every_view_draws_the_demo_project() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(1280, 860);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    window.open_project(project_path_);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    const burrow::Project& p = *window.project();
+    QVERIFY(!p.tunnels.empty());
+    QVERIFY(!p.simulation_frames.empty());
+    auto* scene = window.scene();
+
+    // 3D: the reference scan shows every grain.
+    QVERIFY(drawn_pixels(*window.view()) > 2000);
+    QCOMPARE(scene->drawn_grains(), p.grains.size());
+    QCOMPARE(scene->ghosted_grains(), std::size_t{0});
+    // The last scan: the grains removed by then are ghosted, not drawn.
+    auto* slider = window.time_bar()->slider();
+    slider->setValue(slider->maximum());
+    const int last = window.time_bar()->scan();
+    std::size_t removed = 0;
+    for (const auto r : p.excavation.removal_frame) {
+      removed += (r >= 0 && r <= last) ? 1 : 0;
+    }
+    QVERIFY(removed > 0);
+    QCOMPARE(scene->ghosted_grains(), removed);
+    QCOMPARE(scene->drawn_grains(), p.grains.size() - removed);
+    // Highlighted: drawn again, all of them.
+    auto* removed_mode = window.display_panel()->findChild<QComboBox*>("removedGrains");
+    removed_mode->setCurrentIndex(
+        removed_mode->findData(static_cast<int>(burrow::scene::RemovedGrains::highlight)));
+    QCOMPARE(scene->drawn_grains(), p.grains.size());
+    QCOMPARE(scene->ghosted_grains(), std::size_t{0});
+    // Coloured by contact force at a simulated scan: a range of real forces.
+    auto* colouring = window.display_panel()->findChild<QComboBox*>("colouring");
+    colouring->setCurrentIndex(
+        colouring->findData(static_cast<int>(burrow::scene::GrainColouring::contact_force)));
+    QVERIFY(scene->value_range().second > 0);
+    // Force chains: drawn at a simulated scan, fewer with a higher threshold, none at 100%.
+    window.display_panel()->findChild<QCheckBox*>("forceChains")->setChecked(true);
+    auto* threshold = window.display_panel()->findChild<QSlider*>("forceThreshold");
+    threshold->setValue(0);
+    const std::size_t all_chains = scene->drawn_force_chains();
+    QVERIFY(all_chains > 10);
+    threshold->setValue(50);
+    QVERIFY(scene->drawn_force_chains() < all_chains);
+    QVERIFY(drawn_pixels(*window.view()) > 2000);
+    threshold->setValue(0);
+    window.display_panel()->findChild<QDoubleSpinBox*>("forceRegion")->setValue(2.0);
+    QVERIFY(scene->drawn_force_chains() < all_chains);
+
+    // Picking: a click at the centre of the view selects a grain.
+    slider->setValue(0);
+    const QPoint centre(window.view()->width() / 2, window.view()->height() / 2);
+    send_mouse(window.view(), QEvent::MouseButtonPress, centre, Qt::LeftButton, Qt::LeftButton);
+    send_mouse(window.view(), QEvent::MouseButtonRelease, centre, Qt::LeftButton, Qt::NoButton);
+    QVERIFY(window.selection_tree()->topLevelItemCount() > 5);
+    QCOMPARE(window.selection_tree()->topLevelItem(0)->text(0), QString("Row"));
+
+    // Slices: the reference scan loads on the worker and all three views draw it.
+    window.show_view("slices");
+    window.load_slices(0);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 0);
+    auto* slices = window.slice_views();
+    QCOMPARE(slices->shown_scan(), 0);
+    for (const auto axis : {burrow::scene::SliceAxis::axial, burrow::scene::SliceAxis::coronal,
+                            burrow::scene::SliceAxis::sagittal}) {
+      QVERIFY2(drawn_pixels(*slices->view(axis)) > 500,
+               qPrintable(QString("slice view %1").arg(static_cast<int>(axis))));
+    }
+    // The linked cursor puts every view on the slice through the point.
+    const burrow::Vec3 point = p.grains.centroid[p.grains.size() / 2];
+    slices->set_cursor(point);
+    for (const auto axis : {burrow::scene::SliceAxis::axial, burrow::scene::SliceAxis::coronal,
+                            burrow::scene::SliceAxis::sagittal}) {
+      QCOMPARE(slices->slider(axis)->value(),
+               static_cast<int>(slices->scene(axis).slice_of(point)));
+    }
+
+    // Cross section: the selected tunnel's section at the last scan, with the removed
+    // centroids, their hull and radius.
+    slider->setValue(slider->maximum());
+    window.show_view("section");
+    window.tunnel_panel()->select(p.tunnels.front().id);
+    auto* section = window.cross_section();
+    QVERIFY(section->panel() != nullptr);
+    section->slider()->setValue(section->slider()->maximum() / 2);
+    QVERIFY(drawn_pixels(*section->view()) > 300);
+    QVERIFY(section->info()->text().contains("removed centroids"));
+    QVERIFY(section->panel()->centroid_count() > 0);
+
+    // Plots: the selected tunnel's samples, removed and kept volumes, one point per
+    // simulated scan.
+    window.show_view("plots");
+    const auto& along = window.plots()->data(burrow::ui::PlotsPanel::along_tunnel);
+    QCOMPARE(along.series.size(), std::size_t{2});
+    QCOMPARE(along.series[0].points.size(), p.tunnels.front().samples.size());
+    const auto& simulation = window.plots()->data(burrow::ui::PlotsPanel::simulation);
+    QCOMPARE(simulation.series.front().points.size(), p.simulation_frames.size());
+    QTemporaryDir out;
+    window.plots()->export_plot(burrow::ui::PlotsPanel::along_tunnel, out.filePath("along.csv"));
+    window.plots()->export_plot(burrow::ui::PlotsPanel::along_tunnel, out.filePath("along.svg"));
+    window.plots()->export_plot(burrow::ui::PlotsPanel::volumes, out.filePath("volumes.png"));
+    QFile csv(out.filePath("along.csv"));
+    QVERIFY(csv.open(QIODevice::ReadOnly));
+    QCOMPARE(csv.readAll().count('\n'), qsizetype(1 + 2 * p.tunnels.front().samples.size()));
+    QFile svg(out.filePath("along.svg"));
+    QVERIFY(svg.open(QIODevice::ReadOnly));
+    QVERIFY(svg.readAll().contains("<polyline"));
+    QVERIFY(!QImage(out.filePath("volumes.png")).isNull());
+  }
+
+  void a_knot_drag_is_one_undoable_edit_that_restores_exactly() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(1100, 760);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    window.open_project(project_path_);
+    window.jobs()->wait_for_idle();
+    const burrow::Project& p = *window.project();
+    QVERIFY(!p.tunnels.empty());
+    window.tunnel_panel()->select(p.tunnels.front().id);
+    const burrow::Tunnel original = p.tunnels.front();
+    const QString metrics_before = window.tunnel_panel()->metrics_label()->text();
+    const int commands = window.undo_stack()->index();
+
+    // Programmatic drag: live updates on every move, one command at the end.
+    QVERIFY(window.begin_knot_drag(0, 2));
+    burrow::Vec3 to = original.knots[2];
+    for (int step = 1; step <= 4; ++step) {
+      to[0] += 0.5e-3;
+      window.drag_knot_to(to);
+      QCOMPARE(window.project()->tunnels.front().knots[2], to);
+    }
+    QVERIFY(window.tunnel_panel()->metrics_label()->text() != metrics_before);
+    QCOMPARE(window.undo_stack()->index(), commands);  // nothing pushed while dragging
+    window.end_knot_drag();
+    QCOMPARE(window.undo_stack()->index(), commands + 1);
+    const burrow::Tunnel dragged = window.project()->tunnels.front();
+    QCOMPARE(dragged.knots[2], to);
+    QVERIFY(dragged.samples != original.samples);
+    QVERIFY(window.isWindowModified());
+    // The knot table shows the moved knot in mm.
+    auto* table = window.tunnel_panel()->knot_table();
+    QCOMPARE(table->item(2, 0)->text().toDouble(), std::round(to[0] * 1e6) / 1e3);
+
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->tunnels.front() == original);
+    QCOMPARE(window.tunnel_panel()->metrics_label()->text(), metrics_before);
+    window.undo_stack()->redo();
+    QVERIFY(window.project()->tunnels.front() == dragged);
+    window.undo_stack()->undo();
+
+    // The same with the mouse: press on the knot's handle, move, release.
+    window.display_panel()->findChild<QSlider*>("grainOpacity")->setValue(20);
+    QVERIFY(wait_for_render(*window.view()));
+    vtkRenderer* renderer = window.view()->renderer();
+    const auto& k = original.knots[2];
+    renderer->SetWorldPoint(k[0], k[1], k[2], 1);
+    renderer->WorldToDisplay();
+    double d[3];
+    renderer->GetDisplayPoint(d);
+    const double ratio = window.view()->devicePixelRatioF();
+    const int height = window.view()->interactor()->GetSize()[1];
+    const QPointF at(d[0] / ratio, (height - 1 - d[1]) / ratio);
+    const burrow::Vec3 camera_before = [&] {
+      double c[3];
+      renderer->GetActiveCamera()->GetPosition(c);
+      return burrow::Vec3{c[0], c[1], c[2]};
+    }();
+    send_mouse(window.view(), QEvent::MouseButtonPress, at, Qt::LeftButton, Qt::LeftButton);
+    for (int dx = 5; dx <= 40; dx += 5) {
+      send_mouse(window.view(), QEvent::MouseMove, at + QPointF(dx, 0), Qt::NoButton,
+                 Qt::LeftButton);
+    }
+    send_mouse(window.view(), QEvent::MouseButtonRelease, at + QPointF(40, 0), Qt::LeftButton,
+               Qt::NoButton);
+    QCOMPARE(window.undo_stack()->index(), commands + 1);
+    QVERIFY(window.project()->tunnels.front().knots[2] != original.knots[2]);
+    double c[3];
+    renderer->GetActiveCamera()->GetPosition(c);
+    QVERIFY((burrow::Vec3{c[0], c[1], c[2]}) == camera_before);  // the drag moved the knot only
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->tunnels.front() == original);
+
+    // A locked tunnel refuses edits; locking is itself undoable.
+    window.tunnel_panel()->findChild<QCheckBox*>("tunnelLock")->setChecked(true);
+    QVERIFY(window.project()->tunnels.front().locked);
+    QVERIFY(!window.begin_knot_drag(0, 2));
+    window.undo_stack()->undo();
+    QVERIFY(!window.project()->tunnels.front().locked);
+    // Typing a coordinate in the knot table is an edit too.
+    const QString typed = QString::number(original.knots[1][2] * 1e3 + 1.0, 'f', 4);
+    table->item(1, 2)->setText(typed);
+    QCOMPARE(window.project()->tunnels.front().knots[1][2], typed.toDouble() * 1e-3);
+    QCOMPARE(window.project()->tunnels.front().knots[1][0], original.knots[1][0]);
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->tunnels.front() == original);
+  }
+
+  void a_running_simulation_shows_live_snapshots_and_cancel_leaves_the_project() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.resize(900, 600);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    window.open_project(project_path_);
+    window.jobs()->wait_for_idle();
+    burrow::Project slow = *window.project();
+    slow.simulation_frames.clear();
+    slow.parameters.dem.max_steps_per_frame = 2'000'000;
+    slow.parameters.dem.unbalanced_force_tolerance = 0;
+    window.set_project(slow, {});
+    const burrow::Project before = *window.project();
+    QSignalSpy live(&window, &MainWindow::live_frame_shown);
+    int ticks = 0;
+    QTimer ticker;
+    QObject::connect(&ticker, &QTimer::timeout, [&ticks] { ++ticks; });
+    ticker.start(10);
+    window.simulate_excavation();
+    QElapsedTimer clock;
+    clock.start();
+    while (live.count() < 2 && clock.elapsed() < 60000) {
+      QApplication::processEvents(QEventLoop::AllEvents, 20);
+    }
+    QVERIFY2(live.count() >= 2, "no live snapshots in 60 s");
+    QVERIFY(window.scene()->live());
+    QVERIFY(ticks > 10);  // the GUI thread kept processing events
+    QVERIFY(!window.plots()->data(burrow::ui::PlotsPanel::live).series.empty());
+    QVERIFY(drawn_pixels(*window.view()) > 1000);
+    window.jobs()->cancel();
+    window.jobs()->wait_for_idle();
+    QVERIFY(*window.project() == before);
+    QVERIFY(!window.scene()->live());
+  }
+
+  void autosave_writes_unsaved_edits_and_saving_removes_them() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("p.burrow");
+    QVERIFY(QFile::copy(project_path_, path));
+    MainWindow window;
+    window.set_interactive(false);
+    window.open_project(path);
+    window.jobs()->wait_for_idle();
+    window.autosave();  // nothing unsaved: nothing written
+    window.jobs()->wait_for_idle();
+    QVERIFY(!QFileInfo::exists(window.autosave_path()));
+    window.rename_project("edited");
+    window.autosave();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(window.autosave_path(), path + ".autosave");
+    QVERIFY(QFileInfo::exists(window.autosave_path()));
+    QCOMPARE(burrow::io::load_project(window.autosave_path().toStdString()).name,
+             std::string("edited"));
+    QVERIFY(window.isWindowModified());
+    window.save_project();
+    window.jobs()->wait_for_idle();
+    QVERIFY(!QFileInfo::exists(window.autosave_path()));
+    QVERIFY(!window.isWindowModified());
+  }
+
+ private:
+  QTemporaryDir dir_;
+  QString project_path_;
+};
+
+int main(int argc, char** argv) {
+  burrow::scene::enable_threaded_x11();
+  VtkView::set_default_surface_format();
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("BurrowTests");
+  ViewsTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "test_views.moc"

@@ -1,0 +1,446 @@
+#include "burrow/ui/plots_panel.h"
+
+#include <QBarCategoryAxis>
+#include <QBarSeries>
+#include <QBarSet>
+#include <QBuffer>
+#include <QChart>
+#include <QChartView>
+#include <QFileDialog>
+#include <QHBoxLayout>
+#include <QLegend>
+#include <QLineSeries>
+#include <QLogValueAxis>
+#include <QPushButton>
+#include <QTabWidget>
+#include <QVBoxLayout>
+#include <QValueAxis>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "burrow/analysis/tunnel_forces.h"
+#include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
+#include "burrow/tunnel/statistics.h"
+
+namespace burrow::ui {
+
+namespace {
+
+const Tunnel* chosen_tunnel(const Project& p, int id) {
+  const Tunnel* best = nullptr;
+  for (const Tunnel& t : p.tunnels) {
+    if (t.id == id) {
+      return &t;
+    }
+    if (!t.samples.empty() &&
+        (best == nullptr || t.samples.back().arc_length > best->samples.back().arc_length)) {
+      best = &t;
+    }
+  }
+  return best;
+}
+
+// A histogram of log10(volume) (grain volumes span decades) as a fraction per bin.
+PlotSeries histogram(const QString& name, const std::vector<double>& log_values, double low,
+                     double width, int bins) {
+  PlotSeries s{name, {}, true};
+  std::vector<double> counts(static_cast<std::size_t>(bins), 0);
+  for (const double v : log_values) {
+    const int b = std::clamp(static_cast<int>((v - low) / width), 0, bins - 1);
+    counts[static_cast<std::size_t>(b)] += 1;
+  }
+  for (int b = 0; b < bins; ++b) {
+    s.points.emplace_back(low + b * width, log_values.empty()
+                                               ? 0.0
+                                               : counts[static_cast<std::size_t>(b)] /
+                                                     static_cast<double>(log_values.size()));
+  }
+  return s;
+}
+
+QString escape(const QString& text) {
+  QString t = text;
+  return t.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+}
+
+const char* const palette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+
+}  // namespace
+
+QString plot_csv(const PlotData& plot) {
+  QString csv =
+      QStringLiteral("series,%1,%2\n")
+          .arg(QString(plot.x_label).replace(',', ';'), QString(plot.y_label).replace(',', ';'));
+  for (const PlotSeries& s : plot.series) {
+    for (const auto& [x, y] : s.points) {
+      csv += QStringLiteral("%1,%2,%3\n")
+                 .arg(QString(s.name).replace(',', ';'))
+                 .arg(x, 0, 'g', 10)
+                 .arg(y, 0, 'g', 10);
+    }
+  }
+  return csv;
+}
+
+QString plot_svg(const PlotData& plot, int width, int height) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = 0, y1 = -x0;
+  double bar_width = 0;
+  for (const PlotSeries& s : plot.series) {
+    for (std::size_t k = 0; k < s.points.size(); ++k) {
+      const auto& [x, y] = s.points[k];
+      if (!std::isfinite(x) || !std::isfinite(y)) {
+        continue;
+      }
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    if (s.bars && s.points.size() > 1) {
+      bar_width = s.points[1].first - s.points[0].first;
+      x1 += bar_width;
+    }
+  }
+  if (!(x0 < x1)) {
+    x0 = 0;
+    x1 = 1;
+  }
+  if (!(y0 < y1)) {
+    y1 = y0 + 1;
+  }
+  const double left = 70, right = 20, top = 40, bottom = 50;
+  const double w = width - left - right, h = height - top - bottom;
+  const auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * w; };
+  const auto py = [&](double y) { return top + h - (y - y0) / (y1 - y0) * h; };
+  QString svg = QStringLiteral(
+                    "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%1\" height=\"%2\" "
+                    "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" "
+                    "height=\"100%\" fill=\"white\"/>\n<text x=\"%3\" y=\"24\" "
+                    "text-anchor=\"middle\" font-size=\"15\">%4</text>\n")
+                    .arg(width)
+                    .arg(height)
+                    .arg(width / 2)
+                    .arg(escape(plot.title));
+  svg += QStringLiteral(
+             "<rect x=\"%1\" y=\"%2\" width=\"%3\" height=\"%4\" fill=\"none\" "
+             "stroke=\"#444\"/>\n")
+             .arg(left)
+             .arg(top)
+             .arg(w)
+             .arg(h);
+  for (int k = 0; k <= 5; ++k) {
+    const double x = x0 + (x1 - x0) * k / 5, y = y0 + (y1 - y0) * k / 5;
+    svg += QStringLiteral("<text x=\"%1\" y=\"%2\" text-anchor=\"middle\">%3</text>\n")
+               .arg(px(x))
+               .arg(top + h + 16)
+               .arg(x, 0, 'g', 4);
+    svg += QStringLiteral("<text x=\"%1\" y=\"%2\" text-anchor=\"end\">%3</text>\n")
+               .arg(left - 6)
+               .arg(py(y) + 4)
+               .arg(y, 0, 'g', 4);
+  }
+  svg += QStringLiteral("<text x=\"%1\" y=\"%2\" text-anchor=\"middle\">%3</text>\n")
+             .arg(left + w / 2)
+             .arg(height - 12)
+             .arg(escape(plot.x_label));
+  svg += QStringLiteral(
+             "<text transform=\"translate(16,%1) rotate(-90)\" "
+             "text-anchor=\"middle\">%2</text>\n")
+             .arg(top + h / 2)
+             .arg(escape(plot.y_label));
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const PlotSeries& s = plot.series[k];
+    const char* colour = palette[k % 4];
+    if (s.bars) {
+      const double share = bar_width / static_cast<double>(plot.series.size());
+      for (const auto& [x, y] : s.points) {
+        const double bx = x + share * static_cast<double>(k);
+        svg += QStringLiteral(
+                   "<rect x=\"%1\" y=\"%2\" width=\"%3\" height=\"%4\" fill=\"%5\" "
+                   "fill-opacity=\"0.8\"/>\n")
+                   .arg(px(bx))
+                   .arg(py(y))
+                   .arg(px(bx + share) - px(bx))
+                   .arg(py(y0) - py(y))
+                   .arg(colour);
+      }
+    } else {
+      QString points;
+      for (const auto& [x, y] : s.points) {
+        if (std::isfinite(x) && std::isfinite(y)) {
+          points += QStringLiteral("%1,%2 ").arg(px(x), 0, 'f', 1).arg(py(y), 0, 'f', 1);
+        }
+      }
+      svg += QStringLiteral(
+                 "<polyline fill=\"none\" stroke=\"%1\" stroke-width=\"1.5\" "
+                 "points=\"%2\"/>\n")
+                 .arg(colour, points.trimmed());
+    }
+    svg += QStringLiteral(
+               "<rect x=\"%1\" y=\"%2\" width=\"12\" height=\"12\" fill=\"%3\"/>"
+               "<text x=\"%4\" y=\"%5\">%6</text>\n")
+               .arg(left + 10)
+               .arg(top + 8 + 18 * static_cast<double>(k))
+               .arg(colour)
+               .arg(left + 28)
+               .arg(top + 18 + 18 * static_cast<double>(k))
+               .arg(escape(s.name));
+  }
+  svg += "</svg>\n";
+  return svg;
+}
+
+PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
+  setObjectName("plotsPanel");
+  auto* column = new QVBoxLayout(this);
+  column->setContentsMargins(2, 2, 2, 2);
+  tabs_ = new QTabWidget(this);
+  tabs_->setObjectName("plotTabs");
+  const char* const names[] = {"Along tunnel", "Volumes", "Simulation", "Forces", "Live run"};
+  for (const char* name : names) {
+    auto* view = new QChartView(new QChart, this);
+    view->setRenderHint(QPainter::Antialiasing);
+    view->setMinimumSize(260, 180);
+    views_.push_back(view);
+    tabs_->addTab(view, tr(name));
+  }
+  column->addWidget(tabs_, 1);
+  auto* row = new QHBoxLayout;
+  auto* save = new QPushButton(tr("Export Plot…"), this);
+  save->setToolTip(tr("Save the plot shown as PNG or SVG, or its numbers as CSV"));
+  row->addStretch(1);
+  row->addWidget(save);
+  column->addLayout(row);
+  connect(save, &QPushButton::clicked, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export plot"), {},
+                                                      tr("PNG (*.png);;SVG (*.svg);;CSV (*.csv)"));
+    if (!path.isEmpty()) {
+      export_plot(static_cast<Plot>(tabs_->currentIndex()), path);
+    }
+  });
+}
+
+void PlotsPanel::clear_live() {
+  data_[live] = {};
+  data_[live].title = tr("No simulation running");
+  live_steps_before_ = live_last_steps_ = 0;
+  live_frame_ = -1;
+  draw(live);
+}
+
+void PlotsPanel::add_live_point(const SimulationFrame& f) {
+  PlotData& d = data_[live];
+  if (d.series.empty()) {
+    d.x_label = tr("steps");
+    d.y_label = tr("log10 value");
+    d.series = {{tr("log10 kinetic energy (J)"), {}, false},
+                {tr("log10 unbalanced force ratio"), {}, false}};
+  }
+  if (f.frame_index != live_frame_) {
+    live_steps_before_ += live_last_steps_;
+    live_frame_ = f.frame_index;
+  }
+  live_last_steps_ = f.steps;
+  const auto x = static_cast<double>(live_steps_before_ + f.steps);
+  d.series[0].points.emplace_back(
+      x, f.kinetic_energy > 0 ? std::log10(f.kinetic_energy) : std::nan(""));
+  d.series[1].points.emplace_back(
+      x, f.unbalanced_force_ratio > 0 ? std::log10(f.unbalanced_force_ratio) : std::nan(""));
+  d.title = tr("Simulating scan %1 · step %2").arg(f.frame_index).arg(f.steps);
+  draw(live);
+}
+
+void PlotsPanel::show_project(const Project& p, int tunnel_id) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    data_[k] = {};
+  }
+  // Along the tunnel.
+  PlotData& along = data_[along_tunnel];
+  along.x_label = tr("arc length (mm)");
+  along.y_label = tr("digging angle (°) · radius (mm × 10)");
+  if (const Tunnel* t = chosen_tunnel(p, tunnel_id)) {
+    along.title = tr("Tunnel %1").arg(t->id);
+    PlotSeries angle{tr("digging angle (°)"), {}, false};
+    PlotSeries radius{tr("radius (mm × 10)"), {}, false};
+    for (const TunnelSample& s : t->samples) {
+      angle.points.emplace_back(s.arc_length * 1e3, s.digging_angle * 180 / std::numbers::pi);
+      radius.points.emplace_back(s.arc_length * 1e3, s.radius > 0 ? s.radius * 1e4 : std::nan(""));
+    }
+    along.series = {angle, radius};
+  } else {
+    along.title = tr("No tunnels");
+  }
+  // Removed against kept volumes.
+  PlotData& vol = data_[volumes];
+  vol.x_label = tr("log10 grain volume (mm³)");
+  vol.y_label = tr("fraction of grains");
+  const auto stats = tunnel::tunnel_statistics(p);
+  std::vector<double> removed, kept;
+  const auto& removal = p.excavation.removal_frame;
+  for (std::size_t r = 0; r < p.grains.size(); ++r) {
+    if (p.grains.volume[r] <= 0) {
+      continue;
+    }
+    const double v = std::log10(p.grains.volume[r] * 1e9);
+    (r < removal.size() && removal[r] >= 0 ? removed : kept).push_back(v);
+  }
+  if (stats.volumes_known && !removed.empty() && !kept.empty()) {
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (const auto* values : {&removed, &kept}) {
+      for (const double v : *values) {
+        low = std::min(low, v);
+        high = std::max(high, v);
+      }
+    }
+    const int bins = 24;
+    const double width = std::max(1e-9, (high - low) / bins);
+    vol.series = {histogram(tr("removed (%1)").arg(removed.size()), removed, low, width, bins),
+                  histogram(tr("kept (%1)").arg(kept.size()), kept, low, width, bins)};
+    vol.title = tr("Removed vs kept: KS D = %1, p = %2")
+                    .arg(stats.volume_ks.statistic, 0, 'f', 3)
+                    .arg(stats.volume_ks.p_value, 0, 'g', 3);
+  } else {
+    vol.title = tr("No removals with volumes (segment and track first)");
+  }
+  // The simulation's equilibria.
+  PlotData& sim = data_[simulation];
+  sim.title = p.simulation_frames.empty() ? tr("Not simulated") : tr("Equilibrium per scan");
+  sim.x_label = tr("scan");
+  sim.y_label = tr("log10 value");
+  PlotSeries energy{tr("log10 kinetic energy (J)"), {}, false};
+  PlotSeries unbalanced{tr("log10 unbalanced force ratio"), {}, false};
+  for (const SimulationFrame& f : p.simulation_frames) {
+    energy.points.emplace_back(f.frame_index,
+                               f.kinetic_energy > 0 ? std::log10(f.kinetic_energy) : std::nan(""));
+    unbalanced.points.emplace_back(f.frame_index, f.unbalanced_force_ratio > 0
+                                                      ? std::log10(f.unbalanced_force_ratio)
+                                                      : std::nan(""));
+  }
+  if (!p.simulation_frames.empty()) {
+    sim.series = {energy, unbalanced};
+  }
+  // Forces near the tunnels against far from them.
+  PlotData& force = data_[forces];
+  force.x_label = tr("scan");
+  force.y_label = tr("mean Σ|F| per grain (N)");
+  if (!p.simulation_frames.empty() && !p.excavation.removal_frame.empty()) {
+    const double surface = p.parameters.tunnel.surface_distance_mm * 1e-3;
+    const auto frames = analysis::tunnel_forces(p, surface, 10e-3);
+    PlotSeries near{tr("lining the tunnels"), {}, false};
+    PlotSeries far{tr("far (> 10 mm)"), {}, false};
+    PlotSeries matched{tr("far, depth-matched"), {}, false};
+    for (const auto& f : frames) {
+      if (f.surface_grains == 0) {
+        continue;
+      }
+      near.points.emplace_back(f.frame_index, f.surface_mean_force);
+      far.points.emplace_back(f.frame_index, f.far_grains > 0 ? f.far_mean_force : std::nan(""));
+      matched.points.emplace_back(
+          f.frame_index, f.depth_matched_grains > 0 ? f.depth_matched_far_force : std::nan(""));
+    }
+    force.series = {near, far, matched};
+    force.title = tr("Contact forces near and far from the tunnels");
+  } else {
+    force.title = tr("Not simulated");
+  }
+  for (int k = 0; k < 4; ++k) {
+    draw(static_cast<Plot>(k));
+  }
+  if (data_[live].series.empty()) {
+    data_[live].title = tr("No simulation running");
+    draw(live);
+  }
+}
+
+void PlotsPanel::draw(Plot plot) {
+  const PlotData& d = data_[static_cast<std::size_t>(plot)];
+  auto* chart = new QChart;
+  chart->setTitle(d.title);
+  chart->legend()->setAlignment(Qt::AlignBottom);
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const PlotSeries& s : d.series) {
+    for (const auto& [x, y] : s.points) {
+      if (std::isfinite(x) && std::isfinite(y)) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+  }
+  const bool any = std::isfinite(x0);
+  if (!any) {
+    x0 = y0 = 0;
+    x1 = y1 = 1;
+  }
+  if (x1 <= x0) {
+    x1 = x0 + 1;
+  }
+  if (y1 <= y0) {
+    y1 = y0 + 1;
+  }
+  auto* x_axis = new QValueAxis;
+  x_axis->setTitleText(d.x_label);
+  auto* y_axis = new QValueAxis;
+  y_axis->setTitleText(d.y_label);
+  chart->addAxis(x_axis, Qt::AlignBottom);
+  chart->addAxis(y_axis, Qt::AlignLeft);
+  for (const PlotSeries& s : d.series) {
+    // Histograms as step lines, so removed and kept overlay on one value axis.
+    auto* line = new QLineSeries;
+    line->setName(s.name);
+    double width = s.points.size() > 1 ? s.points[1].first - s.points[0].first : 1;
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(y)) {
+        continue;
+      }
+      if (s.bars) {
+        line->append(x, y);
+        line->append(x + width, y);
+      } else {
+        line->append(x, y);
+      }
+    }
+    chart->addSeries(line);
+    line->attachAxis(x_axis);
+    line->attachAxis(y_axis);
+  }
+  x_axis->setRange(
+      x0, d.series.empty() || !d.series.front().bars
+              ? x1
+              : x1 + (d.series.front().points.size() > 1
+                          ? d.series.front().points[1].first - d.series.front().points[0].first
+                          : 0));
+  y_axis->setRange(std::min(0.0, y0) < 0 && d.series.size() && d.series.front().bars ? 0 : y0,
+                   y1 + 0.05 * (y1 - y0));
+  QChart* old = views_[static_cast<std::size_t>(plot)]->chart();
+  views_[static_cast<std::size_t>(plot)]->setChart(chart);
+  delete old;
+}
+
+void PlotsPanel::export_plot(Plot plot, const QString& path) const {
+  const PlotData& d = data_[static_cast<std::size_t>(plot)];
+  const std::string target = path.toStdString();
+  if (path.endsWith(".csv", Qt::CaseInsensitive)) {
+    io::write_file_atomically(target, plot_csv(d).toStdString());
+  } else if (path.endsWith(".svg", Qt::CaseInsensitive)) {
+    io::write_file_atomically(target, plot_svg(d).toStdString());
+  } else if (path.endsWith(".png", Qt::CaseInsensitive)) {
+    const QImage image = views_[static_cast<std::size_t>(plot)]->grab().toImage();
+    QByteArray bytes;
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    if (!image.save(&buffer, "PNG")) {
+      throw FileError("cannot encode the plot as PNG for '" + target + "'");
+    }
+    io::write_file_atomically(
+        target, std::string(bytes.constData(), static_cast<std::size_t>(bytes.size())));
+  } else {
+    throw FileError("'" + target + "': expected a .png, .svg or .csv file name");
+  }
+}
+
+}  // namespace burrow::ui
