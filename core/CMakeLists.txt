@@ -52,6 +52,7 @@ add_library(burrow_core SHARED
   src/synth/experiment.cpp
   src/analysis/evaluate.cpp
   src/analysis/tunnel_forces.cpp
+  src/analysis/exposed_grains.cpp
   src/analysis/angle_of_repose.cpp
   src/track/reference_model.cpp
   src/track/frame_image.cpp

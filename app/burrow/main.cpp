@@ -4,6 +4,8 @@
 //   burrow --screenshot OUT.png [--size WxH] [--view V] [PROJECT.burrow]
 //          (renders the window, or view V: 3d, slices, section, plots; exits)
 //   burrow --measure-fps N [--size WxH] PROJECT.burrow
+//   with --scan N --colour-by WHAT --removed HOW --force-chains --opacity F --tunnel ID:
+//          what the 3D view shows (the Display panel's choices)
 //          (turns the 3D view's camera through N frames, prints frames per second, exits)
 //
 // Exit codes: 0 success, 1 user error (a bad project file; a dialog when interactive).
@@ -14,12 +16,15 @@
 #include <QImage>
 #include <QSaveFile>
 #include <QTimer>
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 
 #include <vtkCamera.h>
 #include <vtkRenderer.h>
 
+#include "burrow/error.h"
 #include "burrow/scene/explorer_scene.h"
 #include "burrow/scene/virtual_display.h"
 #include "burrow/ui/job_runner.h"
@@ -80,6 +85,62 @@ int take_screenshot(burrow::ui::MainWindow& window, const QString& out, const QS
   return 0;
 }
 
+// The Display settings the options ask for, on top of the window's current ones. Throws
+// ParameterError for a value out of range.
+burrow::scene::ExplorerSettings display_settings(burrow::ui::MainWindow& window,
+                                                 const QCommandLineParser& parser,
+                                                 const std::array<QCommandLineOption, 6>& o) {
+  burrow::scene::ExplorerSettings s = window.scene()->settings();
+  const auto number = [&](const QCommandLineOption& option, double low, double high) {
+    bool ok = false;
+    const double v = parser.value(option).toDouble(&ok);
+    if (!ok || !(v >= low && v <= high)) {
+      throw burrow::ParameterError("--" + option.names().front().toStdString() + " '" +
+                                   parser.value(option).toStdString() + "'; expected " +
+                                   std::to_string(low) + " to " + std::to_string(high));
+    }
+    return v;
+  };
+  if (parser.isSet(o[0])) {
+    s.scan = static_cast<int>(number(o[0], 0, 1e6));
+    const auto times = burrow::scene::time_line(*window.project());
+    if (std::find(times.begin(), times.end(), s.scan) == times.end()) {
+      throw burrow::ParameterError("--scan " + std::to_string(s.scan) +
+                                   ": the project has scans 0 to " + std::to_string(times.back()));
+    }
+  }
+  if (parser.isSet(o[1])) {
+    s.colouring = burrow::scene::parse_colouring(parser.value(o[1]).toStdString());
+  }
+  if (parser.isSet(o[2])) {
+    const QString how = parser.value(o[2]);
+    if (how == "hide") {
+      s.removed = burrow::scene::RemovedGrains::hide;
+    } else if (how == "ghost") {
+      s.removed = burrow::scene::RemovedGrains::ghost;
+    } else if (how == "highlight") {
+      s.removed = burrow::scene::RemovedGrains::highlight;
+    } else {
+      throw burrow::ParameterError("--removed '" + how.toStdString() +
+                                   "'; expected hide, ghost or highlight");
+    }
+  }
+  s.show_force_chains = s.show_force_chains || parser.isSet(o[3]);
+  if (parser.isSet(o[4])) {
+    s.grain_opacity = number(o[4], 0.05, 1);
+  }
+  if (parser.isSet(o[5])) {
+    s.selected_tunnel = static_cast<int>(number(o[5], 0, 1e9));
+    const auto& tunnels = window.project()->tunnels;
+    if (std::none_of(tunnels.begin(), tunnels.end(),
+                     [&](const burrow::Tunnel& t) { return t.id == s.selected_tunnel; })) {
+      throw burrow::ParameterError("--tunnel " + std::to_string(s.selected_tunnel) +
+                                   ": the project has no such tunnel");
+    }
+  }
+  return s;
+}
+
 // The 3D view's interaction speed: the camera turned by 360°/N per frame, each frame
 // rendered (and finished) before the next, as a drag would.
 int measure_fps(burrow::ui::MainWindow& window, int frames) {
@@ -93,10 +154,29 @@ int measure_fps(burrow::ui::MainWindow& window, int frames) {
     wait_for_render(view);
   }
   const double seconds = clock.nsecsElapsed() * 1e-9;
-  const auto* scene = window.scene();
-  std::printf("%d frames in %.2f s: %.2f frames/s; %zu grains drawn, %zu triangles, %dx%d\n",
-              frames, seconds, frames / seconds, scene->drawn_grains(), scene->drawn_triangles(),
-              view->width(), view->height());
+  auto* scene = window.scene();
+  // As while a drag turns the camera: the coarse grains when there are many triangles.
+  scene->set_interacting(true);
+  wait_for_render(view);
+  double moving_fps = 0;
+  if (scene->showing_coarse()) {
+    QElapsedTimer moving;
+    moving.start();
+    for (int k = 0; k < frames; ++k) {
+      camera->Azimuth(360.0 / frames);
+      wait_for_render(view);
+    }
+    moving_fps = frames / (moving.nsecsElapsed() * 1e-9);
+  }
+  scene->set_interacting(false);
+  if (moving_fps > 0) {
+    std::printf("while moving (one icosahedron per grain): %.2f frames/s\n", moving_fps);
+  }
+  std::printf(
+      "%d frames in %.2f s: %.2f frames/s; %zu grains drawn (%zu buried ones skipped), %zu "
+      "triangles, %dx%d\n",
+      frames, seconds, frames / seconds, scene->drawn_grains(), scene->culled_grains(),
+      scene->drawn_triangles(), view->width(), view->height());
   return 0;
 }
 
@@ -126,6 +206,23 @@ int main(int argc, char** argv) {
       "window");
   const QCommandLineOption fps_option(
       "measure-fps", "Turn the 3D view's camera through N frames, print frames/s and exit.", "N");
+  // What the 3D view shows: the Display panel's choices, for batch pictures.
+  const QCommandLineOption scan_option("scan", "The scan shown (0: the reference scan).", "N");
+  const QCommandLineOption colour_option(
+      "colour-by", "grain, removal-frame, volume, contact-force or coordination.", "WHAT");
+  const QCommandLineOption removed_option("removed", "Removed grains: hide, ghost or highlight.",
+                                          "HOW");
+  const QCommandLineOption chains_option("force-chains", "Draw the force chains.");
+  const QCommandLineOption opacity_option("opacity", "Grain opacity, 0.05–1.", "F");
+  const QCommandLineOption tunnel_option("tunnel", "Select this tunnel (its knots as handles).",
+                                         "ID");
+  for (const auto* o : {&scan_option, &colour_option, &removed_option, &chains_option,
+                        &opacity_option, &tunnel_option}) {
+    parser.addOption(*o);
+  }
+  const QCommandLineOption detail_option(
+      "detail", "Grain mesh detail, cells per grain radius (2–8; default: by grain count).", "N");
+  parser.addOption(detail_option);
   parser.addOption(screenshot);
   parser.addOption(size);
   parser.addOption(view_option);
@@ -153,15 +250,49 @@ int main(int argc, char** argv) {
   QObject::connect(&window, &burrow::ui::MainWindow::error_reported, [&failed] { failed = true; });
   window.show();
 
+  if (parser.isSet(detail_option)) {
+    bool ok = false;
+    const int cells = parser.value(detail_option).toInt(&ok);
+    if (!ok || cells < 2 || cells > 8) {
+      std::fprintf(stderr, "burrow: error: --detail '%s'; expected 2 to 8 cells per grain radius\n",
+                   parser.value(detail_option).toLocal8Bit().constData());
+      return 1;
+    }
+    window.set_mesh_detail(cells, false);
+  }
   const QStringList args = parser.positionalArguments();
+  QElapsedTimer opening;
+  opening.start();
   if (!args.isEmpty()) {
     window.open_project(args.front());
   }
+  const std::array<QCommandLineOption, 6> display_options{
+      scan_option, colour_option, removed_option, chains_option, opacity_option, tunnel_option};
   if (!batch) {
+    // The display options apply once the project is open.
+    bool applied = false;
+    QObject::connect(window.jobs(), &burrow::ui::JobRunner::finished, &window, [&] {
+      if (applied || window.project()->grains.size() == 0) {
+        return;
+      }
+      applied = true;
+      try {
+        window.set_display(display_settings(window, parser, display_options));
+      } catch (const burrow::Error& e) {
+        std::fprintf(stderr, "burrow: warning: %s\n", e.what());
+      }
+    });
     return QApplication::exec();
   }
   window.jobs()->wait_for_idle();
+  const double open_seconds = opening.nsecsElapsed() * 1e-9;
   if (failed) {
+    return 1;
+  }
+  try {
+    window.set_display(display_settings(window, parser, display_options));
+  } catch (const burrow::Error& e) {
+    std::fprintf(stderr, "burrow: error: %s\n", e.what());
     return 1;
   }
   if (measure) {
@@ -172,6 +303,11 @@ int main(int argc, char** argv) {
                    parser.value(fps_option).toLocal8Bit().constData());
       return 1;
     }
+    std::printf("opened in %.2f s (loading and meshing %zu grains)\n", open_seconds,
+                window.project()->grains.size());
+    // A scan the slice views load next must not share the CPU with the measurement.
+    QApplication::processEvents();
+    window.jobs()->wait_for_idle();
     return measure_fps(window, frames);
   }
   return take_screenshot(window, parser.value(screenshot), parser.value(view_option));

@@ -283,3 +283,57 @@ TEST(SliceLabels, AvatarSpheresLabelThePixelsInsideThem) {
 
 }  // namespace
 }  // namespace burrow
+
+#include "burrow/analysis/exposed_grains.h"
+
+namespace burrow {
+namespace {
+
+// A simple-cubic block of 16³ touching grains: the outer layers are exposed, the core is
+// not; digging a vertical shaft from the top exposes its walls down to the bottom.
+TEST(ExposedGrains, TheShellAndTunnelWallsOfABlockAreExposedItsCoreIsNot) {
+  const int n = 16;
+  const double d = 1e-3;
+  std::vector<Vec3> centres;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        centres.push_back({i * d, j * d, k * d});
+  const auto at = [&](int i, int j, int k) {
+    return static_cast<std::size_t>(i + n * (j + n * k));
+  };
+  std::vector<std::uint8_t> solid(centres.size(), 1);
+  const auto exposed = analysis::exposed_grains(centres, solid, d);
+  std::size_t count = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const bool outer = i == 0 || j == 0 || k == 0 || i == n - 1 || j == n - 1 || k == n - 1;
+        if (outer) {
+          ASSERT_EQ(exposed[at(i, j, k)], 1) << i << " " << j << " " << k;
+        }
+        const bool deep = std::min({i, j, k, n - 1 - i, n - 1 - j, n - 1 - k}) >= 5;
+        if (deep) {
+          ASSERT_EQ(exposed[at(i, j, k)], 0) << i << " " << j << " " << k;
+        }
+        count += exposed[at(i, j, k)];
+      }
+  EXPECT_LT(count, centres.size() * 3 / 4);
+  // A shaft 2×2 grains wide from the top to the bottom.
+  for (int k = 0; k < n; ++k)
+    for (int j = 7; j <= 8; ++j)
+      for (int i = 7; i <= 8; ++i)
+        solid[at(i, j, k)] = 0;
+  const auto dug = analysis::exposed_grains(centres, solid, d);
+  for (int k = 0; k < n; ++k) {
+    EXPECT_EQ(dug[at(6, 7, k)], 1) << k;  // the shaft's wall, all the way down
+    EXPECT_EQ(dug[at(9, 8, k)], 1) << k;
+    EXPECT_EQ(dug[at(7, 7, k)], 0) << k;  // dug out: not drawn at all
+  }
+  // Without the tunnel rule the shaft still opens to the top: its wall is outside-reachable.
+  const auto open_only = analysis::exposed_grains(centres, solid, d, false);
+  EXPECT_EQ(open_only[at(6, 7, n / 2)], 1);
+}
+
+}  // namespace
+}  // namespace burrow

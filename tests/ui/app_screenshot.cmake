@@ -1,11 +1,15 @@
-# burrow --screenshot on the demo project, then on a text file and a missing file.
+# burrow --screenshot on a demo project (the window, then each view), then on a text file
+# and a missing file.
 #
 # A run whose exit code is neither 0 nor 1 is Xvfb or the GL driver failing to start, not
 # Burrow's answer: it is retried once, and its output printed, so a flaky X server does not
 # hide (or fake) a result.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
-execute_process(COMMAND ${CLI} demo --preset starter --out ${WORK}/demo --no-gui --quiet
+# A small demo through every stage (150 grains, about half a minute), so that every view
+# has something to show: scans to slice, a tunnel to section, frames to plot.
+execute_process(COMMAND ${CLI} demo --preset tiny --grains 150 --max-steps 300 --out ${WORK}/demo
+                        --no-gui --no-movies --no-repose --quiet
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "burrow-cli demo failed: ${rc}")
@@ -24,11 +28,11 @@ function(run_app out_rc out_err)
   set(${out_err} "${err}" PARENT_SCOPE)
 endfunction()
 
-run_app(rc err --screenshot ${WORK}/window.png --size 1024x640 ${WORK}/demo/demo.burrow)
+run_app(rc err --screenshot ${WORK}/window.png --size 1280x800 ${WORK}/demo/demo.burrow)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "burrow --screenshot failed (${rc}): ${err}")
 endif()
-execute_process(COMMAND ${PYTHON} ${CHECKER} ${WORK}/window.png 1024 640 RESULT_VARIABLE rc
+execute_process(COMMAND ${PYTHON} ${CHECKER} ${WORK}/window.png 1280 800 RESULT_VARIABLE rc
                 OUTPUT_VARIABLE checked)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the screenshot's 3D view is empty or the size is wrong: ${checked}")

@@ -119,7 +119,7 @@ class ViewsTest : public QObject {
 
     // 3D: the reference scan shows every grain.
     QVERIFY(drawn_pixels(*window.view()) > 2000);
-    QCOMPARE(scene->drawn_grains(), p.grains.size());
+    QCOMPARE(scene->drawn_grains() + scene->culled_grains(), p.grains.size());
     QCOMPARE(scene->ghosted_grains(), std::size_t{0});
     // The last scan: the grains removed by then are ghosted, not drawn.
     auto* slider = window.time_bar()->slider();
@@ -131,13 +131,18 @@ class ViewsTest : public QObject {
     }
     QVERIFY(removed > 0);
     QCOMPARE(scene->ghosted_grains(), removed);
-    QCOMPARE(scene->drawn_grains(), p.grains.size() - removed);
+    QCOMPARE(scene->drawn_grains() + scene->culled_grains(), p.grains.size() - removed);
     // Highlighted: drawn again, all of them.
     auto* removed_mode = window.display_panel()->findChild<QComboBox*>("removedGrains");
     removed_mode->setCurrentIndex(
         removed_mode->findData(static_cast<int>(burrow::scene::RemovedGrains::highlight)));
-    QCOMPARE(scene->drawn_grains(), p.grains.size());
+    QCOMPARE(scene->drawn_grains() + scene->culled_grains(), p.grains.size());
     QCOMPARE(scene->ghosted_grains(), std::size_t{0});
+    // Translucent grains: none is skipped as buried.
+    window.display_panel()->findChild<QSlider*>("grainOpacity")->setValue(50);
+    QCOMPARE(scene->drawn_grains(), p.grains.size());
+    QCOMPARE(scene->culled_grains(), std::size_t{0});
+    window.display_panel()->findChild<QSlider*>("grainOpacity")->setValue(100);
     // Coloured by contact force at a simulated scan: a range of real forces.
     auto* colouring = window.display_panel()->findChild<QComboBox*>("colouring");
     colouring->setCurrentIndex(

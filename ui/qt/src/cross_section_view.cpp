@@ -17,12 +17,13 @@ CrossSectionView::CrossSectionView(QWidget* parent) : QWidget(parent) {
   column->setContentsMargins(0, 0, 0, 0);
   view_ = new VtkView(this);
   view_->setObjectName("sectionView");
-  view_->setMinimumSize(200, 200);
+  view_->setMinimumSize(150, 150);
   view_->renderer()->GradientBackgroundOff();
   view_->renderer()->SetBackground(0.07, 0.08, 0.10);
   column->addWidget(view_, 1);
   slider_ = new QSlider(Qt::Horizontal, this);
   slider_->setObjectName("sectionSlider");
+  slider_->setRange(0, 0);  // the first tunnel shown opens at its middle
   slider_->setToolTip(tr("Where along the tunnel the section is, from its top end"));
   column->addWidget(slider_);
   info_ = new QLabel(this);

@@ -134,6 +134,13 @@ DisplayPanel::DisplayPanel(QWidget* parent) : QWidget(parent) {
   opacity_->setValue(100);
   opacity_->setToolTip(tr("Grain opacity: lower it to see tunnels and force chains inside"));
   form->addRow(grains_, opacity_);
+  cull_ = new QCheckBox(tr("Skip buried grains"), this);
+  cull_->setObjectName("cullHidden");
+  cull_->setChecked(true);
+  cull_->setToolTip(
+      tr("While the grains are opaque, do not draw those buried under others: "
+         "the same picture, drawn much faster"));
+  form->addRow(cull_);
   container_ = new QCheckBox(tr("Container"), this);
   container_->setChecked(true);
   form->addRow(container_);
@@ -165,7 +172,7 @@ DisplayPanel::DisplayPanel(QWidget* parent) : QWidget(parent) {
   for (QComboBox* box : {colouring_, colour_map_, removed_}) {
     connect(box, &QComboBox::currentIndexChanged, this, [this] { Q_EMIT changed(); });
   }
-  for (QCheckBox* box : {simulated_, grains_, container_, tunnels_, chains_}) {
+  for (QCheckBox* box : {simulated_, grains_, cull_, container_, tunnels_, chains_}) {
     connect(box, &QCheckBox::toggled, this, [this] { Q_EMIT changed(); });
   }
   for (QSlider* slider : {opacity_, threshold_}) {
@@ -183,6 +190,7 @@ scene::ExplorerSettings DisplayPanel::settings(int scan) const {
   s.simulated_poses = simulated_->isChecked();
   s.show_grains = grains_->isChecked();
   s.grain_opacity = opacity_->value() / 100.0;
+  s.cull_hidden = cull_->isChecked();
   s.show_container = container_->isChecked();
   s.show_tunnels = tunnels_->isChecked();
   s.show_force_chains = chains_->isChecked();
@@ -193,13 +201,15 @@ scene::ExplorerSettings DisplayPanel::settings(int scan) const {
 
 void DisplayPanel::show_settings(const scene::ExplorerSettings& s) {
   const QSignalBlocker b0(colouring_), b1(colour_map_), b2(removed_), b3(simulated_), b4(grains_),
-      b5(opacity_), b6(container_), b7(tunnels_), b9(chains_), b10(threshold_), b11(region_);
+      b5(opacity_), b6(container_), b7(tunnels_), b9(chains_), b10(threshold_), b11(region_),
+      b12(cull_);
   colouring_->setCurrentIndex(colouring_->findData(static_cast<int>(s.colouring)));
   colour_map_->setCurrentText(QString::fromStdString(s.colour_map));
   removed_->setCurrentIndex(removed_->findData(static_cast<int>(s.removed)));
   simulated_->setChecked(s.simulated_poses);
   grains_->setChecked(s.show_grains);
   opacity_->setValue(static_cast<int>(s.grain_opacity * 100 + 0.5));
+  cull_->setChecked(s.cull_hidden);
   container_->setChecked(s.show_container);
   tunnels_->setChecked(s.show_tunnels);
   chains_->setChecked(s.show_force_chains);

@@ -2,6 +2,7 @@
 
 #include <vtkActor.h>
 #include <vtkRenderer.h>
+#include <QActionGroup>
 #include <QApplication>
 #include <QBuffer>
 #include <QCloseEvent>
@@ -70,8 +71,11 @@ bool same_grains(const std::vector<std::uint32_t>& ids, const Project& p) {
 }
 }  // namespace
 
-int mesh_detail_for(std::size_t grains) {
-  return grains <= 4000 ? 4 : (grains <= 15000 ? 3 : 2);
+int mesh_detail_for(std::size_t grains, int preferred) {
+  if (preferred >= 2 && preferred <= 8) {
+    return preferred;
+  }
+  return grains <= 4000 ? 3 : 2;
 }
 
 /// An edit is a value: the name before and after.
@@ -186,6 +190,7 @@ MainWindow::MainWindow(QWidget* parent)
   restoreGeometry(settings.value("windowGeometry").toByteArray());
   restoreState(settings.value("windowState").toByteArray());
 
+  mesh_detail_ = settings.value("meshDetail", 0).toInt();
   autosave_timer_ = new QTimer(this);
   const int minutes = QSettings().value(autosave_minutes_key, 2).toInt();
   autosave_timer_->setInterval(std::max(1, minutes) * 60 * 1000);
@@ -367,6 +372,19 @@ void MainWindow::build_menus() {
   });
   previous->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Left));
   view->addSeparator();
+  QMenu* detail = view->addMenu(tr("Grain &Detail"));
+  detail->setToolTipsVisible(true);
+  auto* details = new QActionGroup(this);
+  for (const int cells : {0, 2, 3, 4, 6}) {
+    QAction* a = detail->addAction(cells == 0 ? tr("Automatic (by grain count)")
+                                              : tr("%1 cells per grain radius").arg(cells));
+    a->setCheckable(true);
+    a->setChecked(cells == QSettings().value("meshDetail", 0).toInt());
+    a->setToolTip(tr("Finer meshes look smoother and draw more slowly"));
+    details->addAction(a);
+    connect(a, &QAction::triggered, this, [this, cells] { set_mesh_detail(cells); });
+  }
+  view->addSeparator();
   QMenu* shots = view->addMenu(tr("Save &Screenshot"));
   const std::pair<const char*, const char*> views[] = {{"3D View…", "3d"},
                                                        {"Slices…", "slices"},
@@ -517,11 +535,11 @@ void MainWindow::open_project(const QString& path) {
   const std::string file = file_to_load.toStdString();
   jobs_->start(
       tr("Opening %1").arg(QFileInfo(path).fileName()),
-      [loaded, meshes, file](Progress progress) {
+      [loaded, meshes, file, detail = mesh_detail_](Progress progress) {
         *loaded = io::load_project(file, progress.sub_range(0, 0.6));
         progress.begin_step("meshing the grains");
         *meshes = std::make_shared<const scene::GrainMeshes>(
-            *loaded, mesh_detail_for(loaded->grains.size()), progress.sub_range(0.6, 1.0));
+            *loaded, mesh_detail_for(loaded->grains.size(), detail), progress.sub_range(0.6, 1.0));
       },
       [this, loaded, meshes, path, recovered] {
         path_ = path;
@@ -544,7 +562,7 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
   const Parameters parameters = project_->parameters;
   jobs_->start(
       tr("Segmenting %1").arg(QFileInfo(scan_path).fileName()),
-      [result, meshes, file, voxel_size_mm, parameters](Progress progress) {
+      [result, meshes, file, voxel_size_mm, parameters, detail = mesh_detail_](Progress progress) {
         io::ReadOptions read;
         if (voxel_size_mm > 0)
           read.voxel_size_mm = voxel_size_mm;
@@ -553,7 +571,7 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
             segment::run_grain_stage(scan, parameters, {}, {}, progress.sub_range(0.1, 1.0));
         *result = segment::make_segmented_project(std::move(stage), scan, file, parameters, {});
         *meshes = std::make_shared<const scene::GrainMeshes>(
-            *result, mesh_detail_for(result->grains.size()));
+            *result, mesh_detail_for(result->grains.size(), detail));
       },
       [this, result, meshes] {
         path_.clear();
@@ -668,7 +686,7 @@ void MainWindow::apply_project(std::shared_ptr<Project> project,
     meshes_ = project_->grains.size() == 0
                   ? nullptr
                   : std::make_shared<const scene::GrainMeshes>(
-                        *project_, mesh_detail_for(project_->grains.size()));
+                        *project_, mesh_detail_for(project_->grains.size(), mesh_detail_));
     meshes_grain_ids_ = project_->grains.id;
   }
   const bool first = scene_->project() == nullptr;
@@ -809,9 +827,10 @@ void MainWindow::save_project(const QString& path) {
 void MainWindow::set_project(Project project, const QString& path) {
   path_ = path;
   auto shown = std::make_shared<Project>(std::move(project));
-  auto meshes = shown->grains.size() == 0 ? nullptr
-                                          : std::make_shared<const scene::GrainMeshes>(
-                                                *shown, mesh_detail_for(shown->grains.size()));
+  auto meshes = shown->grains.size() == 0
+                    ? nullptr
+                    : std::make_shared<const scene::GrainMeshes>(
+                          *shown, mesh_detail_for(shown->grains.size(), mesh_detail_));
   apply_project(std::move(shown), std::move(meshes));
 }
 
@@ -954,6 +973,7 @@ bool MainWindow::on_view_input(QInputEvent* event) {
       return true;  // a press on a handle never rotates the camera
     }
     press_at_ = p;
+    scene_->set_interacting(true);  // the camera moves: the coarse grains if many
     return false;
   }
   if (type == QEvent::MouseMove && drag_) {
@@ -966,6 +986,11 @@ bool MainWindow::on_view_input(QInputEvent* event) {
       end_knot_drag();
       return true;
     }
+    if (scene_->showing_coarse()) {
+      scene_->set_interacting(false);
+      view_->request_render();
+    }
+    scene_->set_interacting(false);
     if (press_at_ && std::abs((*press_at_)[0] - p[0]) + std::abs((*press_at_)[1] - p[1]) <= 3) {
       if (const auto row = scene_->grain_at(p[0], p[1])) {
         select_grain(*row);
@@ -974,6 +999,43 @@ bool MainWindow::on_view_input(QInputEvent* event) {
     press_at_.reset();
   }
   return false;
+}
+
+void MainWindow::set_mesh_detail(int cells_per_radius, bool remember) {
+  mesh_detail_ = (cells_per_radius >= 2 && cells_per_radius <= 8) ? cells_per_radius : 0;
+  if (remember) {
+    QSettings().setValue("meshDetail", mesh_detail_);
+  }
+  if (project_->grains.size() == 0) {
+    return;
+  }
+  std::shared_ptr<const Project> shown = project_;
+  auto meshes = std::make_shared<std::shared_ptr<const scene::GrainMeshes>>();
+  const int detail = mesh_detail_for(shown->grains.size(), mesh_detail_);
+  jobs_->start(
+      tr("Meshing the grains"),
+      [shown, meshes, detail](Progress progress) {
+        *meshes = std::make_shared<const scene::GrainMeshes>(*shown, detail, progress);
+      },
+      [this, shown, meshes] {
+        if (shown == project_) {
+          meshes_ = *meshes;
+          meshes_grain_ids_ = project_->grains.id;
+          scene_->show(project_, meshes_, false);
+          refresh_scene();
+          refresh_tunnel_views(false);
+        }
+      });
+}
+
+void MainWindow::set_display(const scene::ExplorerSettings& settings) {
+  display_->show_settings(settings);
+  if (settings.selected_tunnel >= 0) {
+    tunnels_->select(settings.selected_tunnel);
+  }
+  time_bar_->set_scan(settings.scan);
+  refresh_scene();
+  refresh_tunnel_views(false);
 }
 
 void MainWindow::select_grain(std::size_t row) {

@@ -355,11 +355,16 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   }
 }
 
-void PlotsPanel::draw(Plot plot) {
-  const PlotData& d = data_[static_cast<std::size_t>(plot)];
+namespace {
+
+QChart* make_chart(const PlotData& d) {
   auto* chart = new QChart;
   chart->setTitle(d.title);
   chart->legend()->setAlignment(Qt::AlignBottom);
+  chart->setMargins(QMargins(4, 4, 4, 4));
+  QFont small = chart->titleFont();
+  small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1));
+  chart->legend()->setFont(small);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : d.series) {
     for (const auto& [x, y] : s.points) {
@@ -414,8 +419,18 @@ void PlotsPanel::draw(Plot plot) {
               : x1 + (d.series.front().points.size() > 1
                           ? d.series.front().points[1].first - d.series.front().points[0].first
                           : 0));
-  y_axis->setRange(std::min(0.0, y0) < 0 && d.series.size() && d.series.front().bars ? 0 : y0,
-                   y1 + 0.05 * (y1 - y0));
+  y_axis->setRange(y0, y1 + 0.05 * (y1 - y0));
+  x_axis->setTitleFont(small);
+  y_axis->setTitleFont(small);
+  x_axis->setLabelsFont(small);
+  y_axis->setLabelsFont(small);
+  return chart;
+}
+
+}  // namespace
+
+void PlotsPanel::draw(Plot plot) {
+  QChart* chart = make_chart(data_[static_cast<std::size_t>(plot)]);
   QChart* old = views_[static_cast<std::size_t>(plot)]->chart();
   views_[static_cast<std::size_t>(plot)]->setChart(chart);
   delete old;
@@ -429,7 +444,11 @@ void PlotsPanel::export_plot(Plot plot, const QString& path) const {
   } else if (path.endsWith(".svg", Qt::CaseInsensitive)) {
     io::write_file_atomically(target, plot_svg(d).toStdString());
   } else if (path.endsWith(".png", Qt::CaseInsensitive)) {
-    const QImage image = views_[static_cast<std::size_t>(plot)]->grab().toImage();
+    // At a fixed size, whatever the panel's: a figure, not a screenshot.
+    QChartView figure(make_chart(d));
+    figure.setRenderHint(QPainter::Antialiasing);
+    figure.resize(900, 560);
+    const QImage image = figure.grab().toImage();
     QByteArray bytes;
     QBuffer buffer(&bytes);
     buffer.open(QIODevice::WriteOnly);

@@ -33,6 +33,7 @@ SliceViews::SliceViews(QWidget* parent) : QWidget(parent) {
   auto* bar = new QHBoxLayout;
   scan_ = new QComboBox(this);
   scan_->setObjectName("sliceScan");
+  scan_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   scan_->setToolTip(tr("The scan to slice: the high-resolution reference or a frame"));
   overlay_ = new QComboBox(this);
   overlay_->setObjectName("sliceOverlay");
@@ -68,7 +69,7 @@ SliceViews::SliceViews(QWidget* parent) : QWidget(parent) {
     const auto a = static_cast<std::size_t>(axis);
     auto* view = new VtkView(this);
     view->setObjectName(QStringLiteral("slice%1").arg(axis_titles[a]));
-    view->setMinimumSize(160, 160);
+    view->setMinimumSize(120, 120);
     view->renderer()->GradientBackgroundOff();
     view->renderer()->SetBackground(0.05, 0.05, 0.06);
     view->setToolTip(tr("%1 slice: click to place the linked cursor, wheel to step slices, "

@@ -11,6 +11,7 @@
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
+#include <vtkTextActor.h>
 #include <vtkTubeFilter.h>
 
 #include <algorithm>
@@ -133,7 +134,7 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
     if (simulation_ == nullptr && !project.simulation_frames.empty()) {
       label += " (not simulated)";
     }
-    detail::add_label(renderer_, label, 2, label_font_px);
+    label_ = detail::add_label(renderer_, label, 2, label_font_px);
   }
   vtkCamera* camera = renderer_->GetActiveCamera();
   camera->ParallelProjectionOn();
@@ -143,6 +144,9 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
 CrossSectionPanel::~CrossSectionPanel() {
   for (auto* actor : {&grains_, &outline_, &centroids_, &forces_}) {
     renderer_->RemoveActor(*actor);
+  }
+  if (label_ != nullptr) {
+    renderer_->RemoveActor2D(label_);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <vtkFloatArray.h>
 #include <vtkGlyph3D.h>
 #include <vtkLookupTable.h>
+#include <vtkPlatonicSolidSource.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <limits>
 
+#include "burrow/analysis/exposed_grains.h"
 #include "burrow/error.h"
 #include "burrow/scene/colour_map.h"
 #include "movie_scene.h"
@@ -75,7 +77,8 @@ double magnitude(const Vec3& v) {
 
 const char* const colouring_names[] = {"grain", "removal-frame", "volume", "contact-force",
                                        "coordination"};
-const char* const colouring_titles[] = {"", "removed in scan", "volume (mm³)", "Σ|F| (N)",
+// VTK's bundled fonts have no Σ.
+const char* const colouring_titles[] = {"", "removed in scan", "volume (mm³)", "total |F| (N)",
                                         "contacts"};
 
 }  // namespace
@@ -174,8 +177,8 @@ vtkActor* ExplorerScene::container_actor() const {
 }
 
 void ExplorerScene::clear() {
-  for (auto* actor :
-       {&grains_, &ghosts_, &container_, &tubes_, &knots_, &control_polygons_, &chains_}) {
+  for (auto* actor : {&grains_, &coarse_, &ghosts_, &container_, &tubes_, &knots_,
+                      &control_polygons_, &chains_}) {
     if (*actor != nullptr) {
       renderer_->RemoveActor(*actor);
       *actor = nullptr;
@@ -207,6 +210,8 @@ void ExplorerScene::show(std::shared_ptr<const Project> project,
   }
 
   grains_ = detail::mesh_actor(vtkNew<vtkPolyData>(), detail::sand_palette(), 0, 11);
+  coarse_ = detail::mesh_actor(vtkNew<vtkPolyData>(), detail::sand_palette(), 0, 11);
+  coarse_->SetVisibility(false);
   ghosts_ = detail::plain_actor({0.75, 0.72, 0.66});
   ghosts_->GetProperty()->LightingOn();
   ghosts_->GetProperty()->SetOpacity(0.12);
@@ -218,8 +223,8 @@ void ExplorerScene::show(std::shared_ptr<const Project> project,
   control_polygons_ = detail::plain_actor({1.0, 0.6, 0.4}, 1.5);
   chains_ = detail::plain_actor({1, 1, 1});
   chains_->GetProperty()->LightingOn();
-  for (auto* actor :
-       {&grains_, &ghosts_, &container_, &tubes_, &knots_, &control_polygons_, &chains_}) {
+  for (auto* actor : {&grains_, &coarse_, &ghosts_, &container_, &tubes_, &knots_,
+                      &control_polygons_, &chains_}) {
     if (*actor != nullptr) {
       renderer_->AddActor(*actor);
     }
@@ -277,8 +282,11 @@ void ExplorerScene::draw_grains() {
   drawn_grains_ = ghosted_grains_ = drawn_triangles_ = 0;
   if (meshes_ == nullptr || n == 0 || !settings_.show_grains) {
     detail::set_mesh(grains_, vtkNew<vtkPolyData>());
+    detail::set_mesh(coarse_, vtkNew<vtkPolyData>());
     detail::set_mesh(ghosts_, vtkNew<vtkPolyData>());
     bar_->SetVisibility(false);
+    culled_grains_ = 0;
+    set_interacting(interacting_);
     return;
   }
   const SimulationFrame* frame =
@@ -344,6 +352,20 @@ void ExplorerScene::draw_grains() {
       }
     }
   }
+  culled_grains_ = 0;
+  if (settings_.cull_hidden && settings_.grain_opacity >= 0.99) {
+    std::vector<std::uint8_t> solid(n, 0);
+    for (std::size_t r = 0; r < n; ++r) {
+      solid[r] = (shown[r] != 0 && poses.present[r] != 0) ? 1 : 0;
+    }
+    const auto exposed = analysis::exposed_grains(poses.position, solid, 2 * grain_radius_);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (solid[r] != 0 && exposed[r] == 0) {
+        shown[r] = 0;
+        ++culled_grains_;
+      }
+    }
+  }
   vtkSmartPointer<vtkPolyData> mesh = meshes_->assemble(poses, shown, value);
   detail::set_mesh(grains_, mesh);
   auto* mapper = vtkPolyDataMapper::SafeDownCast(grains_->GetMapper());
@@ -355,6 +377,43 @@ void ExplorerScene::draw_grains() {
   for (std::size_t r = 0; r < n; ++r) {
     drawn_grains_ += shown[r] != 0 ? 1 : 0;
   }
+  // The coarse stand-in for camera moves: one icosahedron per drawn grain.
+  if (drawn_triangles_ > lod_triangles) {
+    vtkNew<vtkPoints> centres;
+    vtkNew<vtkFloatArray> radius, colour;
+    radius->SetName("radius");
+    colour->SetName("value");
+    for (std::size_t r = 0; r < n; ++r) {
+      if (shown[r] != 0 && poses.present[r] != 0) {
+        centres->InsertNextPoint(poses.position[r].data());
+        radius->InsertNextValue(static_cast<float>(p.grains.equivalent_radius[r]));
+        colour->InsertNextValue(value[r]);
+      }
+    }
+    vtkNew<vtkPolyData> points;
+    points->SetPoints(centres);
+    points->GetPointData()->AddArray(radius);
+    points->GetPointData()->AddArray(colour);
+    vtkNew<vtkPlatonicSolidSource> icosahedron;
+    icosahedron->SetSolidTypeToIcosahedron();  // circumradius 1
+    vtkNew<vtkGlyph3D> glyphs;
+    glyphs->SetSourceConnection(icosahedron->GetOutputPort());
+    glyphs->SetInputData(points);
+    glyphs->SetScaleModeToScaleByScalar();
+    glyphs->SetColorModeToColorByScalar();
+    glyphs->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "radius");
+    glyphs->SetInputArrayToProcess(3, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "value");
+    glyphs->Update();
+    detail::set_mesh(coarse_, glyphs->GetOutput());
+    auto* coarse_mapper = vtkPolyDataMapper::SafeDownCast(coarse_->GetMapper());
+    coarse_mapper->SetLookupTable(table);
+    coarse_mapper->SetScalarRange(mapper->GetScalarRange());
+    coarse_mapper->SetScalarModeToUsePointFieldData();
+    coarse_mapper->SelectColorArray("value");
+  } else {
+    detail::set_mesh(coarse_, vtkNew<vtkPolyData>());
+  }
+  set_interacting(interacting_);
 
   if (settings_.removed == RemovedGrains::ghost) {
     vtkSmartPointer<vtkPolyData> ghosts = meshes_->assemble(meshes_->reference(), removed, {});
@@ -514,6 +573,20 @@ void ExplorerScene::draw_force_chains() {
   mapper->SetLookupTable(make_colour_map("inferno", 0, 0.45 * grain_radius_));
   mapper->SetScalarRange(0, 0.45 * grain_radius_);
   mapper->ScalarVisibilityOn();
+}
+
+void ExplorerScene::set_interacting(bool interacting) {
+  interacting_ = interacting;
+  if (grains_ == nullptr) {
+    return;
+  }
+  const bool coarse = interacting_ && drawn_triangles_ > lod_triangles && settings_.show_grains;
+  coarse_->SetVisibility(coarse);
+  grains_->SetVisibility(!coarse);
+}
+
+bool ExplorerScene::showing_coarse() const {
+  return coarse_ != nullptr && coarse_->GetVisibility() != 0;
 }
 
 void ExplorerScene::set_live_frame(std::shared_ptr<const SimulationFrame> frame) {

@@ -241,6 +241,8 @@ void SliceScene::set_labels(std::span<const std::uint32_t> labels, double opacit
   }
   overlay_image_->GetPointData()->SetScalars(rgba);
   overlay_->SetInputData(overlay_image_);
+  // The flat axis must be named: without a display extent the actor shows a z slice.
+  overlay_->SetDisplayExtent(0, dims[0] - 1, 0, dims[1] - 1, 0, dims[2] - 1);
   overlay_->SetVisibility(true);
 }
 

@@ -62,6 +62,7 @@ class DisplayPanel : public QWidget {
   QCheckBox* simulated_{nullptr};
   QCheckBox* grains_{nullptr};
   QSlider* opacity_{nullptr};
+  QCheckBox* cull_{nullptr};
   QCheckBox* container_{nullptr};
   QCheckBox* tunnels_{nullptr};
   QCheckBox* chains_{nullptr};

@@ -41,10 +41,10 @@ class TimeBar;
 class TunnelPanel;
 class VtkView;
 
-/// Surface-mesh detail (cells per grain radius) that keeps a project's 3D view
-/// interactive: 4 up to 4,000 grains, 3 up to 15,000, 2 beyond (60,000 grains ≈ 6 M
-/// triangles at 2).
-[[nodiscard]] int mesh_detail_for(std::size_t grains);
+/// Surface-mesh detail (cells per grain radius) of the 3D view: `preferred` when it is
+/// 2–8, else what keeps a project interactive on a software renderer — 3 up to 4,000
+/// grains, 2 beyond (docs/performance.md, "The desktop app").
+[[nodiscard]] int mesh_detail_for(std::size_t grains, int preferred = 0);
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -121,6 +121,14 @@ class MainWindow : public QMainWindow {
   [[nodiscard]] QString autosave_path() const;
   /// Writes the autosave now (on the worker; skipped when nothing is unsaved or a job runs).
   void autosave();
+  /// Shows `settings` in the 3D view and its panels (the time bar's scan, the Display
+  /// panel's choices, the selected tunnel), as if chosen there.
+  void set_display(const scene::ExplorerSettings& settings);
+  /// The 3D view's grain mesh detail: 0 automatic (mesh_detail_for), else 2–8 cells per
+  /// grain radius. Re-meshes the project shown on the worker. `remember`: keep it in the
+  /// settings for the next session.
+  void set_mesh_detail(int cells_per_radius, bool remember = true);
+  [[nodiscard]] int mesh_detail() const { return mesh_detail_; }
   /// Shows the properties of grain `row` in the Selection panel.
   void select_grain(std::size_t row);
 
@@ -195,6 +203,7 @@ class MainWindow : public QMainWindow {
   QAction* save_action_{nullptr};
   QAction* save_as_action_{nullptr};
   QTimer* autosave_timer_{nullptr};
+  int mesh_detail_{0};
 
   struct KnotDrag {
     std::size_t tunnel = 0, knot = 0;

@@ -73,6 +73,7 @@ class CrossSectionPanel {
   vtkSmartPointer<vtkLookupTable> palette_, force_colours_;
   vtkSmartPointer<vtkActor> grains_, outline_, centroids_, forces_;
   vtkSmartPointer<vtkPlane> front_, back_;
+  vtkTextActor* label_ = nullptr;  ///< held by the renderer
   tunnel::CrossSection section_{};
   std::size_t centroids_drawn_ = 0, forces_drawn_ = 0, next_removed_drawn_ = 0;
 };

@@ -60,6 +60,9 @@ struct ExplorerSettings {
   bool simulated_poses = true;  ///< at a simulated scan, grains where the simulation put them
   bool show_grains = true;
   double grain_opacity = 1.0;  ///< < 1 lets tunnels and force chains show through
+  /// While the grains are opaque, leave out those buried under others
+  /// (analysis::exposed_grains): the same picture, far fewer triangles.
+  bool cull_hidden = true;
   bool show_container = true;
   bool show_tunnels = true;
   bool show_force_chains = false;
@@ -92,6 +95,13 @@ class ExplorerScene {
   void update(const ExplorerSettings& settings);
   /// Redraws the tunnels only (cheap: while a knot is dragged).
   void update_tunnels();
+  /// While the camera moves: when the grains' mesh has more than `lod_triangles`
+  /// triangles, each drawn grain is shown as a 20-triangle icosahedron of its equivalent
+  /// radius in its colour instead (the level of detail that keeps 60,000 grains moving);
+  /// the full meshes come back when the move ends.
+  void set_interacting(bool interacting);
+  [[nodiscard]] bool showing_coarse() const;
+  static constexpr std::size_t lod_triangles = 600'000;
   /// Draws a running simulation's snapshot (poses, forces, chains) instead of the stored
   /// frame of the scan shown; null returns to the stored frames. The label says so.
   void set_live_frame(std::shared_ptr<const SimulationFrame> frame);
@@ -118,6 +128,8 @@ class ExplorerScene {
   // What is drawn now (for tests, status text and measurements).
   [[nodiscard]] std::size_t drawn_grains() const { return drawn_grains_; }
   [[nodiscard]] std::size_t ghosted_grains() const { return ghosted_grains_; }
+  /// Grains present but left out as buried (cull_hidden).
+  [[nodiscard]] std::size_t culled_grains() const { return culled_grains_; }
   [[nodiscard]] std::size_t drawn_force_chains() const { return drawn_chains_; }
   [[nodiscard]] std::size_t drawn_triangles() const { return drawn_triangles_; }
   /// The colour range of the grains now (both 0 for the sand tones).
@@ -135,12 +147,14 @@ class ExplorerScene {
   std::shared_ptr<const GrainMeshes> meshes_;
   ExplorerSettings settings_;
   std::shared_ptr<const SimulationFrame> live_;
-  vtkSmartPointer<vtkActor> grains_, ghosts_, container_, tubes_, knots_, control_polygons_,
-      chains_;
+  bool interacting_ = false;
+  vtkSmartPointer<vtkActor> grains_, coarse_, ghosts_, container_, tubes_, knots_,
+      control_polygons_, chains_;
   vtkSmartPointer<vtkScalarBarActor> bar_;
   vtkSmartPointer<vtkTextActor> label_;
   double grain_radius_ = 0;
-  std::size_t drawn_grains_ = 0, ghosted_grains_ = 0, drawn_chains_ = 0, drawn_triangles_ = 0;
+  std::size_t drawn_grains_ = 0, ghosted_grains_ = 0, culled_grains_ = 0, drawn_chains_ = 0,
+              drawn_triangles_ = 0;
   std::pair<double, double> value_range_{0, 0};
 };
 
