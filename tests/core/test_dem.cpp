@@ -225,6 +225,29 @@ TEST(DemSimulateStage, RemovesGrainsFrameByFrame) {
   EXPECT_NE(applied.provenance_of("simulate"), nullptr);
 }
 
+TEST(DemSimulateStage, LiveSnapshotsShowTheRunningStateAndChangeNothing) {
+  const Project p = small_project();
+  const SimulateResult quiet = run_simulate_stage(p, p.parameters, {});
+  SimulateOptions options;
+  std::vector<SimulationFrame> snapshots;
+  options.on_snapshot = [&snapshots](SimulationFrame&& f) { snapshots.push_back(std::move(f)); };
+  options.snapshot_interval_s = 0;  // at every equilibrium check
+  const SimulateResult watched = run_simulate_stage(p, p.parameters, options);
+  ASSERT_EQ(watched.frames.size(), quiet.frames.size());
+  for (std::size_t k = 0; k < quiet.frames.size(); ++k)
+    EXPECT_TRUE(watched.frames[k] == quiet.frames[k]) << "frame " << k;
+  // 600 steps a frame, checked every 100: six snapshots per frame, steps counting up.
+  ASSERT_EQ(snapshots.size(), 18u);
+  EXPECT_EQ(snapshots[0].frame_index, 0);
+  EXPECT_EQ(snapshots[0].steps, 100);
+  EXPECT_EQ(snapshots[5].steps, 600);
+  EXPECT_EQ(snapshots[6].frame_index, quiet.frames[1].frame_index);
+  EXPECT_EQ(snapshots[6].grain_rows.size(), 39u);
+  EXPECT_EQ(snapshots[6].steps, 100);
+  // The last snapshot of a frame is that frame's recorded state.
+  EXPECT_EQ(snapshots[17].position, quiet.frames[2].position);
+}
+
 TEST(DemSimulateStage, AnInterruptedRunResumesToTheSameFrames) {
   const Project p = small_project();
   const SimulateResult straight = run_simulate_stage(p, p.parameters, {});

@@ -28,6 +28,7 @@
 #include <cmath>
 
 #include "burrow/io/project_file.h"
+#include "burrow/params/parameters.h"
 #include "burrow/scene/cross_section_panel.h"
 #include "burrow/scene/explorer_scene.h"
 #include "burrow/scene/virtual_display.h"
@@ -35,6 +36,7 @@
 #include "burrow/ui/explorer_controls.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
+#include "burrow/ui/parameters_dialog.h"
 #include "burrow/ui/plots_panel.h"
 #include "burrow/ui/slice_views.h"
 #include "burrow/ui/tunnel_panel.h"
@@ -159,7 +161,19 @@ class ViewsTest : public QObject {
     QVERIFY(drawn_pixels(*window.view()) > 2000);
     threshold->setValue(0);
     window.display_panel()->findChild<QDoubleSpinBox*>("forceRegion")->setValue(2.0);
-    QVERIFY(scene->drawn_force_chains() < all_chains);
+    const std::size_t near_tunnels = scene->drawn_force_chains();
+    QVERIFY(near_tunnels < all_chains);
+    window.display_panel()->findChild<QDoubleSpinBox*>("forceRegion")->setValue(0);
+    // A horizontal slab: the chains whose contact point lies in the bottom half.
+    double top = 0;
+    for (const auto& c : p.grains.centroid) {
+      top = std::max(top, c[2]);
+    }
+    window.display_panel()->findChild<QDoubleSpinBox*>("forceSlabMax")->setValue(top * 1e3 / 2);
+    const std::size_t bottom_half = scene->drawn_force_chains();
+    QVERIFY(bottom_half > 0 && bottom_half < all_chains);
+    window.display_panel()->findChild<QDoubleSpinBox*>("forceSlabMax")->setValue(0);
+    QCOMPARE(scene->drawn_force_chains(), all_chains);
 
     // Picking: a click at the centre of the view selects a grain.
     slider->setValue(0);
@@ -346,6 +360,39 @@ class ViewsTest : public QObject {
     window.jobs()->wait_for_idle();
     QVERIFY(*window.project() == before);
     QVERIFY(!window.scene()->live());
+  }
+
+  void the_parameters_form_edits_every_parameter_as_one_undoable_edit() {
+    MainWindow window;
+    window.set_interactive(false);
+    window.open_project(project_path_);
+    window.jobs()->wait_for_idle();
+    const burrow::Parameters before = window.project()->parameters;
+    burrow::ui::ParametersDialog dialog(before);
+    // One editor per parameter, named by its key, with its unit and bounds.
+    std::size_t fields = 0;
+    burrow::Parameters probe;
+    burrow::visit_parameters(probe, [&](const burrow::ParameterSpec& spec, auto&) {
+      ++fields;
+      QVERIFY2(dialog.findChild<QWidget*>(
+                   QString::fromUtf8(spec.key.data(), static_cast<int>(spec.key.size()))),
+               spec.key.data());
+    });
+    QVERIFY(fields > 30);
+    QVERIFY(dialog.parameters() == before);
+    auto* spacing = dialog.findChild<QDoubleSpinBox*>("tunnel.knot_spacing_mm");
+    QVERIFY(spacing != nullptr);
+    spacing->setValue(before.tunnel.knot_spacing_mm + 1.5);
+    const burrow::Parameters after = dialog.parameters();
+    QCOMPARE(after.tunnel.knot_spacing_mm, before.tunnel.knot_spacing_mm + 1.5);
+    QVERIFY(window.set_parameters(after));
+    QCOMPARE(window.project()->parameters.tunnel.knot_spacing_mm,
+             before.tunnel.knot_spacing_mm + 1.5);
+    window.undo_stack()->undo();
+    QVERIFY(window.project()->parameters == before);
+    // Restore Defaults gives the paper's defaults.
+    dialog.show_parameters(burrow::Parameters{});
+    QVERIFY(dialog.parameters() == burrow::Parameters{});
   }
 
   void autosave_writes_unsaved_edits_and_saving_removes_them() {

@@ -168,6 +168,22 @@ DisplayPanel::DisplayPanel(QWidget* parent) : QWidget(parent) {
   region_->setSpecialValueText(tr("everywhere"));
   region_->setToolTip(tr("Only chains whose contact lies within this distance of a tunnel"));
   form->addRow(tr("Near tunnels"), region_);
+  slab_min_ = new QDoubleSpinBox(this);
+  slab_min_->setObjectName("forceSlabMin");
+  slab_max_ = new QDoubleSpinBox(this);
+  slab_max_->setObjectName("forceSlabMax");
+  for (QDoubleSpinBox* box : {slab_min_, slab_max_}) {
+    box->setRange(-1000, 1000);
+    box->setDecimals(1);
+    box->setSuffix(tr(" mm"));
+    box->setToolTip(tr("Only chains whose contact lies between these heights (equal: no limit)"));
+    connect(box, &QDoubleSpinBox::valueChanged, this, [this] { Q_EMIT changed(); });
+  }
+  auto* slab = new QHBoxLayout;
+  slab->addWidget(slab_min_);
+  slab->addWidget(new QLabel(tr("to"), this));
+  slab->addWidget(slab_max_);
+  form->addRow(tr("Heights"), slab);
 
   for (QComboBox* box : {colouring_, colour_map_, removed_}) {
     connect(box, &QComboBox::currentIndexChanged, this, [this] { Q_EMIT changed(); });
@@ -196,13 +212,15 @@ scene::ExplorerSettings DisplayPanel::settings(int scan) const {
   s.show_force_chains = chains_->isChecked();
   s.force_threshold = threshold_->value() / 100.0;
   s.force_region_mm = region_->value();
+  s.force_slab_min_mm = slab_min_->value();
+  s.force_slab_max_mm = slab_max_->value();
   return s;
 }
 
 void DisplayPanel::show_settings(const scene::ExplorerSettings& s) {
   const QSignalBlocker b0(colouring_), b1(colour_map_), b2(removed_), b3(simulated_), b4(grains_),
       b5(opacity_), b6(container_), b7(tunnels_), b9(chains_), b10(threshold_), b11(region_),
-      b12(cull_);
+      b12(cull_), b13(slab_min_), b14(slab_max_);
   colouring_->setCurrentIndex(colouring_->findData(static_cast<int>(s.colouring)));
   colour_map_->setCurrentText(QString::fromStdString(s.colour_map));
   removed_->setCurrentIndex(removed_->findData(static_cast<int>(s.removed)));
@@ -215,6 +233,8 @@ void DisplayPanel::show_settings(const scene::ExplorerSettings& s) {
   chains_->setChecked(s.show_force_chains);
   threshold_->setValue(static_cast<int>(s.force_threshold * 100 + 0.5));
   region_->setValue(s.force_region_mm);
+  slab_min_->setValue(s.force_slab_min_mm);
+  slab_max_->setValue(s.force_slab_max_mm);
 }
 
 }  // namespace burrow::ui

@@ -39,8 +39,10 @@
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/scan_files.h"
+#include "burrow/io/tunnel_export.h"
 #include "burrow/io/vdb_export.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/params/parameters_io.h"
 #include "burrow/scene/explorer_scene.h"
 #include "burrow/scene/grain_meshes.h"
 #include "burrow/scene/movie_writer.h"
@@ -53,6 +55,7 @@
 #include "burrow/ui/explorer_controls.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/movie_export_dialog.h"
+#include "burrow/ui/parameters_dialog.h"
 #include "burrow/ui/plots_panel.h"
 #include "burrow/ui/slice_views.h"
 #include "burrow/ui/tunnel_panel.h"
@@ -131,6 +134,22 @@ class TunnelEditCommand : public QUndoCommand {
   std::size_t index_;
   Tunnel before_, after_;
   std::vector<Provenance> stages_before_, stages_after_;
+};
+
+/// New parameters for the stages run next: before and after.
+class ParametersCommand : public QUndoCommand {
+ public:
+  ParametersCommand(MainWindow* window, Parameters before, Parameters after)
+      : QUndoCommand(QObject::tr("Change parameters")),
+        window_(window),
+        before_(std::move(before)),
+        after_(std::move(after)) {}
+  void undo() override { window_->apply_parameters(before_); }
+  void redo() override { window_->apply_parameters(after_); }
+
+ private:
+  MainWindow* window_;
+  Parameters before_, after_;
 };
 
 MainWindow::MainWindow(QWidget* parent)
@@ -283,6 +302,8 @@ void MainWindow::build_menus() {
   } exports[] = {
       {"Grain Table (CSV)…", "CSV (*.csv)", ExportFormat::grains_csv},
       {"Contacts (CSV)…", "CSV (*.csv)", ExportFormat::contacts_csv},
+      {"Tunnel Tables (CSV, one per tunnel)…", "", ExportFormat::tunnels_csv},
+      {"Tunnel Knots (JSON)…", "JSON (*.json)", ExportFormat::knots_json},
       {"Avatar Surfaces (STL)…", "STL (*.stl)", ExportFormat::stl},
       {"Avatar Surfaces (VTP)…", "VTK PolyData (*.vtp)", ExportFormat::vtp},
       {"Avatars (OpenVDB)…", "OpenVDB (*.vdb)", ExportFormat::vdb},
@@ -292,7 +313,7 @@ void MainWindow::build_menus() {
     const QString label = tr(e.label), filter = tr(e.filter);
     const ExportFormat format = e.format;
     export_menu->addAction(label, this, [this, label, filter, format] {
-      const QString path = format == ExportFormat::lsdem
+      const QString path = (format == ExportFormat::lsdem || format == ExportFormat::tunnels_csv)
                                ? QFileDialog::getExistingDirectory(this, label)
                                : QFileDialog::getSaveFileName(this, label, {}, filter);
       if (!path.isEmpty())
@@ -356,6 +377,15 @@ void MainWindow::build_menus() {
     if (ok)
       track_frames(folder, voxel);
   });
+  QAction* parameters = analysis->addAction(tr("&Parameters…"), this, [this] {
+    ParametersDialog dialog(project_->parameters, this);
+    if (dialog.exec() == QDialog::Accepted) {
+      set_parameters(dialog.parameters());
+    }
+  });
+  parameters->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
+  parameters->setToolTip(tr("The parameters every stage runs with, with units and defaults"));
+  analysis->addSeparator();
   analysis->addAction(tr("Find T&unnels"), this, [this] { find_tunnels(); });
   analysis->addAction(tr("&Simulate Excavation"), this, [this] { simulate_excavation(); });
 
@@ -752,7 +782,11 @@ void MainWindow::export_project(ExportFormat format, const QString& path) {
       [snapshot, target, format](Progress progress) {
         const Project& p = *snapshot;
         const bool needs_avatars =
-            format != ExportFormat::grains_csv && format != ExportFormat::contacts_csv;
+            format != ExportFormat::grains_csv && format != ExportFormat::contacts_csv &&
+            format != ExportFormat::tunnels_csv && format != ExportFormat::knots_json;
+        if (!needs_avatars && format != ExportFormat::grains_csv &&
+            format != ExportFormat::contacts_csv && p.tunnels.empty())
+          throw FileError("the project has no tunnels to export (Analysis ▸ Find Tunnels)");
         if (needs_avatars && p.avatars.size() == 0)
           throw FileError("the project has no avatars to export (segment a scan first)");
         switch (format) {
@@ -761,6 +795,12 @@ void MainWindow::export_project(ExportFormat format, const QString& path) {
             break;
           case ExportFormat::contacts_csv:
             io::write_file_atomically(target, io::contacts_csv(p.contacts));
+            break;
+          case ExportFormat::tunnels_csv:
+            io::write_tunnel_csvs(p.tunnels, target);
+            break;
+          case ExportFormat::knots_json:
+            io::write_file_atomically(target, io::knots_json(p.tunnels));
             break;
           case ExportFormat::stl:
             io::write_stl(avatar::avatar_surfaces(p.avatars, 2), target);
@@ -973,7 +1013,9 @@ bool MainWindow::on_view_input(QInputEvent* event) {
       return true;  // a press on a handle never rotates the camera
     }
     press_at_ = p;
-    scene_->set_interacting(true);  // the camera moves: the coarse grains if many
+  }
+  if (type == QEvent::MouseButtonPress) {
+    scene_->set_interacting(true);  // the camera may move: the coarse grains if many
     return false;
   }
   if (type == QEvent::MouseMove && drag_) {
@@ -981,16 +1023,18 @@ bool MainWindow::on_view_input(QInputEvent* event) {
     drag_knot_to(scene_->point_at_depth_of(anchor, p[0], p[1]));
     return true;
   }
-  if (type == QEvent::MouseButtonRelease && mouse->button() == Qt::LeftButton) {
-    if (drag_) {
-      end_knot_drag();
-      return true;
-    }
-    if (scene_->showing_coarse()) {
-      scene_->set_interacting(false);
-      view_->request_render();
-    }
+  if (type == QEvent::MouseButtonRelease && drag_ && mouse->button() == Qt::LeftButton) {
+    end_knot_drag();
+    return true;
+  }
+  if (type == QEvent::MouseButtonRelease) {
+    const bool coarse = scene_->showing_coarse();
     scene_->set_interacting(false);
+    if (coarse) {
+      view_->request_render();  // the full meshes again
+    }
+  }
+  if (type == QEvent::MouseButtonRelease && mouse->button() == Qt::LeftButton) {
     if (press_at_ && std::abs((*press_at_)[0] - p[0]) + std::abs((*press_at_)[1] - p[1]) <= 3) {
       if (const auto row = scene_->grain_at(p[0], p[1])) {
         select_grain(*row);
@@ -999,6 +1043,30 @@ bool MainWindow::on_view_input(QInputEvent* event) {
     press_at_.reset();
   }
   return false;
+}
+
+bool MainWindow::set_parameters(const Parameters& parameters) {
+  if (jobs_->reading_project()) {
+    status_text_->setText(tr("Parameters can be changed when the running job has finished"));
+    return false;
+  }
+  try {
+    validate(parameters);
+  } catch (const Error& e) {
+    report_error(QString::fromStdString(e.what()));
+    return false;
+  }
+  if (parameters == project_->parameters) {
+    return true;
+  }
+  undo_->push(new ParametersCommand(this, project_->parameters, parameters));
+  return true;
+}
+
+void MainWindow::apply_parameters(const Parameters& parameters) {
+  project_->parameters = parameters;
+  refresh_views();
+  Q_EMIT project_changed();
 }
 
 void MainWindow::set_mesh_detail(int cells_per_radius, bool remember) {

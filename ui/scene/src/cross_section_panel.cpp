@@ -295,17 +295,10 @@ void CrossSectionPanel::draw_forces(const TunnelSample& s, const Vec3& right, co
     }
   }
   forces_drawn_ = a.size();
+  detail::set_mesh(forces_, detail::branch_tubes(a, b, radius));
   if (a.empty()) {
-    detail::set_mesh(forces_, vtkNew<vtkPolyData>());
     return;
   }
-  vtkNew<vtkTubeFilter> tubes;
-  tubes->SetInputData(detail::segments(a, b, radius));
-  tubes->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
-  tubes->SetNumberOfSides(8);
-  tubes->CappingOn();
-  tubes->Update();
-  detail::set_mesh(forces_, tubes->GetOutput());
 }
 
 }  // namespace burrow::scene

@@ -528,6 +528,9 @@ void ExplorerScene::draw_force_chains() {
   const double scale = std::max(sorted[sorted.size() * 99 / 100], 1e-30);
   const double threshold = std::clamp(settings_.force_threshold, 0.0, 1.0) * scale;
   const double region = settings_.force_region_mm * 1e-3;
+  const double slab_low = settings_.force_slab_min_mm * 1e-3;
+  const double slab_high = settings_.force_slab_max_mm * 1e-3;
+  const bool slab = std::isfinite(slab_low) && std::isfinite(slab_high) && slab_high > slab_low;
   std::vector<Vec3> near_points;
   if (region > 0) {
     for (const Tunnel& t : p.tunnels) {
@@ -544,6 +547,9 @@ void ExplorerScene::draw_force_chains() {
         body[c.first] < 0 || body[c.second] < 0 || magnitudes[k] < threshold) {
       continue;
     }
+    if (slab && (c.point[2] < slab_low || c.point[2] > slab_high)) {
+      continue;
+    }
     if (region > 0) {
       const bool near = std::any_of(near_points.begin(), near_points.end(), [&](const Vec3& x) {
         return distance_squared(x, c.point) <= region * region;
@@ -558,17 +564,10 @@ void ExplorerScene::draw_force_chains() {
         static_cast<float>(0.3 * grain_radius_ * std::min(1.5, magnitudes[k] / scale)));
   }
   drawn_chains_ = a.size();
+  detail::set_mesh(chains_, detail::branch_tubes(a, b, radius));
   if (a.empty()) {
-    detail::set_mesh(chains_, vtkNew<vtkPolyData>());
     return;
   }
-  vtkNew<vtkTubeFilter> tubes;
-  tubes->SetInputData(detail::segments(a, b, radius));
-  tubes->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
-  tubes->SetNumberOfSides(8);
-  tubes->CappingOn();
-  tubes->Update();
-  detail::set_mesh(chains_, tubes->GetOutput());
   auto* mapper = vtkPolyDataMapper::SafeDownCast(chains_->GetMapper());
   mapper->SetLookupTable(make_colour_map("inferno", 0, 0.45 * grain_radius_));
   mapper->SetScalarRange(0, 0.45 * grain_radius_);

@@ -13,6 +13,7 @@
 #include <vtkScalarBarActor.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTubeFilter.h>
 
 #include <algorithm>
 #include <cmath>
@@ -257,6 +258,20 @@ vtkSmartPointer<vtkPolyData> segments(std::span<const Vec3> a, std::span<const V
   out->SetLines(lines);
   out->GetPointData()->SetScalars(scalars);
   return out;
+}
+
+vtkSmartPointer<vtkPolyData> branch_tubes(std::span<const Vec3> a, std::span<const Vec3> b,
+                                          std::span<const float> radius) {
+  if (a.empty()) {
+    return vtkSmartPointer<vtkPolyData>::New();
+  }
+  vtkNew<vtkTubeFilter> tubes;
+  tubes->SetInputData(segments(a, b, radius));
+  tubes->SetVaryRadiusToVaryRadiusByAbsoluteScalar();
+  tubes->SetNumberOfSides(8);
+  tubes->CappingOn();
+  tubes->Update();
+  return tubes->GetOutput();
 }
 
 void orbit_camera(vtkCamera* camera, const std::array<double, 3>& start, double degrees) {

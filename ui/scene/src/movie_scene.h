@@ -106,6 +106,11 @@ void set_mesh(vtkActor* actor, vtkPolyData* mesh);
 [[nodiscard]] vtkSmartPointer<vtkPolyData> segments(std::span<const Vec3> a,
                                                     std::span<const Vec3> b,
                                                     std::span<const float> values);
+/// Tubes along the segments a[k]–b[k] of radius radius[k] (m), the radius also their point
+/// scalar (for colouring by force); empty input gives an empty mesh.
+[[nodiscard]] vtkSmartPointer<vtkPolyData> branch_tubes(std::span<const Vec3> a,
+                                                        std::span<const Vec3> b,
+                                                        std::span<const float> radius);
 /// Puts `camera` at `start` turned by `degrees` about the vertical through its focal point.
 void orbit_camera(vtkCamera* camera, const std::array<double, 3>& start, double degrees);
 

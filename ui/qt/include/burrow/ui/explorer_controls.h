@@ -68,6 +68,8 @@ class DisplayPanel : public QWidget {
   QCheckBox* chains_{nullptr};
   QSlider* threshold_{nullptr};
   QDoubleSpinBox* region_{nullptr};
+  QDoubleSpinBox* slab_min_{nullptr};
+  QDoubleSpinBox* slab_max_{nullptr};
 };
 
 }  // namespace burrow::ui

@@ -72,7 +72,16 @@ class MainWindow : public QMainWindow {
   /// it runs the 3D view and the Live plot draw its snapshots.
   void simulate_excavation();
   /// What File ▸ Export writes; runs on the worker thread.
-  enum class ExportFormat { grains_csv, contacts_csv, stl, vtp, vdb, lsdem };
+  enum class ExportFormat {
+    grains_csv,
+    contacts_csv,
+    tunnels_csv,
+    knots_json,
+    stl,
+    vtp,
+    vdb,
+    lsdem
+  };
   void export_project(ExportFormat format, const QString& path);
   /// Renders a movie of the current project (scene::render_movie, the code behind
   /// `burrow-cli render`) on the worker thread into request.path, atomically; cancel stops
@@ -91,6 +100,9 @@ class MainWindow : public QMainWindow {
   bool begin_knot_drag(std::size_t tunnel, std::size_t knot);
   void drag_knot_to(const Vec3& position);
   void end_knot_drag();
+  /// New parameters for the stages run next, validated, as one undoable edit (Analysis ▸
+  /// Parameters…). Returns whether they were taken.
+  bool set_parameters(const Parameters& parameters);
   /// Loads scan `scan` (index into Project::scans) for the slice views on the worker.
   void load_slices(int scan);
 
@@ -150,6 +162,8 @@ class MainWindow : public QMainWindow {
   friend class RenameProjectCommand;
   friend class ReplaceProjectCommand;
   friend class TunnelEditCommand;
+  friend class ParametersCommand;
+  void apply_parameters(const Parameters& parameters);
   void build_docks();
   void build_menus();
   void build_status_bar();

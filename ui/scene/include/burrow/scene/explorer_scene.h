@@ -70,6 +70,9 @@ struct ExplorerSettings {
   double force_threshold = 0.2;
   /// Only contacts within this distance of a tunnel's centreline (0: everywhere).
   double force_region_mm = 0;
+  /// Only contacts whose point lies between these heights (mm, the scan's frame); a range
+  /// that is empty or not finite means no limit.
+  double force_slab_min_mm = 0, force_slab_max_mm = 0;
   std::string colour_map = "viridis";
   int selected_tunnel = -1;  ///< tunnel id drawn highlighted, with its knots as handles
 };
