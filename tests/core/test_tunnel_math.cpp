@@ -416,6 +416,13 @@ TEST(KnotEdit, InsertThenDeleteRestoresTheTunnelExactlyAndRefusalsChangeNothing)
   EXPECT_THROW(apply_knot_edit(t, {KnotEdit::Kind::remove, 0, {}}, d.grains, d.excavation, p),
                ParameterError);
   EXPECT_EQ(t, four);
+  // A hand edit restamps the tunnels stage once, keeping its inputs.
+  Project project;
+  project.set_provenance(make_provenance("tunnels", project.parameters, {"stage:track"}));
+  record_hand_edit(project);
+  record_hand_edit(project);
+  EXPECT_EQ(project.provenance_of("tunnels")->inputs,
+            (std::vector<std::string>{"stage:track", "hand-edited knots"}));
 }
 
 TEST(KnotEdit, NearestParameterFindsTheCurvePointAndInsertionFollowsTheSpan) {

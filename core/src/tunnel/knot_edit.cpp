@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "burrow/error.h"
 #include "burrow/tunnel/spline.h"
@@ -62,6 +63,15 @@ void apply_knot_edit(Tunnel& tunnel, const KnotEdit& edit, const GrainTable& gra
   }
   derive_tunnel(edited, grains, excavation, p);
   tunnel = std::move(edited);
+}
+
+void record_hand_edit(Project& project) {
+  const Provenance* old = project.provenance_of("tunnels");
+  std::vector<std::string> inputs = old != nullptr ? old->inputs : std::vector<std::string>{};
+  if (std::find(inputs.begin(), inputs.end(), "hand-edited knots") == inputs.end()) {
+    inputs.push_back("hand-edited knots");
+  }
+  project.set_provenance(make_provenance("tunnels", project.parameters, std::move(inputs)));
 }
 
 double nearest_parameter(std::span<const Vec3> knots, const Vec3& point) {

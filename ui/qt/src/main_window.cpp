@@ -904,12 +904,8 @@ bool MainWindow::edit_tunnel(std::size_t index, const tunnel::KnotEdit& edit) {
     // The knots are the user's now: restamp the stage, so what depends on it shows stale.
     Project stamped;
     stamped.provenance = stages_after;
-    const Provenance* old = project_->provenance_of("tunnels");
-    std::vector<std::string> inputs = old != nullptr ? old->inputs : std::vector<std::string>{};
-    if (std::find(inputs.begin(), inputs.end(), "hand-edited knots") == inputs.end()) {
-      inputs.push_back("hand-edited knots");
-    }
-    stamped.set_provenance(make_provenance("tunnels", project_->parameters, std::move(inputs)));
+    stamped.parameters = project_->parameters;
+    tunnel::record_hand_edit(stamped);
     stages_after = std::move(stamped.provenance);
   }
   undo_->push(new TunnelEditCommand(this, text, index, project_->tunnels[index], std::move(after),

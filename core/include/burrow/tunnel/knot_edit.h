@@ -9,6 +9,7 @@
 
 #include "burrow/model/excavation.h"
 #include "burrow/model/grain_table.h"
+#include "burrow/model/project.h"
 #include "burrow/model/tunnel.h"
 #include "burrow/params/parameters.h"
 
@@ -28,6 +29,11 @@ struct KnotEdit {
 /// coordinate, or a deletion that would leave fewer than the 4 knots a cubic spline needs.
 void apply_knot_edit(Tunnel& tunnel, const KnotEdit& edit, const GrainTable& grains,
                      const Excavation& excavation, const TunnelParameters& p);
+
+/// Restamps the `tunnels` stage of `project` (now, its parameters) with the input
+/// "hand-edited knots" added once: the knots are the user's, so stages that depend on the
+/// tunnels show as out of date (Project::stale_stages).
+void record_hand_edit(Project& project);
 
 /// The parameter t ∈ [0, 1] of the point of the spline with control points `knots` (≥ 4)
 /// nearest `point`: the nearest of 64 samples per span, refined by golden-section search
