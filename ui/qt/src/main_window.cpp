@@ -930,8 +930,8 @@ bool MainWindow::begin_knot_drag(std::size_t tunnel, std::size_t knot) {
 }
 
 void MainWindow::drag_knot_to(const Vec3& position) {
-  if (!drag_) {
-    return;
+  if (!drag_ || jobs_->reading_project()) {
+    return;  // a job (started by a shortcut mid-drag) reads the project: hold still
   }
   Tunnel moved = drag_->before;
   try {
@@ -958,6 +958,11 @@ void MainWindow::end_knot_drag() {
   KnotDrag d = std::move(*drag_);
   drag_.reset();
   if (!d.moved) {
+    return;
+  }
+  if (jobs_->reading_project()) {
+    apply_tunnel(d.tunnel, d.before, d.stages_before);
+    status_text_->setText(tr("The knot went back: a job started during the drag"));
     return;
   }
   const Tunnel after = project_->tunnels[d.tunnel];
@@ -1205,8 +1210,8 @@ QString MainWindow::autosave_path() const {
 }
 
 void MainWindow::autosave() {
-  if (undo_->isClean() || jobs_->busy() || project_->grains.size() == 0) {
-    return;
+  if (undo_->isClean() || jobs_->busy() || drag_ || project_->grains.size() == 0) {
+    return;  // nothing to save, or not now (the next tick tries again)
   }
   std::shared_ptr<const Project> snapshot = project_;
   const std::string file = autosave_path().toStdString();

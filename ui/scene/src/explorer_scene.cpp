@@ -408,8 +408,7 @@ void ExplorerScene::draw_grains() {
     auto* coarse_mapper = vtkPolyDataMapper::SafeDownCast(coarse_->GetMapper());
     coarse_mapper->SetLookupTable(table);
     coarse_mapper->SetScalarRange(mapper->GetScalarRange());
-    coarse_mapper->SetScalarModeToUsePointFieldData();
-    coarse_mapper->SelectColorArray("value");
+    coarse_mapper->SetScalarModeToUsePointData();  // the glyphs' active scalars: "value"
   } else {
     detail::set_mesh(coarse_, vtkNew<vtkPolyData>());
   }
