@@ -182,6 +182,8 @@ class ViewsTest : public QObject {
     send_mouse(window.view(), QEvent::MouseButtonRelease, centre, Qt::LeftButton, Qt::NoButton);
     QVERIFY(window.selection_tree()->topLevelItemCount() > 5);
     QCOMPARE(window.selection_tree()->topLevelItem(0)->text(0), QString("Row"));
+    QVERIFY(scene->picked().has_value());
+    QCOMPARE(window.selection_tree()->topLevelItem(0)->text(1), QString::number(*scene->picked()));
 
     // Slices: the reference scan loads on the worker and all three views draw it.
     window.show_view("slices");

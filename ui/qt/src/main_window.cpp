@@ -1039,6 +1039,10 @@ bool MainWindow::on_view_input(QInputEvent* event) {
     if (press_at_ && std::abs((*press_at_)[0] - p[0]) + std::abs((*press_at_)[1] - p[1]) <= 3) {
       if (const auto row = scene_->grain_at(p[0], p[1])) {
         select_grain(*row);
+      } else {
+        scene_->set_picked(std::nullopt);  // a click on nothing clears the selection
+        selection_->clear();
+        view_->request_render();
       }
     }
     press_at_.reset();
@@ -1123,6 +1127,8 @@ void MainWindow::select_grain(std::size_t row) {
         .arg(x[1] * 1e3, 0, 'f', 3)
         .arg(x[2] * 1e3, 0, 'f', 3);
   };
+  scene_->set_picked(row);
+  view_->request_render();
   add(tr("Row"), QString::number(row));
   add(tr("Label id"), QString::number(g.id[row]));
   add(tr("Volume"), tr("%1 mm³").arg(g.volume[row] * 1e9, 0, 'g', 4));

@@ -177,7 +177,7 @@ vtkActor* ExplorerScene::container_actor() const {
 }
 
 void ExplorerScene::clear() {
-  for (auto* actor : {&grains_, &coarse_, &ghosts_, &container_, &tubes_, &knots_,
+  for (auto* actor : {&grains_, &coarse_, &picked_, &ghosts_, &container_, &tubes_, &knots_,
                       &control_polygons_, &chains_}) {
     if (*actor != nullptr) {
       renderer_->RemoveActor(*actor);
@@ -212,6 +212,9 @@ void ExplorerScene::show(std::shared_ptr<const Project> project,
   grains_ = detail::mesh_actor(vtkNew<vtkPolyData>(), detail::sand_palette(), 0, 11);
   coarse_ = detail::mesh_actor(vtkNew<vtkPolyData>(), detail::sand_palette(), 0, 11);
   coarse_->SetVisibility(false);
+  picked_ = detail::plain_actor({1.0, 0.2, 0.15}, 2.0);
+  picked_->GetProperty()->SetRepresentationToWireframe();
+  picked_row_.reset();
   ghosts_ = detail::plain_actor({0.75, 0.72, 0.66});
   ghosts_->GetProperty()->LightingOn();
   ghosts_->GetProperty()->SetOpacity(0.12);
@@ -223,7 +226,7 @@ void ExplorerScene::show(std::shared_ptr<const Project> project,
   control_polygons_ = detail::plain_actor({1.0, 0.6, 0.4}, 1.5);
   chains_ = detail::plain_actor({1, 1, 1});
   chains_->GetProperty()->LightingOn();
-  for (auto* actor : {&grains_, &coarse_, &ghosts_, &container_, &tubes_, &knots_,
+  for (auto* actor : {&grains_, &coarse_, &picked_, &ghosts_, &container_, &tubes_, &knots_,
                       &control_polygons_, &chains_}) {
     if (*actor != nullptr) {
       renderer_->AddActor(*actor);
@@ -366,6 +369,7 @@ void ExplorerScene::draw_grains() {
       }
     }
   }
+  poses_ = poses;
   vtkSmartPointer<vtkPolyData> mesh = meshes_->assemble(poses, shown, value);
   detail::set_mesh(grains_, mesh);
   auto* mapper = vtkPolyDataMapper::SafeDownCast(grains_->GetMapper());
@@ -413,6 +417,7 @@ void ExplorerScene::draw_grains() {
     detail::set_mesh(coarse_, vtkNew<vtkPolyData>());
   }
   set_interacting(interacting_);
+  set_picked(picked_row_);
 
   if (settings_.removed == RemovedGrains::ghost) {
     vtkSmartPointer<vtkPolyData> ghosts = meshes_->assemble(meshes_->reference(), removed, {});
@@ -571,6 +576,20 @@ void ExplorerScene::draw_force_chains() {
   mapper->SetLookupTable(make_colour_map("inferno", 0, 0.45 * grain_radius_));
   mapper->SetScalarRange(0, 0.45 * grain_radius_);
   mapper->ScalarVisibilityOn();
+}
+
+void ExplorerScene::set_picked(std::optional<std::size_t> row) {
+  picked_row_ = row;
+  if (picked_ == nullptr) {
+    return;
+  }
+  if (!row || meshes_ == nullptr || *row >= poses_.present.size() || poses_.present[*row] == 0) {
+    detail::set_mesh(picked_, vtkNew<vtkPolyData>());
+    return;
+  }
+  std::vector<std::uint8_t> one(poses_.present.size(), 0);
+  one[*row] = 1;
+  detail::set_mesh(picked_, meshes_->assemble(poses_, one, {}));
 }
 
 void ExplorerScene::set_interacting(bool interacting) {

@@ -115,6 +115,10 @@ class ExplorerScene {
   [[nodiscard]] const Project* project() const { return project_.get(); }
   [[nodiscard]] const std::shared_ptr<const GrainMeshes>& meshes() const { return meshes_; }
 
+  /// Outlines grain `row` (the one picked) in red wherever it is drawn now; nullopt clears.
+  void set_picked(std::optional<std::size_t> row);
+  [[nodiscard]] std::optional<std::size_t> picked() const { return picked_row_; }
+
   /// GrainTable row of the grain drawn at display pixel (x, y) (VTK's, y up), if any.
   [[nodiscard]] std::optional<std::size_t> grain_at(int x, int y) const;
   /// The knot handle of the selected tunnel (or any tunnel when none is selected) nearest
@@ -151,7 +155,9 @@ class ExplorerScene {
   ExplorerSettings settings_;
   std::shared_ptr<const SimulationFrame> live_;
   bool interacting_ = false;
-  vtkSmartPointer<vtkActor> grains_, coarse_, ghosts_, container_, tubes_, knots_,
+  std::optional<std::size_t> picked_row_;
+  GrainPoses poses_;  ///< where the grains are drawn now (for the picked outline)
+  vtkSmartPointer<vtkActor> grains_, coarse_, picked_, ghosts_, container_, tubes_, knots_,
       control_polygons_, chains_;
   vtkSmartPointer<vtkScalarBarActor> bar_;
   vtkSmartPointer<vtkTextActor> label_;
