@@ -87,6 +87,7 @@ QString plot_csv(const PlotData& plot) {
 
 QString plot_svg(const PlotData& plot, int width, int height) {
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = 0, y1 = -x0;
+  double r0 = 0, r1 = -x0;  // a right axis, for series in other units
   double bar_width = 0;
   for (const PlotSeries& s : plot.series) {
     for (std::size_t k = 0; k < s.points.size(); ++k) {
@@ -96,8 +97,8 @@ QString plot_svg(const PlotData& plot, int width, int height) {
       }
       x0 = std::min(x0, x);
       x1 = std::max(x1, x);
-      y0 = std::min(y0, y);
-      y1 = std::max(y1, y);
+      (s.right_axis ? r0 : y0) = std::min(s.right_axis ? r0 : y0, y);
+      (s.right_axis ? r1 : y1) = std::max(s.right_axis ? r1 : y1, y);
     }
     if (s.bars && s.points.size() > 1) {
       bar_width = s.points[1].first - s.points[0].first;
@@ -111,10 +112,16 @@ QString plot_svg(const PlotData& plot, int width, int height) {
   if (!(y0 < y1)) {
     y1 = y0 + 1;
   }
-  const double left = 70, right = 20, top = 40, bottom = 50;
+  if (!(r0 < r1)) {
+    r1 = r0 + 1;
+  }
+  const bool has_right = std::any_of(plot.series.begin(), plot.series.end(),
+                                     [](const PlotSeries& s) { return s.right_axis; });
+  const double left = 70, right = has_right ? 60 : 20, top = 40, bottom = 50;
   const double w = width - left - right, h = height - top - bottom;
   const auto px = [&](double x) { return left + (x - x0) / (x1 - x0) * w; };
   const auto py = [&](double y) { return top + h - (y - y0) / (y1 - y0) * h; };
+  const auto pr = [&](double y) { return top + h - (y - r0) / (r1 - r0) * h; };
   QString svg = QStringLiteral(
                     "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%1\" height=\"%2\" "
                     "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" "
@@ -141,6 +148,13 @@ QString plot_svg(const PlotData& plot, int width, int height) {
                .arg(left - 6)
                .arg(py(y) + 4)
                .arg(y, 0, 'g', 4);
+    if (has_right) {
+      const double r = r0 + (r1 - r0) * k / 5;
+      svg += QStringLiteral("<text x=\"%1\" y=\"%2\">%3</text>\n")
+                 .arg(left + w + 6)
+                 .arg(pr(r) + 4)
+                 .arg(r, 0, 'g', 4);
+    }
   }
   svg += QStringLiteral("<text x=\"%1\" y=\"%2\" text-anchor=\"middle\">%3</text>\n")
              .arg(left + w / 2)
@@ -171,7 +185,9 @@ QString plot_svg(const PlotData& plot, int width, int height) {
       QString points;
       for (const auto& [x, y] : s.points) {
         if (std::isfinite(x) && std::isfinite(y)) {
-          points += QStringLiteral("%1,%2 ").arg(px(x), 0, 'f', 1).arg(py(y), 0, 'f', 1);
+          points += QStringLiteral("%1,%2 ")
+                        .arg(px(x), 0, 'f', 1)
+                        .arg(s.right_axis ? pr(y) : py(y), 0, 'f', 1);
         }
       }
       svg += QStringLiteral(
@@ -260,14 +276,14 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   // Along the tunnel.
   PlotData& along = data_[along_tunnel];
   along.x_label = tr("arc length (mm)");
-  along.y_label = tr("digging angle (°) · radius (mm × 10)");
+  along.y_label = tr("digging angle (°)");
   if (const Tunnel* t = chosen_tunnel(p, tunnel_id)) {
     along.title = tr("Tunnel %1").arg(t->id);
     PlotSeries angle{tr("digging angle (°)"), {}, false};
-    PlotSeries radius{tr("radius (mm × 10)"), {}, false};
+    PlotSeries radius{tr("radius (mm)"), {}, false, true};
     for (const TunnelSample& s : t->samples) {
       angle.points.emplace_back(s.arc_length * 1e3, s.digging_angle * 180 / std::numbers::pi);
-      radius.points.emplace_back(s.arc_length * 1e3, s.radius > 0 ? s.radius * 1e4 : std::nan(""));
+      radius.points.emplace_back(s.arc_length * 1e3, s.radius > 0 ? s.radius * 1e3 : std::nan(""));
     }
     along.series = {angle, radius};
   } else {
@@ -366,20 +382,24 @@ QChart* make_chart(const PlotData& d) {
   small.setPointSizeF(std::max(7.0, small.pointSizeF() - 1));
   chart->legend()->setFont(small);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  double r0 = x0, r1 = -x0;  // the right axis
   for (const PlotSeries& s : d.series) {
     for (const auto& [x, y] : s.points) {
       if (std::isfinite(x) && std::isfinite(y)) {
         x0 = std::min(x0, x);
         x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
+        (s.right_axis ? r0 : y0) = std::min(s.right_axis ? r0 : y0, y);
+        (s.right_axis ? r1 : y1) = std::max(s.right_axis ? r1 : y1, y);
       }
     }
   }
-  const bool any = std::isfinite(x0);
-  if (!any) {
-    x0 = y0 = 0;
-    x1 = y1 = 1;
+  if (!std::isfinite(x0)) {
+    x0 = 0;
+    x1 = 1;
+  }
+  if (!std::isfinite(y0)) {
+    y0 = 0;
+    y1 = 1;
   }
   if (x1 <= x0) {
     x1 = x0 + 1;
@@ -393,6 +413,23 @@ QChart* make_chart(const PlotData& d) {
   y_axis->setTitleText(d.y_label);
   chart->addAxis(x_axis, Qt::AlignBottom);
   chart->addAxis(y_axis, Qt::AlignLeft);
+  QValueAxis* right_axis = nullptr;
+  for (const PlotSeries& s : d.series) {
+    if (s.right_axis && right_axis == nullptr) {
+      right_axis = new QValueAxis;
+      right_axis->setTitleText(s.name);
+      right_axis->setTitleFont(small);
+      right_axis->setLabelsFont(small);
+      chart->addAxis(right_axis, Qt::AlignRight);
+      if (!std::isfinite(r0)) {
+        r0 = 0;
+        r1 = 1;
+      } else if (r1 <= r0) {
+        r1 = r0 + 1;
+      }
+      right_axis->setRange(std::min(0.0, r0), r1 + 0.05 * (r1 - r0));
+    }
+  }
   for (const PlotSeries& s : d.series) {
     // Histograms as step lines, so removed and kept overlay on one value axis.
     auto* line = new QLineSeries;
@@ -411,7 +448,7 @@ QChart* make_chart(const PlotData& d) {
     }
     chart->addSeries(line);
     line->attachAxis(x_axis);
-    line->attachAxis(y_axis);
+    line->attachAxis(s.right_axis && right_axis != nullptr ? right_axis : y_axis);
   }
   x_axis->setRange(
       x0, d.series.empty() || !d.series.front().bars

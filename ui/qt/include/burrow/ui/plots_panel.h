@@ -22,6 +22,8 @@ struct PlotSeries {
   QString name;
   std::vector<std::pair<double, double>> points;
   bool bars = false;  ///< a histogram: x is the bin's left edge, bins of equal width
+  /// On a second value axis at the right, titled with the series' name (other units).
+  bool right_axis = false;
 };
 struct PlotData {
   QString title, x_label, y_label;
