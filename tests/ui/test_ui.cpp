@@ -37,45 +37,14 @@
 #include "burrow/ui/main_window.h"
 #include "burrow/ui/movie_export_dialog.h"
 #include "burrow/ui/vtk_view.h"
+#include "ui_test_support.h"
 
 using burrow::ui::MainWindow;
 using burrow::ui::VtkView;
 
-namespace {
-
-bool wait_for_render(VtkView& view, int after, int timeout_ms = 15000) {
-  view.request_render();
-  QElapsedTimer clock;
-  clock.start();
-  while (view.render_count() <= after && clock.elapsed() < timeout_ms) {
-    QApplication::processEvents(QEventLoop::AllEvents, 20);
-  }
-  return view.render_count() > after;
-}
-
-int differing_pixels(const QImage& image, QRgb background, int tolerance = 24) {
-  int count = 0;
-  for (int y = 0; y < image.height(); y += 2) {
-    for (int x = 0; x < image.width(); x += 2) {
-      const QRgb p = image.pixel(x, y);
-      if (std::abs(qRed(p) - qRed(background)) + std::abs(qGreen(p) - qGreen(background)) +
-              std::abs(qBlue(p) - qBlue(background)) >
-          tolerance) {
-        ++count;
-      }
-    }
-  }
-  return count;
-}
-
-void send_mouse(QWidget* w, QEvent::Type type, QPoint pos, Qt::MouseButton button,
-                Qt::MouseButtons buttons) {
-  QMouseEvent event(type, QPointF(pos), w->mapToGlobal(QPointF(pos)), button, buttons,
-                    Qt::NoModifier);
-  QApplication::sendEvent(w, &event);
-}
-
-}  // namespace
+using burrow::ui::testing::differing_pixels;
+using burrow::ui::testing::send_mouse;
+using burrow::ui::testing::wait_for_render;
 
 class UiTest : public QObject {
   Q_OBJECT
@@ -129,7 +98,7 @@ class UiTest : public QObject {
     const int renders = view.render_count();
     send_mouse(&view, QEvent::MouseButtonPress, {160, 120}, Qt::LeftButton, Qt::LeftButton);
     for (int x = 160; x <= 240; x += 10) {
-      send_mouse(&view, QEvent::MouseMove, {x, 120}, Qt::NoButton, Qt::LeftButton);
+      send_mouse(&view, QEvent::MouseMove, QPoint(x, 120), Qt::NoButton, Qt::LeftButton);
     }
     send_mouse(&view, QEvent::MouseButtonRelease, {240, 120}, Qt::LeftButton, Qt::NoButton);
     QVERIFY(wait_for_render(view, renders));

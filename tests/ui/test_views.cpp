@@ -41,21 +41,17 @@
 #include "burrow/ui/slice_views.h"
 #include "burrow/ui/tunnel_panel.h"
 #include "burrow/ui/vtk_view.h"
+#include "ui_test_support.h"
 
 using burrow::ui::MainWindow;
 using burrow::ui::VtkView;
 
 namespace {
 
-bool wait_for_render(VtkView& view, int timeout_ms = 15000) {
-  const int after = view.render_count();
-  view.request_render();
-  QElapsedTimer clock;
-  clock.start();
-  while (view.render_count() <= after && clock.elapsed() < timeout_ms) {
-    QApplication::processEvents(QEventLoop::AllEvents, 20);
-  }
-  return view.render_count() > after;
+using burrow::ui::testing::send_mouse;
+
+bool wait_for_render(VtkView& view) {
+  return burrow::ui::testing::wait_for_render(view, view.render_count());
 }
 
 // Pixels (every other one) that differ from the view's corner, its background.
@@ -64,25 +60,7 @@ int drawn_pixels(VtkView& view) {
     return -1;
   }
   const QImage image = view.grabFramebuffer();
-  const QRgb background = image.pixel(1, 1);
-  int count = 0;
-  for (int y = 0; y < image.height(); y += 2) {
-    for (int x = 0; x < image.width(); x += 2) {
-      const QRgb p = image.pixel(x, y);
-      count += std::abs(qRed(p) - qRed(background)) + std::abs(qGreen(p) - qGreen(background)) +
-                           std::abs(qBlue(p) - qBlue(background)) >
-                       24
-                   ? 1
-                   : 0;
-    }
-  }
-  return count;
-}
-
-void send_mouse(QWidget* w, QEvent::Type type, QPointF pos, Qt::MouseButton button,
-                Qt::MouseButtons buttons) {
-  QMouseEvent event(type, pos, w->mapToGlobal(pos), button, buttons, Qt::NoModifier);
-  QApplication::sendEvent(w, &event);
+  return burrow::ui::testing::differing_pixels(image, image.pixel(1, 1));
 }
 
 }  // namespace

@@ -1161,19 +1161,8 @@ void MainWindow::load_slices(int scan) {
     return;
   }
   auto volume = std::make_shared<Volume>();
-  const Scan scan_copy{s.name,
-                       s.role,
-                       s.frame_index,
-                       s.time_minutes,
-                       Volume{},
-                       s.to_reference,
-                       s.registration_residual_voxels};
-  Scan geometry = scan_copy;
-  geometry.volume.dims = s.volume.dims;
-  geometry.volume.spacing = s.volume.spacing;
-  geometry.volume.origin = s.volume.origin;
-  geometry.volume.type = s.volume.type;
-  geometry.volume.source_path = s.volume.source_path;
+  // A copy for the worker (the scan's voxels are not in it: they are what it loads).
+  const Scan geometry = s;
   const std::string project_file = path_.toStdString();
   const bool started = jobs_->start(
       tr("Loading %1").arg(QString::fromStdString(s.name)),

@@ -36,14 +36,6 @@ Vec3 along(const Vec3& o, double s, const Vec3& d) {
   return {o[0] + s * d[0], o[1] + s * d[1], o[2] + s * d[2]};
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) {
-    return 0;
-  }
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 SectionPath section_path(const Tunnel& tunnel) {
@@ -90,7 +82,7 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
                                      int label_font_px)
     : project_(project), meshes_(meshes), renderer_(renderer), scan_(scan) {
   const GrainTable& g = project.grains;
-  grain_radius_ = median(g.equivalent_radius);
+  grain_radius_ = detail::median(g.equivalent_radius);
   for (std::size_t r = 0; r < g.size(); ++r) {
     max_radius_ = std::max(max_radius_, std::max(g.radius[r], g.equivalent_radius[r]));
   }
@@ -264,12 +256,8 @@ void CrossSectionPanel::draw_forces(const TunnelSample& s, const Vec3& right, co
   std::vector<float> radius;
   if (simulation_ != nullptr) {
     const SimulationFrame& f = *simulation_;
-    std::vector<std::int64_t> body_of_row(project_.grains.size(), -1);
-    for (std::size_t k = 0; k < f.grain_rows.size(); ++k) {
-      if (f.grain_rows[k] < body_of_row.size()) {
-        body_of_row[f.grain_rows[k]] = static_cast<std::int64_t>(k);
-      }
-    }
+    const std::vector<std::int64_t> body_of_row =
+        detail::frame_index_of_rows(f, project_.grains.size());
     const auto project = [&](const Vec3& x) {
       const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
       const double u = dot(d, right), v = dot(d, up);

@@ -43,14 +43,6 @@ double distance_squared(const Vec3& a, const Vec3& b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) {
-    return 0;
-  }
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 // Display coordinates (VTK's, y up) of a world point.
 std::array<double, 3> to_display(vtkRenderer* renderer, const Vec3& x) {
   renderer->SetWorldPoint(x[0], x[1], x[2], 1.0);
@@ -58,17 +50,6 @@ std::array<double, 3> to_display(vtkRenderer* renderer, const Vec3& x) {
   std::array<double, 3> d{};
   renderer->GetDisplayPoint(d.data());
   return d;
-}
-
-// Row → index into the frame's arrays (−1: not in the frame).
-std::vector<std::int64_t> body_of_rows(const SimulationFrame& f, std::size_t rows) {
-  std::vector<std::int64_t> body(rows, -1);
-  for (std::size_t k = 0; k < f.grain_rows.size(); ++k) {
-    if (f.grain_rows[k] < rows) {
-      body[f.grain_rows[k]] = static_cast<std::int64_t>(k);
-    }
-  }
-  return body;
 }
 
 double magnitude(const Vec3& v) {
@@ -139,7 +120,7 @@ std::vector<float> grain_values(const Project& project, GrainColouring colouring
     case GrainColouring::contact_force:
     case GrainColouring::coordination:
       if (frame != nullptr) {
-        const auto body = body_of_rows(*frame, n);
+        const auto body = detail::frame_index_of_rows(*frame, n);
         for (std::size_t r = 0; r < n; ++r) {
           value[r] = body[r] >= 0 ? 0.0F : no_value;
         }
@@ -204,7 +185,7 @@ void ExplorerScene::show(std::shared_ptr<const Project> project,
   clear();
   project_ = std::move(project);
   meshes_ = std::move(meshes);
-  grain_radius_ = median(project_->grains.equivalent_radius);
+  grain_radius_ = detail::median(project_->grains.equivalent_radius);
   if (grain_radius_ <= 0) {
     grain_radius_ = 1e-4;
   }
@@ -521,7 +502,7 @@ void ExplorerScene::draw_force_chains() {
     return;
   }
   const std::size_t n = p.grains.size();
-  const auto body = body_of_rows(*frame, n);
+  const auto body = detail::frame_index_of_rows(*frame, n);
   std::vector<double> magnitudes;
   magnitudes.reserve(frame->contacts.size());
   for (const ContactRecord& c : frame->contacts) {

@@ -260,6 +260,25 @@ vtkSmartPointer<vtkPolyData> segments(std::span<const Vec3> a, std::span<const V
   return out;
 }
 
+double median(std::vector<double> values) {
+  if (values.empty()) {
+    return 0;
+  }
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+std::vector<std::int64_t> frame_index_of_rows(const SimulationFrame& frame, std::size_t rows) {
+  std::vector<std::int64_t> index(rows, -1);
+  for (std::size_t k = 0; k < frame.grain_rows.size(); ++k) {
+    if (frame.grain_rows[k] < rows) {
+      index[frame.grain_rows[k]] = static_cast<std::int64_t>(k);
+    }
+  }
+  return index;
+}
+
 vtkSmartPointer<vtkPolyData> branch_tubes(std::span<const Vec3> a, std::span<const Vec3> b,
                                           std::span<const float> radius) {
   if (a.empty()) {

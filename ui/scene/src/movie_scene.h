@@ -106,6 +106,14 @@ void set_mesh(vtkActor* actor, vtkPolyData* mesh);
 [[nodiscard]] vtkSmartPointer<vtkPolyData> segments(std::span<const Vec3> a,
                                                     std::span<const Vec3> b,
                                                     std::span<const float> values);
+/// The median of `values` (0 for none): the typical grain radius that sizes tubes, handles
+/// and slabs.
+[[nodiscard]] double median(std::vector<double> values);
+/// Per GrainTable row (`rows` of them), its index into `frame`'s arrays, or −1 when the
+/// grain is not in the frame.
+[[nodiscard]] std::vector<std::int64_t> frame_index_of_rows(const SimulationFrame& frame,
+                                                            std::size_t rows);
+
 /// Tubes along the segments a[k]–b[k] of radius radius[k] (m), the radius also their point
 /// scalar (for colouring by force); empty input gives an empty mesh.
 [[nodiscard]] vtkSmartPointer<vtkPolyData> branch_tubes(std::span<const Vec3> a,
