@@ -29,6 +29,8 @@ add_library(burrow_core SHARED
   src/avatar/build_avatars.cpp
   src/avatar/contraction.cpp
   src/segment/grain_stage.cpp
+  src/segment/container_detection.cpp
+  src/segment/porosity.cpp
   src/avatar/surface_mesh.cpp
   src/io/mesh_io.cpp
   src/io/grain_csv.cpp

@@ -28,6 +28,9 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
   dem_cmd->add_option("--seed", o->bench.seed, "packing seed")->capture_default_str();
   dem_cmd->add_option("--also-threads", o->bench.also_threads,
                       "after the timed window, time one more on each of these thread counts");
+  dem_cmd->add_option("--export-packing", o->bench.export_packing,
+                      "write the settled packing as CSV for another code, and time it without "
+                      "bonds or side wall");
   dem_cmd->add_flag("--json", o->json, "print the figures as JSON");
   return {cmd, [o, &global] {
             TerminalProgress sink(global.verbosity(), CancelToken{});
@@ -36,19 +39,24 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
             nlohmann::json also = nlohmann::json::array();
             for (const auto& [threads, rate] : r.also_threads)
               also.push_back({{"threads", threads}, {"grain_steps_per_s", rate}});
-            const nlohmann::json j{{"grains", r.grains},
-                                   {"also_threads", also},
-                                   {"nodes", r.nodes},
-                                   {"threads", r.threads},
-                                   {"grain_steps_per_s", r.grain_steps_per_s},
-                                   {"ns_per_node_test", r.ns_per_node_test},
-                                   {"node_tests_per_grain_step", r.node_tests_per_grain_step},
-                                   {"contacts_per_grain", r.contacts_per_grain},
-                                   {"bytes_per_grain", r.bytes_per_grain},
-                                   {"time_step_s", r.time_step},
-                                   {"seconds_building", r.seconds_building},
-                                   {"seconds_settling", r.seconds_settling},
-                                   {"seconds_timed", r.seconds_timed}};
+            nlohmann::json j{{"grains", r.grains},
+                             {"also_threads", also},
+                             {"nodes", r.nodes},
+                             {"threads", r.threads},
+                             {"grain_steps_per_s", r.grain_steps_per_s},
+                             {"ns_per_node_test", r.ns_per_node_test},
+                             {"node_tests_per_grain_step", r.node_tests_per_grain_step},
+                             {"contacts_per_grain", r.contacts_per_grain},
+                             {"bytes_per_grain", r.bytes_per_grain},
+                             {"time_step_s", r.time_step},
+                             {"seconds_building", r.seconds_building},
+                             {"seconds_settling", r.seconds_settling},
+                             {"seconds_timed", r.seconds_timed}};
+            if (!o->bench.export_packing.empty())
+              j["plain"] = {{"grain_steps_per_s", r.plain_grain_steps_per_s},
+                            {"node_tests_per_grain_step", r.plain_node_tests_per_grain_step},
+                            {"contacts_per_grain", r.plain_contacts_per_grain},
+                            {"packing", o->bench.export_packing.string()}};
             if (o->json) {
               std::cout << j.dump(1) << "\n";
             } else {
@@ -56,6 +64,11 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
                         << " threads: " << r.grain_steps_per_s << " grain-steps/s, "
                         << r.ns_per_node_test << " ns per node test, " << r.bytes_per_grain
                         << " bytes per grain, " << r.contacts_per_grain << " contacts per grain\n";
+              if (!o->bench.export_packing.empty())
+                std::cout << "without bonds or side wall: " << r.plain_grain_steps_per_s
+                          << " grain-steps/s, " << r.plain_contacts_per_grain
+                          << " contacts per grain; packing in " << o->bench.export_packing.string()
+                          << "\n";
             }
             return 0;
           }};

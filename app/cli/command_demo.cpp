@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
+#include "burrow/segment/container_detection.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/synth/experiment.h"
 #include "burrow/synth/starter_sample.h"
@@ -225,16 +227,27 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         t = {};
         const fs::path scan_path = exp_dir / "scan-hr.tif";
         Volume scan = io::read_volume(scan_path, {}, progress.sub_range(0.08, 0.1));
-        // The frustum as the experiment built it (Burrow does not detect containers yet).
-        const Container container = synth::read_truth(exp_dir / "truth.h5").container;
+        // The container found in the scan, as a user's scan would need; the truth only
+        // tells how far off it is.
+        const Container container =
+            segment::detect_container(scan, scan_path.string(), progress.sub_range(0.1, 0.11))
+                .container;
+        const Container truth_container = synth::read_truth(exp_dir / "truth.h5").container;
         segment::GrainStageResult stage = segment::run_grain_stage(
-            scan, parameters, container, {.build_avatars = true}, progress.sub_range(0.1, 0.35));
+            scan, parameters, container, {.build_avatars = true}, progress.sub_range(0.11, 0.35));
         Project project = segment::make_segmented_project(std::move(stage), scan, scan_path,
                                                           parameters, container);
         scan = Volume{};
         project.name = "demo";
         record("segment", t,
-               format("%zu grains, %zu avatars", project.grains.size(), project.avatars.size()));
+               format("%zu grains, %zu avatars; porosity %.3f; container found in the scan: axis "
+                      "%.3f mm, floor %.3f mm and bottom radius %.3f mm from the truth",
+                      project.grains.size(), project.avatars.size(), project.porosity.bulk,
+                      std::hypot(container.axis_center[0] - truth_container.axis_center[0],
+                                 container.axis_center[1] - truth_container.axis_center[1]) *
+                          1e3,
+                      (container.axis_center[2] - truth_container.axis_center[2]) * 1e3,
+                      (container.bottom_radius - truth_container.bottom_radius) * 1e3));
 
         // 3. Which grains the ants removed, frame by frame.
         t = {};

@@ -23,7 +23,8 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand(
       "export", "export a project's grains, contacts and avatars (CSV, STL, VTP, VDB, LS-DEM)");
   struct Options {
-    std::string project, csv, contacts, stl, vtp, vdb, lsdem, tunnels_dir, knots, tunnels_vtp;
+    std::string project, csv, contacts, stl, vtp, vdb, lsdem, tunnels_dir, knots, tunnels_vtp,
+        porosity;
     double voxel_size_mm = 0;
     int mesh_stride = 2;
   };
@@ -31,6 +32,7 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--project", o->project, "the .burrow project")->required();
   cmd->add_option("--grains-csv", o->csv, "one row per grain with every measurement");
   cmd->add_option("--contacts-csv", o->contacts, "one row per pair of touching grains");
+  cmd->add_option("--porosity-csv", o->porosity, "the porosity field: one row per window (mm)");
   cmd->add_option("--stl", o->stl, "avatar surfaces as one binary STL (mm)");
   cmd->add_option("--vtp", o->vtp, "avatar surfaces as VTK PolyData (m, cell array grain_id)");
   cmd->add_option("--mesh-stride", o->mesh_stride,
@@ -49,10 +51,10 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
       cmd, [o, &global] {
         if (o->csv.empty() && o->contacts.empty() && o->stl.empty() && o->vtp.empty() &&
             o->vdb.empty() && o->lsdem.empty() && o->tunnels_dir.empty() && o->knots.empty() &&
-            o->tunnels_vtp.empty()) {
+            o->tunnels_vtp.empty() && o->porosity.empty()) {
           throw ParameterError(
-              "export: nothing to write; give --grains-csv, --contacts-csv, --stl, --vtp, "
-              "--vdb, --lsdem, --tunnels-csv, --knots-json or --tunnels-vtp");
+              "export: nothing to write; give --grains-csv, --contacts-csv, --porosity-csv, "
+              "--stl, --vtp, --vdb, --lsdem, --tunnels-csv, --knots-json or --tunnels-vtp");
         }
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
@@ -61,6 +63,12 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
             !o->tunnels_dir.empty() || !o->knots.empty() || !o->tunnels_vtp.empty();
         if (wants_tunnels && p.tunnels.empty())
           throw FileError("'" + o->project + "': has no tunnels (run burrow-cli tunnels first)");
+        if (!o->porosity.empty()) {
+          if (!p.porosity.measured())
+            throw FileError("'" + o->project +
+                            "': has no porosity field (run burrow-cli segment on its scan)");
+          io::write_file_atomically(o->porosity, io::porosity_csv(p.porosity));
+        }
         if (!o->tunnels_dir.empty())
           io::write_tunnel_csvs(p.tunnels, o->tunnels_dir);
         if (!o->knots.empty())

@@ -9,6 +9,7 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
+#include "burrow/segment/container_detection.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/version.h"
 #include "commands.h"
@@ -34,6 +35,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
     std::vector<double> container_mm;
     bool json = false;
     bool no_avatars = false;
+    bool detect_container = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scan", o->scan, "the high-resolution scan")->required();
@@ -44,6 +46,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
          "--container", o->container_mm,
          "the frustum in the scan's frame, mm: X Y Z (centre of the bottom) R_BOTTOM R_TOP HEIGHT")
       ->expected(6);
+  cmd->add_flag("--detect-container", o->detect_container,
+                "find the container (a frustum along z holding the sand) in the scan");
   cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
   cmd->add_option("--labels-out", o->labels_out, "also write the labels (uint32 volume)");
   cmd->add_flag("--no-avatars", o->no_avatars, "segment and measure only (no level sets)");
@@ -58,7 +62,29 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         Progress progress = sink.progress();
         const auto started = std::chrono::steady_clock::now();
         Volume scan = io::read_volume(o->scan, read, progress.sub_range(0, 0.1));
+        if (o->detect_container && !o->container_mm.empty())
+          throw ParameterError(
+              "segment: --container and --detect-container both given; expected one");
         Container container;
+        nlohmann::json detected;
+        if (o->detect_container) {
+          const segment::ContainerDetection d =
+              segment::detect_container(scan, o->scan, progress.sub_range(0.1, 0.12));
+          container = d.container;
+          const Container& c = container;
+          detected = {{"axis_center_mm",
+                       {c.axis_center[0] * 1e3, c.axis_center[1] * 1e3, c.axis_center[2] * 1e3}},
+                      {"bottom_radius_mm", c.bottom_radius * 1e3},
+                      {"top_radius_mm", c.top_radius * 1e3},
+                      {"height_mm", c.height * 1e3},
+                      {"slices", d.slices},
+                      {"rms_residual_mm", d.rms_residual * 1e3}};
+          if (global.verbosity() != Verbosity::quiet && !o->json)
+            std::cout << "container: axis (" << c.axis_center[0] * 1e3 << ", "
+                      << c.axis_center[1] * 1e3 << ") mm, floor at " << c.axis_center[2] * 1e3
+                      << " mm, radius " << c.bottom_radius * 1e3 << " → " << c.top_radius * 1e3
+                      << " mm over " << c.height * 1e3 << " mm\n";
+        }
         if (!o->container_mm.empty()) {
           const auto& c = o->container_mm;
           container = {
@@ -86,20 +112,27 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         sink.finish();
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        const nlohmann::json j{{"project", o->out},
-                               {"grains", project.grains.size()},
-                               {"markers", markers},
-                               {"specks_removed", specks},
-                               {"pore_peak", peaks.pore},
-                               {"solid_peak", peaks.solid},
-                               {"solid_fraction", solid_fraction},
-                               {"contacts", project.contacts.size()},
-                               {"mean_coordination", mean_coordination(project.grains)},
-                               {"avatars", project.avatars.size()},
-                               {"avatars_failed", avatars_failed},
-                               {"contracted", contracted},
-                               {"worst_overlap_mm", worst_overlap * 1e3},
-                               {"seconds", seconds}};
+        nlohmann::json j{{"project", o->out},
+                         {"grains", project.grains.size()},
+                         {"markers", markers},
+                         {"specks_removed", specks},
+                         {"pore_peak", peaks.pore},
+                         {"solid_peak", peaks.solid},
+                         {"solid_fraction", solid_fraction},
+                         {"contacts", project.contacts.size()},
+                         {"mean_coordination", mean_coordination(project.grains)},
+                         {"avatars", project.avatars.size()},
+                         {"avatars_failed", avatars_failed},
+                         {"contracted", contracted},
+                         {"worst_overlap_mm", worst_overlap * 1e3},
+                         {"seconds", seconds}};
+        if (o->detect_container)
+          j["container"] = detected;
+        if (project.porosity.measured())
+          j["porosity"] = {{"bulk", project.porosity.bulk},
+                           {"window_mm", project.porosity.window * 1e3},
+                           {"windows", project.porosity.porosity.size()},
+                           {"sand_top_z_mm", project.porosity.sand_top_z * 1e3}};
         if (o->json) {
           std::cout << j.dump(2) << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {

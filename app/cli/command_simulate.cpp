@@ -112,7 +112,7 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
             dem::apply_simulate_result(project, std::move(result), parameters);
             io::save_project(project, out, progress.sub_range(0.98, 1));
             if (!options.checkpoint.empty())
-              std::filesystem::remove(options.checkpoint);
+              dem::remove_checkpoint(options.checkpoint);
             sink.finish();
             j["seconds"] =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

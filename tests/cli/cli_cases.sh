@@ -367,7 +367,7 @@ PY
     # simulate: the excavation on the tracked project, a few hundred steps per frame.
     printf '[dem]\nmax_steps_per_frame = 300\n' > fast.toml
     "$cli" simulate --project tracked.burrow --params fast.toml --frames 0:2 --out sim.burrow --json -q > sim.json || fail "simulate"
-    [ ! -e sim.burrow.checkpoint ] || fail "the checkpoint outlived a finished run"
+    [ ! -e sim.burrow.checkpoint ] && ! ls sim.burrow.checkpoint.frame-* >/dev/null 2>&1 || fail "the checkpoint or its frame files outlived a finished run"
     /usr/bin/python3 - <<'PY' || fail "simulation frames"
 import json, h5py
 s = json.load(open("sim.json"))

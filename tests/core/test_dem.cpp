@@ -259,16 +259,36 @@ TEST(DemSimulateStage, AnInterruptedRunResumesToTheSameFrames) {
   options.stop_after_steps = 900;  // in the middle of frame 1
   EXPECT_THROW((void)run_simulate_stage(p, p.parameters, options), Cancelled);
   ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  // Frame 0 is finished and in its own file; frame 1 is not.
+  EXPECT_TRUE(std::filesystem::exists(checkpoint_frame_path(checkpoint, 0)));
+  EXPECT_FALSE(std::filesystem::exists(checkpoint_frame_path(checkpoint, 1)));
+  // A lost frame file is named, not silently re-run or skipped.
+  const auto frame0 = checkpoint_frame_path(checkpoint, 0);
+  const auto kept = std::filesystem::path(frame0.string() + ".kept");
+  std::filesystem::rename(frame0, kept);
+  try {
+    (void)run_simulate_stage(p, p.parameters, options);
+    ADD_FAILURE() << "a checkpoint without its frame file was resumed";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find(frame0.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::rename(kept, frame0);
   options.stop_after_steps = 0;
   const SimulateResult resumed = run_simulate_stage(p, p.parameters, options);
   EXPECT_TRUE(resumed.resumed);
   ASSERT_EQ(resumed.frames.size(), straight.frames.size());
-  for (std::size_t k = 0; k < straight.frames.size(); ++k)
+  for (std::size_t k = 0; k < straight.frames.size(); ++k) {
     EXPECT_TRUE(resumed.frames[k] == straight.frames[k]) << "frame " << k;
+    EXPECT_EQ(resumed.report[k].steps, straight.report[k].steps) << "frame " << k;
+    EXPECT_EQ(resumed.report[k].removed, straight.report[k].removed) << "frame " << k;
+  }
   Project other = p;
   other.parameters.dem.friction = 0.3;
   EXPECT_THROW((void)run_simulate_stage(other, other.parameters, options), FileError);
-  std::filesystem::remove(checkpoint);
+  remove_checkpoint(checkpoint);
+  EXPECT_FALSE(std::filesystem::exists(checkpoint));
+  for (std::size_t k = 0; k < straight.frames.size(); ++k)
+    EXPECT_FALSE(std::filesystem::exists(checkpoint_frame_path(checkpoint, k))) << k;
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {

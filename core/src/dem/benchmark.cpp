@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/simulation.h"
 #include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
 #include "burrow/params/parameters.h"
 #include "burrow/synth/sphere_packing.h"
 #include "engine.h"
@@ -22,6 +24,40 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+void write_packing(const std::filesystem::path& path, const DemModel& model, const DemState& state,
+                   const std::vector<Vec3>& class_axes, double density, std::size_t nodes) {
+  std::string text = "# burrow bench dem packing (SI units)\n";
+  char line[512];
+  const auto constant = [&](const char* key, double value) {
+    std::snprintf(line, sizeof line, "# %s = %.17g\n", key, value);
+    text += line;
+  };
+  constant("time_step", model.time_step);
+  constant("normal_stiffness", model.contact.normal_stiffness);
+  constant("shear_stiffness", model.contact.shear_stiffness);
+  constant("friction", model.contact.friction);
+  constant("restitution", model.contact.restitution);
+  constant("density", density);
+  constant("global_damping", model.global_damping);
+  constant("gravity", model.gravity[2]);
+  constant("cells_per_radius", 10);
+  constant("nodes", static_cast<double>(nodes));
+  constant("floor_z", 0);
+  text += "grain,a,b,c,x,y,z,qw,qx,qy,qz\n";
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    if (!state.alive[i])
+      continue;
+    const Vec3& a = class_axes[model.shape[i]];
+    const Vec3& x = state.position[i];
+    const Quat& q = state.orientation[i];
+    std::snprintf(line, sizeof line,
+                  "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", i, a[0],
+                  a[1], a[2], x[0], x[1], x[2], q[0], q[1], q[2], q[3]);
+    text += line;
+  }
+  io::write_file_atomically(path, text);
 }
 
 DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
@@ -56,9 +92,11 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
   const auto [lo, hi] = std::minmax_element(packing.radii.begin(), packing.radii.end());
   const double r_lo = *lo, r_step = (*hi - *lo) / classes + 1e-12;
   const double density = Parameters{}.dem.density;
+  std::vector<Vec3> class_axes;
   for (int c = 0; c < classes; ++c) {
     const double r = r_lo + c * r_step;  // the class's smallest: grains never grow
-    append_ellipsoid(*shapes, {r, 0.9 * r, 0.8 * r}, density, options.nodes);
+    class_axes.push_back({r, 0.9 * r, 0.8 * r});
+    append_ellipsoid(*shapes, class_axes.back(), density, options.nodes);
   }
   DemModel model;
   model.shapes = shapes;
@@ -153,6 +191,26 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
       return since(start);
     });
     out.also_threads.push_back({t, grain_steps / seconds});
+  }
+
+  if (!options.export_packing.empty()) {
+    progress.begin_step("exporting the packing");
+    write_packing(options.export_packing, model, sim.state(), class_axes, density, options.nodes);
+    DemModel plain = model;
+    plain.bonds.enabled = false;
+    plain.walls.resize(1);  // the floor
+    Simulation other(plain, sim.state());
+    std::uint64_t plain_tests = 0;
+    double plain_contacts = 0;
+    const auto start = Clock::now();
+    for (int k = 0; k < options.timed_steps; ++k) {
+      other.step();
+      plain_tests += other.statistics().node_tests;
+      plain_contacts += static_cast<double>(other.statistics().contacts);
+    }
+    out.plain_grain_steps_per_s = grain_steps / since(start);
+    out.plain_node_tests_per_grain_step = static_cast<double>(plain_tests) / grain_steps;
+    out.plain_contacts_per_grain = plain_contacts / grain_steps;
   }
 
   double avatar_bytes = 0;

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -118,8 +120,13 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
 
 namespace {
 
+// A checkpoint is a small file with where the run stands and the engine's state, rewritten
+// as the run goes, and one file per finished frame beside it, written once: a checkpoint
+// then costs the engine's state, not every frame finished so far (52 frames of 60,000
+// grains would be ~1.5 GB to rewrite each time).
 constexpr char checkpoint_magic[] = "BURROWSIM";
-constexpr std::uint32_t checkpoint_version = 1;
+constexpr char frame_file_magic[] = "BURROWSIMFRAME";
+constexpr std::uint32_t checkpoint_version = 2;
 
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -185,13 +192,65 @@ struct RunPosition {
   std::vector<SimulatedFrame> report;
 };
 
-void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprint,
-                     const RunPosition& run, const Simulation& sim) {
+void write_or_throw(const std::filesystem::path& path,
+                    const std::function<void(std::ostream&)>& body) {
   io::AtomicReplacement replacement(path);
   {
     std::ofstream out(replacement.temporary(), std::ios::binary);
     if (!out)
       throw FileError("simulate: cannot write the checkpoint " + path.string());
+    body(out);
+    out.flush();
+    if (!out)
+      throw FileError("simulate: could not write the checkpoint " + path.string() +
+                      " (disk full?)");
+  }
+  replacement.commit();
+}
+
+/// Finished frame `cursor` (its record and summary), in its own file.
+void save_frame_file(const std::filesystem::path& checkpoint, std::uint64_t fingerprint,
+                     std::size_t cursor, const SimulationFrame& frame,
+                     const SimulatedFrame& summary) {
+  write_or_throw(checkpoint_frame_path(checkpoint, cursor), [&](std::ostream& out) {
+    Writer w(out);
+    out.write(frame_file_magic, sizeof frame_file_magic);
+    w.value(checkpoint_version);
+    w.value(fingerprint);
+    w.value(static_cast<std::uint64_t>(cursor));
+    write_frame(w, frame);
+    w.value(summary);
+  });
+}
+
+void read_frame_file(const std::filesystem::path& checkpoint, std::uint64_t fingerprint,
+                     std::size_t cursor, RunPosition& run) {
+  const std::filesystem::path path = checkpoint_frame_path(checkpoint, cursor);
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw FileError("simulate: " + path.string() + ", frame " + std::to_string(cursor) +
+                    " of the checkpoint " + checkpoint.string() +
+                    ", is missing; delete the checkpoint to start afresh");
+  char head[sizeof frame_file_magic]{};
+  in.read(head, sizeof head);
+  Reader r(in);
+  if (!in || std::memcmp(head, frame_file_magic, sizeof frame_file_magic) != 0 ||
+      r.value<std::uint32_t>() != checkpoint_version || r.value<std::uint64_t>() != fingerprint ||
+      r.value<std::uint64_t>() != cursor)
+    throw FileError("simulate: " + path.string() + " is not frame " + std::to_string(cursor) +
+                    " of the checkpoint " + checkpoint.string() +
+                    "; delete the checkpoint to start afresh");
+  try {
+    run.frames.push_back(read_frame(r));
+    run.report.push_back(r.value<SimulatedFrame>());
+  } catch (const FileError& e) {
+    throw FileError("simulate: " + path.string() + ": " + e.what());
+  }
+}
+
+void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprint,
+                     const RunPosition& run, const Simulation& sim) {
+  write_or_throw(path, [&](std::ostream& out) {
     Writer w(out);
     out.write(checkpoint_magic, sizeof checkpoint_magic);
     w.value(checkpoint_version);
@@ -201,16 +260,8 @@ void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprin
     w.value(run.frame_removed);
     w.value(run.frame_steps);
     w.value(static_cast<std::uint64_t>(run.frames.size()));
-    for (const SimulationFrame& f : run.frames)
-      write_frame(w, f);
-    w.vector(run.report);
     sim.save(out);
-    out.flush();
-    if (!out)
-      throw FileError("simulate: could not write the checkpoint " + path.string() +
-                      " (disk full?)");
-  }
-  replacement.commit();
+  });
 }
 
 SimulateResult run_in_arena(const Project& project, const Parameters& parameters,
@@ -273,11 +324,10 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     run.frame_removed = r.value<std::uint64_t>();
     run.frame_steps = r.value<std::int64_t>();
     const auto done = r.value<std::uint64_t>();
-    if (done > frames.size() || run.frame_cursor > frames.size())
+    if (done > frames.size() || run.frame_cursor > frames.size() || done != run.frame_cursor)
       throw FileError("simulate: the checkpoint " + options.checkpoint.string() + " is corrupt");
     for (std::uint64_t k = 0; k < done; ++k)
-      run.frames.push_back(read_frame(r));
-    run.report = r.vector<SimulatedFrame>(frames.size());
+      read_frame_file(options.checkpoint, fingerprint, k, run);
     try {
       resumed.emplace(Simulation::load(pm.model, in));
     } catch (const FileError& e) {
@@ -370,6 +420,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     if (!converged)
       progress.message("frame " + std::to_string(frame) + ": no equilibrium after " +
                        std::to_string(run.frame_steps) + " steps (dem.max_steps_per_frame)");
+    if (!options.checkpoint.empty())
+      save_frame_file(options.checkpoint, fingerprint, run.frame_cursor, record, summary);
     run.frames.push_back(std::move(record));
     run.report.push_back(summary);
     ++run.frame_cursor;
@@ -398,6 +450,22 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
 }
 
 }  // namespace
+
+std::filesystem::path checkpoint_frame_path(const std::filesystem::path& checkpoint,
+                                            std::size_t cursor) {
+  char suffix[32];
+  std::snprintf(suffix, sizeof suffix, ".frame-%04zu", cursor);
+  return std::filesystem::path(checkpoint.string() + suffix);
+}
+
+void remove_checkpoint(const std::filesystem::path& checkpoint) {
+  std::error_code ignored;
+  std::filesystem::remove(checkpoint, ignored);
+  // The frame files are numbered from 0 without gaps: a run writes them in order.
+  for (std::size_t cursor = 0;
+       std::filesystem::remove(checkpoint_frame_path(checkpoint, cursor), ignored); ++cursor) {
+  }
+}
 
 void apply_simulate_result(Project& project, SimulateResult result, const Parameters& parameters) {
   project.simulation_frames = std::move(result.frames);

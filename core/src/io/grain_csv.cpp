@@ -1,5 +1,6 @@
 #include "burrow/io/grain_csv.h"
 
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -41,6 +42,28 @@ std::string contacts_csv(const ContactList& contacts) {
     out << line;
   }
   return out.str();
+}
+
+std::string porosity_csv(const PorosityField& f) {
+  std::string out;
+  char line[160];
+  std::snprintf(line, sizeof line, "# window_mm = %.9g, bulk porosity = %.9g\n", f.window * 1e3,
+                f.bulk);
+  out += line;
+  out += "x_mm,y_mm,z_mm,porosity\n";
+  for (std::int64_t k = 0; k < f.dims[2]; ++k)
+    for (std::int64_t j = 0; j < f.dims[1]; ++j)
+      for (std::int64_t i = 0; i < f.dims[0]; ++i) {
+        const float v = f.porosity[static_cast<std::size_t>(i + f.dims[0] * (j + f.dims[1] * k))];
+        if (std::isnan(v))
+          continue;
+        std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f\n",
+                      (f.origin[0] + double(i) * f.window) * 1e3,
+                      (f.origin[1] + double(j) * f.window) * 1e3,
+                      (f.origin[2] + double(k) * f.window) * 1e3, double(v));
+        out += line;
+      }
+  return out;
 }
 
 }  // namespace burrow::io

@@ -56,6 +56,44 @@ void write_container(const Context& ctx, hid_t file, const Container& c) {
 
 namespace {
 
+void write_porosity(const Context& ctx, hid_t file, const PorosityField& f) {
+  if (!f.measured())
+    return;
+  Handle g = h5::create_group(ctx, file, "porosity");
+  h5::write_attribute(ctx, g.get(), "window_m", f.window);
+  h5::write_attribute(ctx, g.get(), "origin_m", to_vector(f.origin));
+  h5::write_attribute(ctx, g.get(), "dims",
+                      std::vector<double>{double(f.dims[0]), double(f.dims[1]), double(f.dims[2])});
+  h5::write_attribute(ctx, g.get(), "bulk", f.bulk);
+  h5::write_attribute(ctx, g.get(), "sand_top_z_m", f.sand_top_z);
+  h5::write(ctx, g.get(), "porosity", f.porosity);
+}
+
+PorosityField read_porosity(const Context& ctx, hid_t file) {
+  PorosityField f;
+  auto g = h5::open_group(ctx, file, "porosity");
+  if (!g)
+    return f;
+  f.window = h5::read_double_attribute(ctx, g->get(), "window_m");
+  f.origin = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "origin_m", 3));
+  const std::vector<double> dims = h5::read_doubles_attribute(ctx, g->get(), "dims", 3);
+  for (int a = 0; a < 3; ++a) {
+    if (!(dims[a] >= 0 && dims[a] < 1e9 && dims[a] == std::floor(dims[a])))
+      ctx.fail("/porosity: dims " + std::to_string(dims[a]) + "; expected a whole count");
+    f.dims[a] = static_cast<std::int64_t>(dims[a]);
+  }
+  f.bulk = h5::read_double_attribute(ctx, g->get(), "bulk");
+  f.sand_top_z = h5::read_double_attribute(ctx, g->get(), "sand_top_z_m");
+  f.porosity = h5::read<float>(ctx, g->get(), "porosity");
+  if (!(f.window > 0) ||
+      f.porosity.size() != static_cast<std::size_t>(f.dims[0] * f.dims[1] * f.dims[2]))
+    ctx.fail("/porosity: " + std::to_string(f.porosity.size()) + " windows for dims " +
+             std::to_string(f.dims[0]) + " x " + std::to_string(f.dims[1]) + " x " +
+             std::to_string(f.dims[2]) + " and window " + std::to_string(f.window) +
+             " m; expected as many windows as dims give and a positive window");
+  return f;
+}
+
 void write_scans(const Context& ctx, hid_t file, const std::vector<Scan>& scans) {
   Handle group = h5::create_group(ctx, file, "scans");
   for (std::size_t i = 0; i < scans.size(); ++i) {
@@ -681,6 +719,7 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
     }
     write_provenance(ctx, f, project.provenance);
     write_scans(ctx, f, project.scans);
+    write_porosity(ctx, f, project.porosity);
     progress.update(0.1);
     progress.check_cancelled();
     write_grains(ctx, f, project.grains);
@@ -722,6 +761,7 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
   }
   p.provenance = read_provenance(ctx, f);
   p.scans = read_scans(ctx, f);
+  p.porosity = read_porosity(ctx, f);
   progress.update(0.1);
   progress.check_cancelled();
   p.grains = read_grains(ctx, f);

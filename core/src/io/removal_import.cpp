@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <unordered_set>
 
 #include "burrow/error.h"
+#include "burrow/io/atomic_file.h"
 
 namespace burrow::io {
 
@@ -53,6 +55,21 @@ std::ifstream open(const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+void write_removal_csv(const RemovalData& data, const std::filesystem::path& path,
+                       double voxel_size) {
+  check_voxel_size(voxel_size);
+  std::string text = "id,x,y,z,removed_scan\n";
+  char line[160];
+  for (std::size_t i = 0; i < data.id.size(); ++i) {
+    const Vec3& c = data.centroid[i];
+    // %.9g: a micrometre in a metre-sized sample survives the voxel division.
+    std::snprintf(line, sizeof line, "%u,%.9g,%.9g,%.9g,%d\n", data.id[i], c[0] / voxel_size,
+                  c[1] / voxel_size, c[2] / voxel_size, data.removal_frame[i]);
+    text += line;
+  }
+  write_file_atomically(path, text);
+}
 
 RemovalData read_removal_csv(const std::filesystem::path& path, double voxel_size) {
   check_voxel_size(voxel_size);

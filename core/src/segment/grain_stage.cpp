@@ -6,6 +6,7 @@
 
 #include "burrow/avatar/build_avatars.h"
 #include "burrow/segment/label_contacts.h"
+#include "burrow/segment/porosity.h"
 
 namespace burrow::segment {
 
@@ -53,7 +54,11 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
     if (grains.flags[r] & (grain_cut_by_top | grain_cut_by_bottom))
       grains.flags[r] |= grain_non_physical;
   }
-  out.contacts = find_label_contacts(labels, 1, progress.sub_range(segmented, segmented + 0.05));
+  out.porosity = measure_porosity(scan, out.segmentation.peaks, container,
+                                  parameters.segmentation.porosity_window_mm * 1e-3,
+                                  progress.sub_range(segmented, segmented + 0.01));
+  out.contacts =
+      find_label_contacts(labels, 1, progress.sub_range(segmented + 0.01, segmented + 0.05));
   count_coordination(grains, out.contacts);
   if (options.build_avatars) {
     avatar::AvatarBuild build = avatar::build_avatars(labels, grains, parameters,
@@ -81,6 +86,7 @@ Project make_segmented_project(GrainStageResult&& stage, const Volume& scan,
   project.name = scan_path.stem().string();
   project.parameters = parameters;
   project.container = container;
+  project.porosity = std::move(stage.porosity);
   Scan reference;
   reference.name = scan_path.filename().string();
   reference.role = ScanRole::reference;

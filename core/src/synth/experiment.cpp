@@ -13,6 +13,7 @@
 
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/io/removal_import.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/segment/label_statistics.h"
 #include "burrow/synth/sphere_packing.h"
@@ -789,6 +790,14 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
     }
     io::h5::write(ctx, grains.get(), "removal_frame", removal_rows);
     io::h5::write(ctx, grains.get(), "semi_axes_m", axes);
+    // The same removals in the import format, so that the tunnel stage can be run and
+    // evaluated on the truth alone (`tunnels --removed`), apart from segmentation and
+    // tracking.
+    io::RemovalData removals;
+    removals.id.assign(table.id.begin(), table.id.end());
+    removals.centroid.assign(table.centroid.begin(), table.centroid.end());
+    removals.removal_frame = removal_rows;
+    io::write_removal_csv(removals, dir / "removals.csv", hr);
   }
   {
     io::h5::Handle group = io::h5::create_group(ctx, f, "frames");

@@ -171,7 +171,8 @@ double distance_to(const std::vector<Vector3d>& line, const Vector3d& p) {
 // far, the path to the farthest such node is one more: from where it leaves the others
 // (a branch), or from the highest node when it leaves them within `min_branch` of it (two
 // tunnels dug side by side from nearby mouths share their upper part and are told apart
-// below). Shorter side branches are dropped.
+// below). Shorter side branches are dropped. A centreline that climbs again by
+// `min_branch` after its lowest node is cut there into two, each from its top.
 std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch) {
   const std::size_t n = nodes.size();
   if (n <= 2) {
@@ -270,7 +271,24 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
     std::reverse(path.begin(), path.end());  // from the top (or the junction) to the leaf
     out.push_back(std::move(path));
   }
-  return out;
+  // A centreline that goes down and then climbs again by `min_branch` is two tunnels dug
+  // from the surface whose bottoms the tree joined (ants dig down): each runs from its own
+  // top to the lowest node.
+  std::vector<std::vector<Vector3d>> lines;
+  for (std::vector<Vector3d>& line : out) {
+    const auto low = std::min_element(line.begin(), line.end(),
+                                      [](const auto& p, const auto& q) { return p[2] < q[2]; });
+    const double climb = std::min(line.front()[2], line.back()[2]) - (*low)[2];
+    if (low == line.begin() || low + 1 == line.end() || climb < min_branch) {
+      lines.push_back(std::move(line));
+      continue;
+    }
+    std::vector<Vector3d> first(line.begin(), low + 1), second(low, line.end());
+    std::reverse(second.begin(), second.end());
+    lines.push_back(std::move(first));
+    lines.push_back(std::move(second));
+  }
+  return lines;
 }
 
 }  // namespace
@@ -364,6 +382,116 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
   }
 }
 
+namespace {
+
+// Each row goes with the centrelines nearest it (all of them where they are equally near,
+// as along a shared part).
+template <typename Branch>
+void assign_to_nearest(const std::vector<std::size_t>& rows, const GrainTable& grains,
+                       std::vector<Branch>& branches) {
+  for (Branch& b : branches)
+    b.rows.clear();
+  std::vector<double> d(branches.size());
+  for (const std::size_t r : rows) {
+    for (std::size_t k = 0; k < branches.size(); ++k)
+      d[k] = distance_to(branches[k].line, vec(grains.centroid[r]));
+    const double nearest = *std::min_element(d.begin(), d.end());
+    for (std::size_t k = 0; k < branches.size(); ++k)
+      if (d[k] <= nearest + 1e-9)
+        branches[k].rows.push_back(r);
+  }
+}
+
+// A fitted centreline as a polyline of 64 points, from its start.
+std::vector<Vector3d> curve_polyline(const std::vector<Vec3>& knots) {
+  std::vector<Vector3d> line;
+  for (int i = 0; i <= 63; ++i) {
+    const Vec3 x = evaluate_spline(knots, double(i) / 63).position;
+    line.emplace_back(x[0], x[1], x[2]);
+  }
+  return line;
+}
+
+// The spline through a tunnel's grains, ordered along `line` (from its start): knots about
+// `spacing` apart (at least 4, at most one per 8 grains), fitted with the P-spline penalty
+// `smoothing` to the grains' mean positions in bins of the line's parameter. Empty when the
+// grains hold too few distinct places along it.
+std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vector<Vector3d> line,
+                                 const GrainTable& grains, double spacing, double smoothing) {
+  double length = 0;
+  for (std::size_t k = 1; k < line.size(); ++k)
+    length += (line[k] - line[k - 1]).norm();
+  if (length < spacing) {
+    // One place: the principal axis of its grains, from the higher end.
+    Vector3d mean = Vector3d::Zero();
+    for (const std::size_t r : rows)
+      mean += vec(grains.centroid[r]);
+    mean /= double(rows.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const std::size_t r : rows) {
+      const Vector3d d = vec(grains.centroid[r]) - mean;
+      cov += d * d.transpose();
+    }
+    Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+    if (axis[2] > 0)
+      axis = -axis;  // downwards from the mouth
+    double lo = 0, hi = 0;
+    for (const std::size_t r : rows) {
+      const double s = (vec(grains.centroid[r]) - mean).dot(axis);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+    line = {mean + lo * axis, mean + hi * axis};
+    length = hi - lo;
+  }
+  if (!(length > 0))
+    return {};
+  std::vector<std::pair<double, std::size_t>> order;
+  for (const std::size_t r : rows)
+    order.push_back({project_onto(line, vec(grains.centroid[r])) / length, r});
+  std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : grains.id[a.second] < grains.id[b.second];
+  });
+  std::vector<Vec3> points;
+  std::vector<double> parameters;
+  for (const auto& [t, r] : order) {
+    points.push_back(grains.centroid[r]);
+    parameters.push_back(t);
+  }
+  // Parameters must be increasing for the fit; equal ones are spread by a hair.
+  for (std::size_t i = 1; i < parameters.size(); ++i)
+    parameters[i] = std::max(parameters[i], parameters[i - 1]);
+  // The centreline through the cross sections: the grains' mean position in bins of the
+  // backbone parameter, about three bins per knot span; empty bins are skipped and the
+  // P-spline penalty bridges them.
+  const auto knots_wanted = static_cast<std::size_t>(std::llround(length / spacing)) + 1;
+  const std::size_t knot_count =
+      std::clamp<std::size_t>(knots_wanted, 4, std::max<std::size_t>(4, points.size() / 8));
+  const std::size_t bins = std::max<std::size_t>(3 * (knot_count - 3), 2 * knot_count);
+  std::vector<Vec3> centres;
+  std::vector<double> centre_parameters;
+  for (std::size_t b = 0, i = 0; b < bins; ++b) {
+    const double end = double(b + 1) / double(bins);
+    Vector3d sum = Vector3d::Zero();
+    double t_sum = 0;
+    std::size_t count = 0;
+    for (; i < points.size() && (parameters[i] < end || b + 1 == bins); ++i, ++count) {
+      sum += vec(points[i]);
+      t_sum += parameters[i];
+    }
+    if (count == 0)
+      continue;
+    sum /= double(count);
+    centres.push_back({sum[0], sum[1], sum[2]});
+    centre_parameters.push_back(t_sum / double(count));
+  }
+  if (centres.size() < knot_count)
+    return {};
+  return fit_spline(centres, knot_count, std::span<const double>(centre_parameters), smoothing);
+}
+
+}  // namespace
+
 std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& excavation,
                                    const TunnelParameters& p, DetectionReport* report) {
   if (excavation.removal_frame.size() != grains.size())
@@ -454,115 +582,80 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
         track.frames.push_back(frame);
     }
   }
-  std::vector<Tunnel> tunnels;
   const double spacing = p.knot_spacing_mm * 1e-3;
+  const auto min_rows = static_cast<std::size_t>(std::max<std::int64_t>(p.min_grains, 4));
   struct Branch {
     std::vector<std::size_t> rows;
     std::vector<Vector3d> line;
+    std::size_t track = 0;    // the track it was split from
+    std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
   };
   std::vector<Branch> branches;
-  for (Track& track : tracks) {
-    if (static_cast<std::int64_t>(track.rows.size()) < std::max<std::int64_t>(p.min_grains, 4)) {
+  for (std::size_t t = 0; t < tracks.size(); ++t) {
+    Track& track = tracks[t];
+    if (track.rows.size() < min_rows) {
       rep.unassigned += track.rows.size();
       continue;
     }
     const std::vector<std::vector<Vector3d>> lines = spines(track.backbone, p.min_branch_mm * 1e-3);
     if (lines.size() == 1) {
-      branches.push_back({track.rows, lines[0]});
+      branches.push_back({track.rows, lines[0], t, {}});
       continue;
     }
-    // Each grain goes with the centrelines nearest it (all of them along a shared part).
     std::vector<Branch> split(lines.size());
     for (std::size_t k = 0; k < lines.size(); ++k)
-      split[k].line = lines[k];
-    for (const std::size_t r : track.rows) {
-      std::vector<double> d(lines.size());
-      for (std::size_t k = 0; k < lines.size(); ++k)
-        d[k] = distance_to(lines[k], vec(grains.centroid[r]));
-      const double nearest = *std::min_element(d.begin(), d.end());
-      for (std::size_t k = 0; k < lines.size(); ++k)
-        if (d[k] <= nearest + 1e-9)
-          split[k].rows.push_back(r);
-    }
+      split[k].line = lines[k], split[k].track = t;
+    assign_to_nearest(track.rows, grains, split);
     for (Branch& b : split)
-      if (static_cast<std::int64_t>(b.rows.size()) >= std::max<std::int64_t>(p.min_grains, 4))
+      if (b.rows.size() >= min_rows)
         branches.push_back(std::move(b));
   }
-  for (Branch& track : branches) {
-    std::vector<Vector3d> line = std::move(track.line);
-    double length = 0;
-    for (std::size_t k = 1; k < line.size(); ++k)
-      length += (line[k] - line[k - 1]).norm();
-    if (length < spacing) {
-      // One place: the principal axis of its grains, from the higher end.
-      Vector3d mean = Vector3d::Zero();
-      for (const std::size_t r : track.rows)
-        mean += vec(grains.centroid[r]);
-      mean /= double(track.rows.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const std::size_t r : track.rows) {
-        const Vector3d d = vec(grains.centroid[r]) - mean;
-        cov += d * d.transpose();
+  for (Branch& b : branches)
+    b.knots = fit_centreline(b.rows, b.line, grains, spacing, p.smoothing);
+  // Branches split from one track: each grain goes to the fitted centreline nearest it and
+  // the branches are fitted again, twice. The spines run through the middle of a shared
+  // upper part (two tunnels dug from nearby mouths), which drags both tunnels' tops toward
+  // each other; the fitted curves separate them.
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t first = 0; first < branches.size();) {
+      std::size_t last = first;
+      while (last < branches.size() && branches[last].track == branches[first].track)
+        ++last;
+      if (last - first > 1) {
+        std::vector<std::size_t> rows;
+        std::vector<Branch> group;
+        for (std::size_t k = first; k < last; ++k) {
+          rows.insert(rows.end(), branches[k].rows.begin(), branches[k].rows.end());
+          Branch g;
+          g.track = branches[k].track;
+          g.line = branches[k].knots.empty() ? branches[k].line : curve_polyline(branches[k].knots);
+          group.push_back(std::move(g));
+        }
+        std::sort(rows.begin(), rows.end());
+        rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+        assign_to_nearest(rows, grains, group);
+        for (std::size_t k = first; k < last; ++k) {
+          Branch& g = group[k - first];
+          if (g.rows.size() < min_rows)
+            continue;  // keep the previous fit rather than lose the tunnel
+          std::vector<Vec3> knots = fit_centreline(g.rows, g.line, grains, spacing, p.smoothing);
+          if (knots.empty())
+            continue;
+          branches[k].rows = std::move(g.rows);
+          branches[k].line = std::move(g.line);
+          branches[k].knots = std::move(knots);
+        }
       }
-      Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
-      if (axis[2] > 0)
-        axis = -axis;  // downwards from the mouth
-      double lo = 0, hi = 0;
-      for (const std::size_t r : track.rows) {
-        const double s = (vec(grains.centroid[r]) - mean).dot(axis);
-        lo = std::min(lo, s);
-        hi = std::max(hi, s);
-      }
-      line = {mean + lo * axis, mean + hi * axis};
-      length = hi - lo;
+      first = last;
     }
-    if (!(length > 0))
+  }
+  std::vector<Tunnel> tunnels;
+  for (Branch& b : branches) {
+    if (b.knots.empty())
       continue;
-    std::vector<std::pair<double, std::size_t>> order;
-    for (const std::size_t r : track.rows)
-      order.push_back({project_onto(line, vec(grains.centroid[r])) / length, r});
-    std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
-      return a.first != b.first ? a.first < b.first : grains.id[a.second] < grains.id[b.second];
-    });
-    std::vector<Vec3> points;
-    std::vector<double> parameters;
-    for (const auto& [t, r] : order) {
-      points.push_back(grains.centroid[r]);
-      parameters.push_back(t);
-    }
-    // Parameters must be increasing for the fit; equal ones are spread by a hair.
-    for (std::size_t i = 1; i < parameters.size(); ++i)
-      parameters[i] = std::max(parameters[i], parameters[i - 1]);
-    // The centreline through the cross sections: the grains' mean position in bins of the
-    // backbone parameter, about three bins per knot span; empty bins are skipped and the
-    // P-spline penalty bridges them.
-    const auto knots_wanted = static_cast<std::size_t>(std::llround(length / spacing)) + 1;
-    const std::size_t knot_count =
-        std::clamp<std::size_t>(knots_wanted, 4, std::max<std::size_t>(4, points.size() / 8));
-    const std::size_t bins = std::max<std::size_t>(3 * (knot_count - 3), 2 * knot_count);
-    std::vector<Vec3> centres;
-    std::vector<double> centre_parameters;
-    for (std::size_t b = 0, i = 0; b < bins; ++b) {
-      const double end = double(b + 1) / double(bins);
-      Vector3d sum = Vector3d::Zero();
-      double t_sum = 0;
-      std::size_t count = 0;
-      for (; i < points.size() && (parameters[i] < end || b + 1 == bins); ++i, ++count) {
-        sum += vec(points[i]);
-        t_sum += parameters[i];
-      }
-      if (count == 0)
-        continue;
-      sum /= double(count);
-      centres.push_back({sum[0], sum[1], sum[2]});
-      centre_parameters.push_back(t_sum / double(count));
-    }
-    if (centres.size() < knot_count)
-      continue;  // too few distinct places along it for a spline
     Tunnel tunnel;
     tunnel.id = static_cast<std::int32_t>(tunnels.size() + 1);
-    tunnel.knots =
-        fit_spline(centres, knot_count, std::span<const double>(centre_parameters), p.smoothing);
+    tunnel.knots = std::move(b.knots);
     derive_tunnel(tunnel, grains, excavation, p);
     tunnels.push_back(std::move(tunnel));
   }

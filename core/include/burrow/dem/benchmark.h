@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <utility>
 #include <vector>
 
@@ -20,6 +21,11 @@ struct DemBenchmarkOptions {
   std::uint64_t seed = 1;
   /// After the timed window, time one more window on each of these thread counts.
   std::vector<int> also_threads;
+  /// Non-empty: write the settled packing here (CSV, below) and time one more window of
+  /// the same state with what another code can reproduce — no bonds, the floor as the
+  /// only wall — for a side-by-side run of another LS-DEM code on the same grains
+  /// (tests/benchmarks/yade/, docs/performance.md).
+  std::filesystem::path export_packing;
 };
 
 struct DemBenchmarkResult {
@@ -34,7 +40,20 @@ struct DemBenchmarkResult {
   double time_step = 0;  ///< s
   double seconds_building = 0, seconds_settling = 0, seconds_timed = 0;
   std::vector<std::pair<int, double>> also_threads;  ///< thread count, grain-steps/s
+  /// With export_packing: the window without bonds or side wall (grain-steps/s), its
+  /// node tests per grain-step, and the contacts per grain in it.
+  double plain_grain_steps_per_s = 0;
+  double plain_node_tests_per_grain_step = 0;
+  double plain_contacts_per_grain = 0;
 };
+
+/// The packing file of DemBenchmarkOptions::export_packing: comment lines (`#`) giving
+/// the model's constants as `# key = value` in SI units (time_step, normal_stiffness and
+/// shear_stiffness per node, friction, restitution, density, global_damping, gravity,
+/// cells_per_radius, nodes, floor_z), then the header
+/// `grain,a,b,c,x,y,z,qw,qx,qy,qz` and one row per grain: the ellipsoid's semi-axes along
+/// its own x, y, z (m), its centre (m) and its orientation (unit quaternion, body → world).
+/// Written atomically; throws FileError naming the file when it cannot be.
 
 /// Grains: ellipsoids with semi-axes r·(1, 0.9, 0.8), random orientations, on a dense
 /// random packing of spheres of radius r (mean 1.15 mm, 6 % spread) in the paper's

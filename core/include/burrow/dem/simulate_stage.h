@@ -41,7 +41,9 @@ struct SimulateOptions {
   /// reference packing. last < 0: through the last frame.
   std::int32_t first_frame = 0, last_frame = -1;
   /// Where the run keeps its checkpoint; empty: no checkpoint. A checkpoint there of the
-  /// same project and parameters is resumed.
+  /// same project and parameters is resumed. Each finished frame goes into a file of its
+  /// own beside it (checkpoint_frame_path), written once; remove_checkpoint deletes them
+  /// all.
   std::filesystem::path checkpoint;
   double checkpoint_interval_s = 60;        ///< wall-clock seconds between checkpoints mid-frame
   std::int64_t check_interval_steps = 100;  ///< steps between equilibrium checks
@@ -89,6 +91,14 @@ struct SimulateResult {
                                                 const Parameters& parameters,
                                                 const SimulateOptions& options,
                                                 Progress progress = {});
+
+/// The file beside `checkpoint` that holds finished frame `cursor` (0: the reference
+/// packing): `CHECKPOINT.frame-NNNN`.
+[[nodiscard]] std::filesystem::path checkpoint_frame_path(const std::filesystem::path& checkpoint,
+                                                          std::size_t cursor);
+
+/// Deletes a checkpoint and its frame files; what is not there is not an error.
+void remove_checkpoint(const std::filesystem::path& checkpoint);
 
 /// Stores the frames (replacing earlier ones) and the stage's provenance.
 void apply_simulate_result(Project& project, SimulateResult result, const Parameters& parameters);

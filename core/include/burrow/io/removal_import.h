@@ -23,6 +23,12 @@ struct RemovalData {
 /// frame below −1; ParameterError for a non-positive voxel size.
 [[nodiscard]] RemovalData read_removal_csv(const std::filesystem::path& path, double voxel_size);
 
+/// Writes `data` as the CSV read_removal_csv reads (positions in voxels of `voxel_size`, m;
+/// −1 for never removed), atomically. Throws FileError naming the file when it cannot be
+/// written, ParameterError for a non-positive voxel size.
+void write_removal_csv(const RemovalData& data, const std::filesystem::path& path,
+                       double voxel_size);
+
 /// The authors' format (CaltechDATA D1.1996): `positions` has one `x y z` per line (voxels),
 /// `flags` one row per grain of 0/1 per scan (whitespace or commas); grain i (from 1) is line
 /// i of both. The removal frame is the first column with a 1; flags must stay 1 once set.

@@ -9,6 +9,7 @@
 #include "burrow/model/contact_list.h"
 #include "burrow/model/excavation.h"
 #include "burrow/model/grain_table.h"
+#include "burrow/model/porosity_field.h"
 #include "burrow/model/scan.h"
 #include "burrow/model/simulation_frame.h"
 #include "burrow/model/tunnel.h"
@@ -46,6 +47,7 @@ struct Project {
   std::string name;
   Container container;
   std::vector<Scan> scans;  ///< the reference scan first, then frames in time order
+  PorosityField porosity;   ///< of the reference scan's sand (segment)
   GrainTable grains;
   ContactList contacts;  ///< between grains of the reference scan
   AvatarSet avatars;

@@ -22,6 +22,7 @@ struct NormalisationParameters {
 struct SegmentationParameters {
   double h_maxima_voxels = 1.5;         ///< h of the h-maxima markers on the distance map
   std::int64_t min_grain_voxels = 200;  ///< smaller labels are specks and are removed
+  double porosity_window_mm = 5;        ///< edge of the porosity field's cubic windows
   // Non-local means (not built yet: these two are read and stored but have no effect).
   std::int64_t denoise_patch_radius_voxels = 1;
   std::int64_t denoise_search_radius_voxels = 3;
@@ -145,6 +146,9 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"segmentation.min_grain_voxels", "voxel",
                       "labels with fewer voxels are removed as specks", 1, inf},
         s.min_grain_voxels);
+  visit(ParameterSpec{"segmentation.porosity_window_mm", "mm",
+                      "edge of the cubic windows of the porosity field", 1e-3, 1e4},
+        s.porosity_window_mm);
   visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel",
                       "non-local means patch radius (0 = no denoising)", 0, 10},
         s.denoise_patch_radius_voxels);

@@ -23,9 +23,11 @@ struct GrainStageResult {
   AvatarSet avatars;
   std::size_t avatars_failed = 0;  ///< grains flagged non-physical for want of an avatar
   avatar::ContractionResult contraction;
+  PorosityField porosity;  ///< grey-level porosity of the sand (segment::measure_porosity)
 };
 
-/// segment_scan, then: flags (grains touching the container's wall or bottom, when a
+/// segment_scan, then: the porosity field (windows of `segmentation.porosity_window_mm`),
+/// flags (grains touching the container's wall or bottom, when a
 /// container is given; grains cut by the top or bottom of the scan are also flagged
 /// non-physical, kept out of simulation), contacts and coordination numbers from the
 /// labels, avatars with their surface area and sphericity, and uniform contraction of
