@@ -306,6 +306,66 @@ TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
   }
 }
 
+TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
+  // Removals that run 35 mm down at 40° over frames 1–3, then from that bottom 35 mm back
+  // up at 40° to the surface over frames 4–6: one track whose centreline is a V. Ants dig
+  // down, so these are two tunnels from their own mouths that meet at the bottom.
+  Dig d;
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double angle = 40 * pi / 180;
+  const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d start_b = start_a + 0.035 * dir_a,
+                        dir_b(std::cos(angle), 0, std::sin(angle));
+  int first_frame = 1;
+  for (const auto& [start, dir] : {std::pair{start_a, dir_a}, std::pair{start_b, dir_b}}) {
+    for (int i = 0; i < 350; ++i) {
+      const double s = 0.035 * (i + 0.5) / 350;
+      Eigen::Vector3d off(u(rng), u(rng), u(rng));
+      off -= off.dot(dir) * dir;
+      if (off.norm() > 1)
+        off.normalize();
+      const Eigen::Vector3d p = start + s * dir + 0.0025 * off;
+      centroid.push_back({p[0], p[1], p[2]});
+      frame.push_back(first_frame + static_cast<int>(s / 0.0117));
+    }
+    first_frame += 3;
+  }
+  d.grains.resize(centroid.size());
+  for (std::size_t r = 0; r < centroid.size(); ++r) {
+    d.grains.id[r] = static_cast<std::uint32_t>(r + 1);
+    d.grains.centroid[r] = centroid[r];
+  }
+  for (int f = 0; f <= 6; ++f) {
+    d.excavation.frame_indices.push_back(f);
+    d.excavation.frame_times_minutes.push_back(10.0 * f);
+  }
+  d.excavation.removal_frame = frame;
+  d.excavation.moved.assign(centroid.size(), 0);
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
+  ASSERT_EQ(tunnels.size(), 2u);
+  for (const Tunnel& t : tunnels) {
+    // Each from its own mouth down, at its angle; neither climbs out through the other.
+    EXPECT_GT(t.samples.front().position[2], 0.055);
+    EXPECT_LT(t.samples.back().position[2], 0.045);
+    EXPECT_NEAR(t.samples.back().arc_length, 0.035, 0.007);
+    double angle_sum = 0;
+    for (std::size_t i = 30; i < 270; ++i)
+      angle_sum += t.samples[i].digging_angle;
+    EXPECT_NEAR(angle_sum / 240, angle, 4 * pi / 180);
+  }
+  EXPECT_LT(
+      std::min(tunnels[0].samples.front().position[0], tunnels[1].samples.front().position[0]),
+      0.03);
+  EXPECT_GT(
+      std::max(tunnels[0].samples.front().position[0], tunnels[1].samples.front().position[0]),
+      0.07);
+}
+
 TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
   // A flat bed of kept grains with its top at z = 60 mm, a shallow scrape removed from the
   // top 3 mm over a wide area, and a vertical tunnel below it: the scrape is clearing.

@@ -283,7 +283,20 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
       lines.push_back(std::move(line));
       continue;
     }
-    std::vector<Vector3d> first(line.begin(), low + 1), second(low, line.end());
+    // Cut the longest link among the nodes near the bottom — where the tree jumped from
+    // one tunnel's bottom to the other's — or else at the lowest node itself.
+    const auto m = static_cast<std::size_t>(low - line.begin());
+    std::size_t cut = m;
+    double longest = -1;
+    for (std::size_t k = 1; k + 2 < line.size(); ++k) {
+      const double band = (*low)[2] + 0.25 * climb;
+      const double length = (line[k + 1] - line[k]).norm();
+      if (line[k][2] <= band && line[k + 1][2] <= band && length > longest)
+        longest = length, cut = k;
+    }
+    const auto split = line.begin() + static_cast<std::ptrdiff_t>(cut);
+    std::vector<Vector3d> first(line.begin(), split + 1);
+    std::vector<Vector3d> second(longest >= 0 ? split + 1 : split, line.end());
     std::reverse(second.begin(), second.end());
     lines.push_back(std::move(first));
     lines.push_back(std::move(second));
