@@ -21,9 +21,9 @@ struct DemBenchmarkOptions {
   std::uint64_t seed = 1;
   /// After the timed window, time one more window on each of these thread counts.
   std::vector<int> also_threads;
-  /// Non-empty: write the settled packing here (CSV, below) and time one more window of
-  /// the same state with what another code can reproduce — no bonds, the floor as the
-  /// only wall — for a side-by-side run of another LS-DEM code on the same grains
+  /// Non-empty: write the packing here (CSV, below) as it is after the timed windows, and
+  /// time one more window from that state with what another code can reproduce — no bonds, the
+  /// floor as the only wall — for a side-by-side run of another LS-DEM code on the same grains
   /// (tests/benchmarks/yade/, docs/performance.md).
   std::filesystem::path export_packing;
 };
