@@ -73,6 +73,7 @@ add_library(burrow_core SHARED
   src/dem/verification.cpp
   src/dem/simulate_stage.cpp
   src/dem/benchmark.cpp
+  src/dem/settled_packing.cpp
   src/dem/pile.cpp
   src/dem/silo.cpp
 )
