@@ -74,6 +74,7 @@ add_library(burrow_core SHARED
   src/dem/simulate_stage.cpp
   src/dem/benchmark.cpp
   src/dem/settled_packing.cpp
+  src/dem/arching.cpp
   src/dem/pile.cpp
   src/dem/silo.cpp
 )

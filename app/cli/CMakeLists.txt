@@ -17,6 +17,7 @@ add_executable(burrow-cli
   command_bench.cpp
   command_forces.cpp
   command_repose.cpp
+  command_arching.cpp
   command_silo.cpp
 )
 target_link_libraries(burrow-cli PRIVATE burrow_core burrow_warnings CLI11::CLI11

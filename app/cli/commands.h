@@ -45,6 +45,7 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global);
 Command add_bench_command(CLI::App& app, const GlobalOptions& global);
 Command add_forces_command(CLI::App& app, const GlobalOptions& global);
 Command add_repose_command(CLI::App& app, const GlobalOptions& global);
+Command add_arching_command(CLI::App& app, const GlobalOptions& global);
 Command add_silo_command(CLI::App& app, const GlobalOptions& global);
 #ifdef BURROW_HAS_SCENE
 Command add_render_command(CLI::App& app, const GlobalOptions& global);

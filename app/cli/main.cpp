@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
                                 add_verify_command(app, global),  add_simulate_command(app, global),
                                 add_bench_command(app, global),   add_forces_command(app, global),
                                 add_repose_command(app, global),  add_silo_command(app, global),
-                                add_demo_command(app, global)};
+                                add_arching_command(app, global), add_demo_command(app, global)};
 #ifdef BURROW_HAS_SCENE
   commands.push_back(add_render_command(app, global));
 #endif

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "burrow/analysis/tunnel_forces.h"
+#include "burrow/dem/arching.h"
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/silo.h"
 #include "burrow/dem/simulate_stage.h"
@@ -289,6 +290,56 @@ TEST(DemSimulateStage, AnInterruptedRunResumesToTheSameFrames) {
   EXPECT_FALSE(std::filesystem::exists(checkpoint));
   for (std::size_t k = 0; k < straight.frames.size(); ++k)
     EXPECT_FALSE(std::filesystem::exists(checkpoint_frame_path(checkpoint, k))) << k;
+}
+
+TEST(DemArching, DigsTheTunnelFrameByFrameAndMeasuresEveryFrame) {
+  ArchingOptions o;
+  o.grains = 160;
+  o.nodes = 60;
+  o.settle_steps = 2000;
+  o.frames = 2;
+  o.tunnel_radius = 2.5e-3;
+  Parameters p;
+  p.dem.max_steps_per_frame = 600;  // the protocol, not equilibrium, is under test here
+  const ArchingResult r = run_arching_check(o, p);
+  const Project& project = r.project;
+  ASSERT_EQ(project.grains.size(), 160u);
+  ASSERT_EQ(project.avatars.size(), 160u);
+  ASSERT_EQ(project.simulation_frames.size(), 3u);
+  ASSERT_EQ(r.forces.size(), 3u);
+  // Every dug grain lies within the radius of the tunnel's axis, and grains dug in frame 1
+  // are nearer the mouth (higher) on average than those dug in frame 2.
+  std::size_t dug[3] = {0, 0, 0};
+  double height[3] = {0, 0, 0};
+  for (std::size_t row = 0; row < project.grains.size(); ++row) {
+    const std::int32_t f = project.excavation.removal_frame[row];
+    if (f == Excavation::never_removed)
+      continue;
+    ASSERT_TRUE(f == 1 || f == 2) << f;
+    ++dug[f];
+    height[f] += project.grains.centroid[row][2];
+  }
+  ASSERT_GT(dug[1], 0u);
+  ASSERT_GT(dug[2], 0u);
+  EXPECT_GT(height[1] / double(dug[1]), height[2] / double(dug[2]));
+  // Each frame simulates the grains still there, and the force analysis counts the dug.
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t gone = k == 0 ? 0 : (k == 1 ? dug[1] : dug[1] + dug[2]);
+    EXPECT_EQ(project.simulation_frames[k].grain_rows.size(), 160u - gone) << k;
+    EXPECT_EQ(r.forces[k].removed_so_far, gone) << k;
+  }
+  EXPECT_GT(r.forces[2].surface_grains, 0u);
+  EXPECT_GT(r.forces[2].surface_mean_force, 0.0);
+  EXPECT_GT(r.sand_height, 0.0);
+  // The avatars sit where the settled packing left them: frame 0 starts there.
+  for (std::size_t a = 0; a < project.avatars.size(); ++a)
+    EXPECT_EQ(project.avatars.center_of_mass[a], project.grains.centroid[a]);
+  ArchingOptions bad = o;
+  bad.frames = 0;
+  EXPECT_THROW((void)run_arching_check(bad, p), ParameterError);
+  bad = o;
+  bad.depth_fraction = 1;
+  EXPECT_THROW((void)run_arching_check(bad, p), ParameterError);
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {
