@@ -22,7 +22,7 @@ case "$case_name" in
     "$cli" version --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["project_schema_version"] >= 1' || fail "version --json"
     ;;
   help)
-    subs=("" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces repose silo)
+    subs=("" info version params demo volume "volume info" "volume convert" synth evaluate segment export import tunnels knots verify simulate "bench dem" forces repose silo arching)
     # render comes with the VTK scene (builds with the UI).
     "$cli" --help | grep -qE '^ +render' && subs+=(render)
     for sub in "${subs[@]}"; do
@@ -49,6 +49,39 @@ assert b["grains"] == 200 and b["nodes"] == 100 and b["threads"] == 2, b
 assert b["grain_steps_per_s"] > 0 and b["bytes_per_grain"] > 100 * 12, b
 PY
     expect_error 1 "no case matches" "$cli" verify --case nothing_like_this
+    # The side-by-side export: a packing file another code can read, and its plain window.
+    "$cli" bench dem --grains 200 --nodes 100 --settle-steps 40 --steps 5 --export-packing heap.csv --json -q > plain.json || fail "bench dem --export-packing"
+    /usr/bin/python3 - <<'PY' || fail "exported packing"
+import json
+b = json.load(open("plain.json"))
+assert b["plain"]["grain_steps_per_s"] > 0 and b["plain"]["packing"] == "heap.csv", b
+lines = open("heap.csv").read().splitlines()
+constants = dict(l[2:].split(" = ") for l in lines if l.startswith("# ") and " = " in l)
+for key in ["time_step", "normal_stiffness", "shear_stiffness", "friction", "density", "nodes"]:
+    assert float(constants[key]) > 0, key
+rows = [l for l in lines if not l.startswith("#")]
+assert rows[0] == "grain,a,b,c,x,y,z,qw,qx,qy,qz", rows[0]
+assert len(rows) == 201, len(rows)
+for r in rows[1:]:
+    v = [float(x) for x in r.split(",")]
+    assert v[1] >= v[2] >= v[3] > 0, v
+    assert abs(sum(q * q for q in v[7:]) - 1) < 1e-9, v
+PY
+    # arching: the key-finding check end to end on a small packing (protocol, not physics).
+    printf '[dem]\nmax_steps_per_frame = 400\n' > short.toml
+    "$cli" arching --grains 160 --nodes 60 --settle-steps 2000 --frames 2 --params short.toml --out arch.burrow --json -q > arch.json || fail "arching"
+    /usr/bin/python3 - <<'PY' || fail "arching output"
+import json, h5py
+a = json.load(open("arch.json"))
+assert a["grains"] == 160 and [f["index"] for f in a["frames"]] == [0, 1, 2], a
+dug = [f["removed_so_far"] for f in a["frames"]]
+assert dug[0] == 0 < dug[1] < dug[2], dug
+assert a["frames"][2]["surface_grains"] > 0 and a["frames"][2]["surface_mean_force_N"] > 0, a
+with h5py.File("arch.burrow") as f:
+    assert len(f["simulation/frames"]) == 3
+PY
+    expect_error 1 "arching: frames 0" "$cli" arching --frames 0 --out bad.burrow
+    [ ! -e bad.burrow ] || fail "a refused arching run left a project"
     ;;
   demo_and_info)
     "$cli" demo --preset starter --out d --no-gui --quiet || fail "demo"
