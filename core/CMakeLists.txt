@@ -31,6 +31,7 @@ add_library(burrow_core SHARED
   src/segment/grain_stage.cpp
   src/segment/container_detection.cpp
   src/segment/porosity.cpp
+  src/segment/label_repair.cpp
   src/avatar/surface_mesh.cpp
   src/io/mesh_io.cpp
   src/io/grain_csv.cpp
@@ -82,8 +83,9 @@ add_library(Burrow::core ALIAS burrow_core)
 if(BURROW_SANITIZE)
   # ITK 5.2's ScanlineFilterCommon (inside SignedMaurerDistanceMap) builds a neighbourhood
   # iterator on an empty image and offsets a null pointer: undefined behaviour in ITK's
-  # headers, harmless in practice, and not ours to fix. Only that check, only this file.
-  set_source_files_properties(src/segment/segmentation.cpp PROPERTIES
+  # headers, harmless in practice, and not ours to fix. Only that check, only the files
+  # that use it.
+  set_source_files_properties(src/segment/segmentation.cpp src/segment/label_repair.cpp PROPERTIES
     COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
 endif()
 # The narrow phase is the hot loop; its figures in docs/performance.md were measured at

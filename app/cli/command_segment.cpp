@@ -36,6 +36,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
     bool json = false;
     bool no_avatars = false;
     bool detect_container = false;
+    bool no_repair = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scan", o->scan, "the high-resolution scan")->required();
@@ -51,6 +52,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
   cmd->add_option("--labels-out", o->labels_out, "also write the labels (uint32 volume)");
   cmd->add_flag("--no-avatars", o->no_avatars, "segment and measure only (no level sets)");
+  cmd->add_flag("--no-repair", o->no_repair,
+                "report grains cut in two or merged, but leave the labels as they are");
   cmd->add_flag("--json", o->json, "print a summary as JSON");
   return {
       cmd, [o, size, &global] {
@@ -93,9 +96,10 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
             throw ParameterError("segment: --container radii and height must be positive (mm)");
           }
         }
-        segment::GrainStageResult stage =
-            segment::run_grain_stage(scan, parameters, container, {.build_avatars = !o->no_avatars},
-                                     progress.sub_range(0.1, 0.95));
+        segment::GrainStageResult stage = segment::run_grain_stage(
+            scan, parameters, container,
+            {.build_avatars = !o->no_avatars, .repair_labels = !o->no_repair},
+            progress.sub_range(0.1, 0.95));
         const segment::SegmentationResult& result = stage.segmentation;
         if (!o->labels_out.empty())
           io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));
@@ -104,6 +108,14 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         const double solid_fraction = result.solid_fraction;
         const std::size_t avatars_failed = stage.avatars_failed;
         const std::size_t contracted = stage.contraction.contracted.size();
+        nlohmann::json repair{{"repaired", !o->no_repair},
+                              {"cut_pairs", nlohmann::json::array()},
+                              {"merged_labels", stage.repair.split},
+                              {"unresolved_suspects", stage.repair.unresolved},
+                              {"labels_before", stage.repair.labels_before},
+                              {"labels_after", stage.repair.labels_after}};
+        for (const auto& pair : stage.repair.merged)
+          repair["cut_pairs"].push_back({pair[0], pair[1]});
         const double worst_overlap = stage.contraction.worst_overlap_before;
 
         const Project project =
@@ -126,6 +138,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                          {"contracted", contracted},
                          {"worst_overlap_mm", worst_overlap * 1e3},
                          {"seconds", seconds}};
+        j["repair"] = repair;
         if (o->detect_container)
           j["container"] = detected;
         if (project.porosity.measured())

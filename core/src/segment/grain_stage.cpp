@@ -6,6 +6,7 @@
 
 #include "burrow/avatar/build_avatars.h"
 #include "burrow/segment/label_contacts.h"
+#include "burrow/segment/label_statistics.h"
 #include "burrow/segment/porosity.h"
 
 namespace burrow::segment {
@@ -46,6 +47,15 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   const double avatar_share = options.build_avatars ? 0.3 : 0.0;
   const double segmented = 0.95 - avatar_share;
   out.segmentation = segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
+  {
+    LabelRepairOptions repair;
+    repair.min_grain_voxels = parameters.segmentation.min_grain_voxels;
+    repair.repair = options.repair_labels;
+    out.repair = repair_labels(out.segmentation.labels, repair,
+                               progress.sub_range(segmented, segmented + 0.005));
+    if (options.repair_labels && (!out.repair.merged.empty() || !out.repair.split.empty()))
+      out.segmentation.grains = measure_labels(out.segmentation.labels, parameters.dem.density);
+  }
   GrainTable& grains = out.segmentation.grains;
   const Volume& labels = out.segmentation.labels;
   // The mask leaves one voxel of wall; a grain within 1.5 voxels of it touches the wall.

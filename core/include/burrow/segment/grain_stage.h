@@ -9,12 +9,16 @@
 #include "burrow/model/avatar.h"
 #include "burrow/model/contact_list.h"
 #include "burrow/model/project.h"
+#include "burrow/segment/label_repair.h"
 #include "burrow/segment/segmentation.h"
 
 namespace burrow::segment {
 
 struct GrainStageOptions {
   bool build_avatars = true;
+  /// Join grains cut in two and re-split labels holding two grains (repair_labels);
+  /// false: only diagnose them (the report lists them, the labels stay).
+  bool repair_labels = true;
 };
 
 struct GrainStageResult {
@@ -23,12 +27,13 @@ struct GrainStageResult {
   AvatarSet avatars;
   std::size_t avatars_failed = 0;  ///< grains flagged non-physical for want of an avatar
   avatar::ContractionResult contraction;
-  PorosityField porosity;  ///< grey-level porosity of the sand (segment::measure_porosity)
+  PorosityField porosity;    ///< grey-level porosity of the sand (segment::measure_porosity)
+  LabelRepairReport repair;  ///< cut and merged grains found (and mended unless told not to)
 };
 
-/// segment_scan, then: the porosity field (windows of `segmentation.porosity_window_mm`),
-/// flags (grains touching the container's wall or bottom, when a
-/// container is given; grains cut by the top or bottom of the scan are also flagged
+/// segment_scan, then: the repair of cut and merged grains (repair_labels), the porosity field
+/// (windows of `segmentation.porosity_window_mm`), flags (grains touching the container's wall or
+/// bottom, when a container is given; grains cut by the top or bottom of the scan are also flagged
 /// non-physical, kept out of simulation), contacts and coordination numbers from the
 /// labels, avatars with their surface area and sphericity, and uniform contraction of
 /// grains that overlap a neighbour by more than `avatar.max_initial_overlap_fraction` of

@@ -1,0 +1,264 @@
+#include "burrow/segment/label_repair.h"
+
+#include <itkConnectedComponentImageFilter.h>
+#include <itkHMaximaImageFilter.h>
+#include <itkImage.h>
+#include <itkMorphologicalWatershedFromMarkersImageFilter.h>
+#include <itkRegionalMaximaImageFilter.h>
+#include <itkSignedMaurerDistanceMapImageFilter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <unordered_map>
+
+#include "burrow/error.h"
+#include "burrow/segment/label_contacts.h"
+
+namespace burrow::segment {
+
+namespace {
+
+using FloatImage = itk::Image<float, 3>;
+using MaskImage = itk::Image<std::uint8_t, 3>;
+using LabelImage = itk::Image<std::uint32_t, 3>;
+
+// Per label: voxel count, first and second moments of the voxel centres, bounding box.
+struct LabelMoments {
+  double count = 0;
+  double s[3] = {0, 0, 0};
+  double ss[6] = {0, 0, 0, 0, 0, 0};  // xx, yy, zz, xy, xz, yz
+  std::int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {-1, -1, -1};
+
+  void add(std::int64_t i, std::int64_t j, std::int64_t k) {
+    const double x = double(i), y = double(j), z = double(k);
+    count += 1;
+    s[0] += x, s[1] += y, s[2] += z;
+    ss[0] += x * x, ss[1] += y * y, ss[2] += z * z, ss[3] += x * y, ss[4] += x * z, ss[5] += y * z;
+    const std::int64_t v[3] = {i, j, k};
+    for (int a = 0; a < 3; ++a)
+      lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+  }
+  [[nodiscard]] double excess() const {
+    if (count < 1)
+      return 0;
+    const double m[3] = {s[0] / count, s[1] / count, s[2] / count};
+    const double c = 1.0 / 12.0;  // a unit cube's own variance along each axis
+    const std::array<double, 9> cov{ss[0] / count - m[0] * m[0] + c, ss[3] / count - m[0] * m[1],
+                                    ss[4] / count - m[0] * m[2],     ss[3] / count - m[0] * m[1],
+                                    ss[1] / count - m[1] * m[1] + c, ss[5] / count - m[1] * m[2],
+                                    ss[4] / count - m[0] * m[2],     ss[5] / count - m[1] * m[2],
+                                    ss[2] / count - m[2] * m[2] + c};
+    return ellipsoid_excess(count, cov);
+  }
+};
+
+std::unordered_map<std::uint32_t, LabelMoments> moments_of(const Volume& labels) {
+  const Index3& n = labels.dims;
+  const auto v = labels.as<std::uint32_t>();
+  std::unordered_map<std::uint32_t, LabelMoments> out;
+  std::size_t q = 0;
+  for (std::int64_t k = 0; k < n[2]; ++k)
+    for (std::int64_t j = 0; j < n[1]; ++j)
+      for (std::int64_t i = 0; i < n[0]; ++i, ++q)
+        if (v[q] != 0)
+          out[v[q]].add(i, j, k);
+  return out;
+}
+
+std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  while (parent[x] != x)
+    x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+// The label's voxels in its bounding box re-segmented alone: parts (as labels 1..m of
+// `parts`, 0 outside the label) and m; m < 2 when it does not split.
+std::uint32_t resplit(const Volume& labels, std::uint32_t label, const LabelMoments& box, double h,
+                      std::vector<std::uint32_t>& parts, Index3& dims, Index3& origin) {
+  for (int a = 0; a < 3; ++a) {
+    origin[a] = std::max<std::int64_t>(0, box.lo[a] - 1);
+    dims[a] = std::min<std::int64_t>(labels.dims[a] - 1, box.hi[a] + 1) - origin[a] + 1;
+  }
+  auto mask = MaskImage::New();
+  MaskImage::SizeType size;
+  for (unsigned a = 0; a < 3; ++a)
+    size[a] = static_cast<itk::SizeValueType>(dims[a]);
+  mask->SetRegions(MaskImage::RegionType(size));
+  mask->Allocate();
+  const auto v = labels.as<std::uint32_t>();
+  const auto count = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  std::uint8_t* m = mask->GetBufferPointer();
+  for (std::int64_t k = 0, q = 0; k < dims[2]; ++k)
+    for (std::int64_t j = 0; j < dims[1]; ++j)
+      for (std::int64_t i = 0; i < dims[0]; ++i, ++q) {
+        const auto g = static_cast<std::size_t>(
+            (origin[0] + i) +
+            labels.dims[0] * ((origin[1] + j) + labels.dims[1] * (origin[2] + k)));
+        m[q] = v[g] == label ? 1 : 0;
+      }
+  using Distance = itk::SignedMaurerDistanceMapImageFilter<MaskImage, FloatImage>;
+  auto distance = Distance::New();
+  distance->SetInput(mask);
+  distance->SetBackgroundValue(0);
+  distance->SetInsideIsPositive(true);
+  distance->SetUseImageSpacing(false);
+  distance->SetSquaredDistance(false);
+  distance->Update();
+  FloatImage::Pointer depth = distance->GetOutput();
+  for (std::size_t q = 0; q < count; ++q)
+    depth->GetBufferPointer()[q] = m[q] != 0 ? depth->GetBufferPointer()[q] : 0.0f;
+  auto hmax = itk::HMaximaImageFilter<FloatImage, FloatImage>::New();
+  hmax->SetInput(depth);
+  hmax->SetHeight(static_cast<float>(h));
+  auto regional = itk::RegionalMaximaImageFilter<FloatImage, MaskImage>::New();
+  regional->SetInput(hmax->GetOutput());
+  regional->SetFullyConnected(true);
+  regional->SetForegroundValue(1);
+  regional->SetBackgroundValue(0);
+  regional->Update();
+  MaskImage::Pointer peaks = regional->GetOutput();
+  for (std::size_t q = 0; q < count; ++q)
+    if (m[q] == 0)
+      peaks->GetBufferPointer()[q] = 0;
+  auto components = itk::ConnectedComponentImageFilter<MaskImage, LabelImage>::New();
+  components->SetInput(peaks);
+  components->SetFullyConnected(true);
+  components->Update();
+  const auto markers = static_cast<std::uint32_t>(components->GetObjectCount());
+  if (markers < 2)
+    return markers;
+  for (std::size_t q = 0; q < count; ++q)
+    depth->GetBufferPointer()[q] = -depth->GetBufferPointer()[q];
+  auto watershed = itk::MorphologicalWatershedFromMarkersImageFilter<FloatImage, LabelImage>::New();
+  watershed->SetInput(depth);
+  watershed->SetMarkerImage(components->GetOutput());
+  watershed->SetMarkWatershedLine(false);
+  watershed->SetFullyConnected(true);
+  watershed->Update();
+  const std::uint32_t* w = watershed->GetOutput()->GetBufferPointer();
+  parts.assign(count, 0);
+  for (std::size_t q = 0; q < count; ++q)
+    parts[q] = m[q] != 0 ? w[q] : 0;
+  return markers;
+}
+
+}  // namespace
+
+double ellipsoid_excess(double voxels, const std::array<double, 9>& c) {
+  const double det = c[0] * (c[4] * c[8] - c[5] * c[7]) - c[1] * (c[3] * c[8] - c[5] * c[6]) +
+                     c[2] * (c[3] * c[7] - c[4] * c[6]);
+  if (!(voxels > 0) || !(det > 0))
+    return 0;
+  return 4.0 / 3.0 * std::numbers::pi * std::sqrt(125 * det) / voxels - 1;
+}
+
+LabelRepairReport repair_labels(Volume& labels, const LabelRepairOptions& o, Progress progress) {
+  if (labels.type != VoxelType::uint32 || !labels.in_memory())
+    throw FileError("'" + labels.source_path + "': labels must be an in-memory uint32 volume");
+  progress.begin_step("checking for cut and merged grains");
+  LabelRepairReport report;
+  auto v = labels.as<std::uint32_t>();
+  std::uint32_t max_label = 0;
+  for (const std::uint32_t l : v)
+    max_label = std::max(max_label, l);
+  std::unordered_map<std::uint32_t, LabelMoments> moments = moments_of(labels);
+  report.labels_before = moments.size();
+  progress.update(0.2);
+
+  // Cut grains: a shared face larger than a fraction of the smaller one's cross-section.
+  const ContactList contacts = find_label_contacts(labels, 1);
+  const double face = labels.spacing[0] * labels.spacing[1];
+  std::vector<std::uint32_t> parent(static_cast<std::size_t>(max_label) + 1);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (std::size_t c = 0; c < contacts.size(); ++c) {
+    const auto [a, b] = contacts.pairs[c];
+    const double smaller = std::min(moments[a].count, moments[b].count);
+    const double r_eq = std::cbrt(3 * smaller / (4 * std::numbers::pi));
+    if (contacts.area[c] / face > o.merge_face_fraction * std::numbers::pi * r_eq * r_eq) {
+      report.merged.push_back({a, b});
+      if (o.repair)
+        parent[find(parent, std::max(a, b))] = find(parent, std::min(a, b));
+    }
+  }
+  if (o.repair && !report.merged.empty()) {
+    for (std::uint32_t& l : v)
+      if (l != 0)
+        l = find(parent, l);
+    moments = moments_of(labels);
+  }
+  progress.update(0.5);
+
+  // Merged grains: an inertia-equivalent ellipsoid much larger than the label.
+  std::vector<std::uint32_t> suspects;
+  for (const auto& [label, m] : moments)
+    if (m.excess() > o.split_excess)
+      suspects.push_back(label);
+  std::sort(suspects.begin(), suspects.end());
+  std::uint32_t next = max_label + 1;
+  for (const std::uint32_t label : suspects) {
+    progress.check_cancelled();
+    const LabelMoments& m = moments.at(label);
+    std::vector<std::uint32_t> parts;
+    Index3 dims{}, origin{};
+    const std::uint32_t count = resplit(labels, label, m, o.split_h_voxels, parts, dims, origin);
+    bool accepted = false;
+    if (count >= 2) {
+      std::vector<LabelMoments> part(count + 1);
+      for (std::int64_t k = 0, q = 0; k < dims[2]; ++k)
+        for (std::int64_t j = 0; j < dims[1]; ++j)
+          for (std::int64_t i = 0; i < dims[0]; ++i, ++q)
+            if (parts[static_cast<std::size_t>(q)] != 0)
+              part[parts[static_cast<std::size_t>(q)]].add(i, j, k);
+      accepted = true;
+      double worst = 0;
+      for (std::uint32_t p = 1; p <= count; ++p) {
+        accepted = accepted && part[p].count >= double(o.min_grain_voxels);
+        worst = std::max(worst, part[p].excess());
+      }
+      accepted = accepted && worst < m.excess();
+      if (accepted && o.repair) {
+        std::vector<std::uint32_t> id(count + 1, label);
+        for (std::uint32_t p = 2; p <= count; ++p)
+          id[p] = next++;
+        for (std::int64_t k = 0, q = 0; k < dims[2]; ++k)
+          for (std::int64_t j = 0; j < dims[1]; ++j)
+            for (std::int64_t i = 0; i < dims[0]; ++i, ++q)
+              if (const std::uint32_t p = parts[static_cast<std::size_t>(q)]; p != 0)
+                v[static_cast<std::size_t>(
+                    (origin[0] + i) +
+                    labels.dims[0] * ((origin[1] + j) + labels.dims[1] * (origin[2] + k)))] = id[p];
+      }
+    }
+    (accepted ? report.split : report.unresolved).push_back(label);
+  }
+  progress.update(0.9);
+
+  // Renumber 1..n by decreasing size (ties: the smaller old label first).
+  if (o.repair && (!report.merged.empty() || !report.split.empty())) {
+    std::unordered_map<std::uint32_t, std::size_t> size;
+    for (const std::uint32_t l : v)
+      if (l != 0)
+        ++size[l];
+    std::vector<std::pair<std::size_t, std::uint32_t>> order;
+    for (const auto& [l, s] : size)
+      order.push_back({s, l});
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
+    std::unordered_map<std::uint32_t, std::uint32_t> renumber;
+    for (std::size_t r = 0; r < order.size(); ++r)
+      renumber[order[r].second] = static_cast<std::uint32_t>(r + 1);
+    for (std::uint32_t& l : v)
+      if (l != 0)
+        l = renumber.at(l);
+    report.labels_after = order.size();
+  } else {
+    report.labels_after = report.labels_before;
+  }
+  progress.update(1);
+  return report;
+}
+
+}  // namespace burrow::segment
