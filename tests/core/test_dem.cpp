@@ -5,8 +5,10 @@
 #include <tbb/task_arena.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 #include <sstream>
 
 #include "burrow/analysis/tunnel_forces.h"
@@ -322,6 +324,30 @@ TEST(DemArching, DigsTheTunnelFrameByFrameAndMeasuresEveryFrame) {
   ASSERT_GT(dug[1], 0u);
   ASSERT_GT(dug[2], 0u);
   EXPECT_GT(height[1] / double(dug[1]), height[2] / double(dug[2]));
+  // The tunnel's segment, as the check lays it: from the surface (mean height of the top
+  // tenth of the grains), half its horizontal run before the axis, down at the angle.
+  std::vector<double> z;
+  for (std::size_t row = 0; row < project.grains.size(); ++row)
+    z.push_back(project.grains.centroid[row][2]);
+  std::sort(z.begin(), z.end(), std::greater<>());
+  double surface = 0;
+  for (std::size_t i = 0; i < 16; ++i)
+    surface += z[i] / 16;
+  const double angle = o.digging_angle_deg * std::numbers::pi / 180;
+  const double length = o.depth_fraction * r.sand_height / std::sin(angle);
+  const Vec3 mouth{project.container.axis_center[0] - 0.5 * length * std::cos(angle),
+                   project.container.axis_center[1], surface};
+  const Vec3 along{std::cos(angle), 0, -std::sin(angle)};
+  for (std::size_t row = 0; row < project.grains.size(); ++row) {
+    const Vec3& x = project.grains.centroid[row];
+    const Vec3 d{x[0] - mouth[0], x[1] - mouth[1], x[2] - mouth[2]};
+    const double t = std::clamp(d[0] * along[0] + d[1] * along[1] + d[2] * along[2], 0.0, length);
+    const double gap = std::hypot(d[0] - t * along[0], d[1] - t * along[1], d[2] - t * along[2]);
+    if (project.excavation.removal_frame[row] != Excavation::never_removed)
+      EXPECT_LE(gap, o.tunnel_radius * (1 + 1e-12)) << "row " << row;  // nothing behind the mouth
+    else
+      EXPECT_GT(gap, o.tunnel_radius * (1 - 1e-12)) << "row " << row;  // nothing left inside
+  }
   // Each frame simulates the grains still there, and the force analysis counts the dug.
   for (std::size_t k = 0; k < 3; ++k) {
     const std::size_t gone = k == 0 ? 0 : (k == 1 ? dug[1] : dug[1] + dug[2]);
@@ -340,6 +366,12 @@ TEST(DemArching, DigsTheTunnelFrameByFrameAndMeasuresEveryFrame) {
   bad = o;
   bad.depth_fraction = 1;
   EXPECT_THROW((void)run_arching_check(bad, p), ParameterError);
+  bad = o;
+  bad.far_distance = 0;
+  EXPECT_THROW((void)run_arching_check(bad, p), ParameterError);
+  Parameters negative = p;
+  negative.dem.normal_stiffness = -1;
+  EXPECT_THROW((void)run_arching_check(o, negative), ParameterError);
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {

@@ -26,7 +26,7 @@ std::uint32_t at(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k
 }
 
 // A: a ball cut in two by the plane x = 15 (labels 1 and 2); B: a ball just touching A's
-// second half (label 3); C and D: two balls overlapping by two voxels left as one label (4).
+// second half (label 3); C and D: two balls overlapping by half a voxel left as one label (4).
 Volume scene(const Ball& a, const Ball& b, const Ball& c, const Ball& d) {
   Volume v = Volume::allocate({90, 40, 40}, {1e-4, 1e-4, 1e-4}, VoxelType::uint32);
   auto out = v.as<std::uint32_t>();
@@ -46,7 +46,7 @@ Volume scene(const Ball& a, const Ball& b, const Ball& c, const Ball& d) {
 }
 
 TEST(LabelRepair, EllipsoidExcessIsNearZeroForABallAndLargeForTwo) {
-  const Ball a{15, 20, 20, 9}, b{32.5, 20, 20, 9}, c{56, 20, 20, 8}, d{70, 20, 20, 8};
+  const Ball a{15, 20, 20, 9}, b{32.5, 20, 20, 9}, c{56, 20, 20, 8}, d{71.5, 20, 20, 8};
   Volume v = scene(a, b, c, d);
   LabelRepairOptions diagnose;
   diagnose.repair = false;
@@ -65,14 +65,17 @@ TEST(LabelRepair, EllipsoidExcessIsNearZeroForABallAndLargeForTwo) {
 }
 
 TEST(LabelRepair, JoinsTheCutGrainSplitsTheMergedPairAndLeavesTouchingGrains) {
-  const Ball a{15, 20, 20, 9}, b{32.5, 20, 20, 9}, c{56, 20, 20, 8}, d{70, 20, 20, 8};
+  const Ball a{15, 20, 20, 9}, b{32.5, 20, 20, 9}, c{56, 20, 20, 8}, d{71.5, 20, 20, 8};
   Volume v = scene(a, b, c, d);
   const LabelRepairReport r = repair_labels(v, {});
   EXPECT_EQ(r.labels_before, 4u);
   EXPECT_EQ(r.labels_after, 4u);  // A, B, C, D
   ASSERT_EQ(r.merged.size(), 1u);
   ASSERT_EQ(r.split.size(), 1u);
-  EXPECT_EQ(r.split[0], 4u);
+  // Reported as the labels now are: the joined halves are A (label 1), the re-split label
+  // is one of C and D's.
+  EXPECT_EQ(r.merged[0], (std::array<std::uint32_t, 2>{1, 1}));
+  EXPECT_TRUE(r.split[0] == at(v, 56, 20, 20) || r.split[0] == at(v, 72, 20, 20)) << r.split[0];
   // Every ball is one label, and no two balls share one.
   std::set<std::uint32_t> seen;
   const Ball* balls[] = {&a, &b, &c, &d};

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+
 #include <hdf5.h>
+#include <limits>
 
 #include <cmath>
 #include <filesystem>
@@ -44,6 +46,13 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   Project p;
   p.name = "round trip ü";
   p.container = {{0.04, 0.05, 0.001}, 0.035, 0.049, 0.114};
+  p.porosity.window = 5e-3;
+  p.porosity.step = {4.97e-3, 4.97e-3, 5.04e-3};
+  p.porosity.dims = {2, 1, 2};
+  p.porosity.origin = {1e-3, 2e-3, 3e-3};
+  p.porosity.porosity = {0.4f, std::numeric_limits<float>::quiet_NaN(), 0.38f, 0.41f};
+  p.porosity.bulk = 0.397;
+  p.porosity.sand_top_z = 0.09;
   p.parameters.dem.friction = 0.5;
   p.parameters.seed = 99;
 
@@ -147,6 +156,8 @@ TEST_F(ProjectFile, RoundTripPreservesEveryType) {
   const Project loaded = io::load_project(file("p.burrow"));
   EXPECT_EQ(loaded.name, original.name);
   EXPECT_EQ(loaded.container, original.container);
+  EXPECT_TRUE(loaded.porosity == original.porosity);  // NaN windows included
+  EXPECT_TRUE(original.porosity.measured());
   EXPECT_EQ(loaded.scans, original.scans);
   EXPECT_EQ(loaded.grains, original.grains);
   EXPECT_EQ(loaded.avatars, original.avatars);

@@ -89,7 +89,8 @@ TEST(ContainerDetection, FindsAFrustumOfSandToAboutAVoxel) {
   for (const double z : {truth.axis_center[2], truth.axis_center[2] + 7e-3})
     EXPECT_NEAR(radius_at(c, z), radius_at(truth, z), voxel) << "at z = " << z;
   EXPECT_GE(d.slices, 40u);
-  EXPECT_LT(d.rms_residual, 1.2e-3);  // the farthest grain voxels lie within a grain of the wall
+  EXPECT_LT(d.rms_residual,
+            1.2e-3);  // the farthest grain voxels lie within a grain of the wall
 }
 
 TEST(Porosity, GreyLevelPorosityOfTheSandMatchesTheVoxelCount) {
@@ -121,6 +122,8 @@ TEST(Porosity, GreyLevelPorosityOfTheSandMatchesTheVoxelCount) {
   // Windows of 20 voxels: 7 × 7 × 6, the ones deep in the sand near the bulk value, those
   // above the sand or outside the cup empty.
   EXPECT_EQ(f.dims, (Index3{7, 7, 6}));
+  EXPECT_NEAR(f.step[0], 2e-3, 1e-12);  // 20 whole voxels
+  EXPECT_NEAR(f.step[2], 2e-3, 1e-12);
   const auto window = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
     return f.porosity[static_cast<std::size_t>(i + f.dims[0] * (j + f.dims[1] * k))];
   };

@@ -290,6 +290,14 @@ class UiTest : public QObject {
     QCOMPARE(errors.count(), 1);
     QVERIFY(errors.front().at(0).toString().contains("empty.tif"));
     QCOMPARE(window.project()->grains.size(), std::size_t{1});
+    // Asked to find a container in a scan with nothing in it: an error naming the file and
+    // the container, the project unchanged.
+    window.segment_scan(empty_path, 0, true);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 2);
+    QVERIFY(errors.back().at(0).toString().contains("empty.tif"));
+    QVERIFY(errors.back().at(0).toString().contains("container"));
+    QCOMPARE(window.project()->grains.size(), std::size_t{1});
   }
 
   void tracking_and_tunnels_are_undoable_worker_jobs() {

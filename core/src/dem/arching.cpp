@@ -11,6 +11,7 @@
 #include "burrow/dem/settled_packing.h"
 #include "burrow/dem/shapes.h"
 #include "burrow/error.h"
+#include "burrow/params/parameters_io.h"
 
 namespace burrow::dem {
 
@@ -26,6 +27,14 @@ ArchingResult run(const ArchingOptions& o, const Parameters& parameters, Progres
         std::to_string(o.depth_fraction) +
         "; expected at least 1 frame, a positive radius, an angle in (0, 90] and a fraction in "
         "(0, 1)");
+  if (!(o.surface_distance > 0) || !(o.far_distance > o.surface_distance))
+    throw ParameterError("arching: surface distance " + std::to_string(o.surface_distance * 1e3) +
+                         " mm, far distance " + std::to_string(o.far_distance * 1e3) +
+                         " mm; expected a positive surface distance and a larger far one");
+  if (o.threads < 0)
+    throw ParameterError("arching: --threads " + std::to_string(o.threads) +
+                         "; expected a positive count (or 0 for every core)");
+  validate(parameters);  // before the settling, not after it
   ArchingResult out;
   SettledPacking packing = settle_frustum_packing({o.grains, o.nodes, o.settle_steps, o.seed},
                                                   progress.sub_range(0, 0.25));
@@ -70,7 +79,7 @@ ArchingResult run(const ArchingOptions& o, const Parameters& parameters, Progres
   surface /= double(highest);
   out.sand_height = surface - packing.container.axis_center[2];
 
-  // The tunnel: from the surface a third of the bottom radius off the axis, across it and
+  // The tunnel: from the surface half its horizontal run before the axis, across it and
   // down; the grains it reaches in frame k are those within the radius of its first k/F.
   const double angle = o.digging_angle_deg * std::numbers::pi / 180;
   const double length = o.depth_fraction * out.sand_height / std::sin(angle);
@@ -89,10 +98,11 @@ ArchingResult run(const ArchingOptions& o, const Parameters& parameters, Progres
     const Vec3 d{x[0] - mouth[0], x[1] - mouth[1], x[2] - mouth[2]};
     const double along = d[0] * direction[0] + d[1] * direction[1] + d[2] * direction[2];
     const double h2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] - along * along;
-    if (h2 > r2)
+    // Within the radius of the segment from the mouth: of the line beside it, of the
+    // mouth itself behind it.
+    if (h2 > r2 || (along < 0 && h2 + along * along > r2))
       continue;
-    // The first point of the axis within reach of the centre (a grain above the mouth is
-    // reached at the mouth).
+    // The first point of the axis within reach of the centre.
     const double reach = std::max(0.0, along - std::sqrt(r2 - h2));
     if (reach > length)
       continue;

@@ -234,16 +234,18 @@ void read_frame_file(const std::filesystem::path& checkpoint, std::uint64_t fing
   char head[sizeof frame_file_magic]{};
   in.read(head, sizeof head);
   Reader r(in);
-  if (!in || std::memcmp(head, frame_file_magic, sizeof frame_file_magic) != 0 ||
-      r.value<std::uint32_t>() != checkpoint_version || r.value<std::uint64_t>() != fingerprint ||
-      r.value<std::uint64_t>() != cursor)
-    throw FileError("simulate: " + path.string() + " is not frame " + std::to_string(cursor) +
-                    " of the checkpoint " + checkpoint.string() +
-                    "; delete the checkpoint to start afresh");
-  try {
+  try {  // a file cut short anywhere, its header included, is named
+    if (!in || std::memcmp(head, frame_file_magic, sizeof frame_file_magic) != 0 ||
+        r.value<std::uint32_t>() != checkpoint_version || r.value<std::uint64_t>() != fingerprint ||
+        r.value<std::uint64_t>() != cursor)
+      throw FileError("simulate: " + path.string() + " is not frame " + std::to_string(cursor) +
+                      " of the checkpoint " + checkpoint.string() +
+                      "; delete the checkpoint to start afresh");
     run.frames.push_back(read_frame(r));
     run.report.push_back(r.value<SimulatedFrame>());
   } catch (const FileError& e) {
+    if (std::string(e.what()).rfind("simulate: ", 0) == 0)
+      throw;
     throw FileError("simulate: " + path.string() + ": " + e.what());
   }
 }
@@ -315,7 +317,11 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       throw FileError("simulate: " + options.checkpoint.string() +
                       " is not a Burrow simulation checkpoint; delete it or choose another path");
     Reader r(in);
-    if (r.value<std::uint32_t>() != checkpoint_version || r.value<std::uint64_t>() != fingerprint)
+    if (const auto version = r.value<std::uint32_t>(); version != checkpoint_version)
+      throw FileError("simulate: the checkpoint " + options.checkpoint.string() + " is of format " +
+                      std::to_string(version) + " (this Burrow writes " +
+                      std::to_string(checkpoint_version) + "); delete it to start afresh");
+    if (r.value<std::uint64_t>() != fingerprint)
       throw FileError("simulate: the checkpoint " + options.checkpoint.string() +
                       " belongs to another run (other grains, frames or parameters); delete it "
                       "to start afresh");

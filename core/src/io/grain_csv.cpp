@@ -47,8 +47,9 @@ std::string contacts_csv(const ContactList& contacts) {
 std::string porosity_csv(const PorosityField& f) {
   std::string out;
   char line[160];
-  std::snprintf(line, sizeof line, "# window_mm = %.9g, bulk porosity = %.9g\n", f.window * 1e3,
-                f.bulk);
+  std::snprintf(line, sizeof line,
+                "# windows of %.9g x %.9g x %.9g mm (asked: %.9g mm), bulk porosity = %.9g\n",
+                f.step[0] * 1e3, f.step[1] * 1e3, f.step[2] * 1e3, f.window * 1e3, f.bulk);
   out += line;
   out += "x_mm,y_mm,z_mm,porosity\n";
   for (std::int64_t k = 0; k < f.dims[2]; ++k)
@@ -58,9 +59,9 @@ std::string porosity_csv(const PorosityField& f) {
         if (std::isnan(v))
           continue;
         std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f\n",
-                      (f.origin[0] + double(i) * f.window) * 1e3,
-                      (f.origin[1] + double(j) * f.window) * 1e3,
-                      (f.origin[2] + double(k) * f.window) * 1e3, double(v));
+                      (f.origin[0] + double(i) * f.step[0]) * 1e3,
+                      (f.origin[1] + double(j) * f.step[1]) * 1e3,
+                      (f.origin[2] + double(k) * f.step[2]) * 1e3, double(v));
         out += line;
       }
   return out;

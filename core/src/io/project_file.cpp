@@ -62,6 +62,7 @@ void write_porosity(const Context& ctx, hid_t file, const PorosityField& f) {
   Handle g = h5::create_group(ctx, file, "porosity");
   h5::write_attribute(ctx, g.get(), "window_m", f.window);
   h5::write_attribute(ctx, g.get(), "origin_m", to_vector(f.origin));
+  h5::write_attribute(ctx, g.get(), "step_m", to_vector(f.step));
   h5::write_attribute(ctx, g.get(), "dims",
                       std::vector<double>{double(f.dims[0]), double(f.dims[1]), double(f.dims[2])});
   h5::write_attribute(ctx, g.get(), "bulk", f.bulk);
@@ -76,6 +77,7 @@ PorosityField read_porosity(const Context& ctx, hid_t file) {
     return f;
   f.window = h5::read_double_attribute(ctx, g->get(), "window_m");
   f.origin = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "origin_m", 3));
+  f.step = to_vec3(h5::read_doubles_attribute(ctx, g->get(), "step_m", 3));
   const std::vector<double> dims = h5::read_doubles_attribute(ctx, g->get(), "dims", 3);
   for (int a = 0; a < 3; ++a) {
     if (!(dims[a] >= 0 && dims[a] < 1e9 && dims[a] == std::floor(dims[a])))
@@ -85,12 +87,13 @@ PorosityField read_porosity(const Context& ctx, hid_t file) {
   f.bulk = h5::read_double_attribute(ctx, g->get(), "bulk");
   f.sand_top_z = h5::read_double_attribute(ctx, g->get(), "sand_top_z_m");
   f.porosity = h5::read<float>(ctx, g->get(), "porosity");
-  if (!(f.window > 0) ||
-      f.porosity.size() != static_cast<std::size_t>(f.dims[0] * f.dims[1] * f.dims[2]))
+  // The product in double: three dims below 1e9 can overflow 64-bit integers.
+  if (!(f.window > 0) || !(f.step[0] > 0 && f.step[1] > 0 && f.step[2] > 0) ||
+      double(f.porosity.size()) != double(f.dims[0]) * double(f.dims[1]) * double(f.dims[2]))
     ctx.fail("/porosity: " + std::to_string(f.porosity.size()) + " windows for dims " +
              std::to_string(f.dims[0]) + " x " + std::to_string(f.dims[1]) + " x " +
              std::to_string(f.dims[2]) + " and window " + std::to_string(f.window) +
-             " m; expected as many windows as dims give and a positive window");
+             " m; expected as many windows as dims give and positive window sizes");
   return f;
 }
 

@@ -152,13 +152,14 @@ double grain_threshold(const Volume& scan, const std::string& scan_name) {
   for (std::size_t i = 0; i < count; ++i) {
     const double v = scan.value(i);
     if (std::isnan(v))
-      throw FileError("'" + scan_name + "': NaN voxels; expected finite grey values");
+      throw FileError("'" + scan_name +
+                      "': no container found: NaN voxels; expected finite grey values");
     lo = std::min(lo, v);
     hi = std::max(hi, v);
   }
   if (!(hi > lo))
-    throw FileError("'" + scan_name + "': every voxel has the grey value " + std::to_string(lo) +
-                    "; expected grains brighter than what surrounds them");
+    throw FileError("'" + scan_name + "': no container found: every voxel has the grey value " +
+                    std::to_string(lo) + "; expected grains brighter than what surrounds them");
   constexpr int bins = 512;
   std::vector<double> h(bins, 0);
   const double width = (hi - lo) / bins;
@@ -185,8 +186,10 @@ double grain_threshold(const Volume& scan, const std::string& scan_name) {
       peaks.push_back(b);
   }
   if (peaks.size() < 2)
-    throw FileError("'" + scan_name +
-                    "': one grey-value peak; expected grains brighter than what surrounds them");
+    throw FileError(
+        "'" + scan_name +
+        "': no container found: one grey-value peak; expected grains brighter than what "
+        "surrounds them");
   // The next peak down that a real valley (below 70 % of the lower peak) parts from the
   // grains' peak; shoulders of the same peak do not count.
   const int solid = peaks.back();
@@ -199,7 +202,8 @@ double grain_threshold(const Volume& scan, const std::string& scan_name) {
       return lo + (double(valley) + 0.5) * width;
   }
   throw FileError("'" + scan_name +
-                  "': no valley below the brightest grey-value peak; expected grains brighter "
+                  "': no container found: no valley below the brightest grey-value peak; expected "
+                  "grains brighter "
                   "than what surrounds them");
 }
 
@@ -288,8 +292,8 @@ ContainerDetection detect_container(const Volume& scan, const std::string& scan_
   const double slope = szz > 0 ? szr / szz : 0;
   // The wall: out to the upper envelope of the farthest voxels — grains touch it in some
   // slice of every sector — taken as the 98th percentile of their excess over the line,
-  // plus the voxel the speck filter eroded, less half a voxel (a voxel centre inside the
-  // grain lies up to half a voxel inside its surface).
+  // plus the voxel the speck filter eroded and half a voxel (the outermost voxel centre
+  // of a grain lies up to half a voxel inside its surface).
   std::vector<double> excess;
   double sum2 = 0;
   for (const std::int64_t k : used) {
@@ -301,18 +305,23 @@ ContainerDetection detect_container(const Volume& scan, const std::string& scan_
   }
   std::sort(excess.begin(), excess.end());
   const double envelope =
-      excess[static_cast<std::size_t>(0.98 * double(excess.size() - 1))] + 0.5 * voxel;
+      excess[static_cast<std::size_t>(0.98 * double(excess.size() - 1))] + 1.5 * voxel;
   for (double e : excess)
     sum2 += (e - envelope) * (e - envelope);
 
-  // The floor: one voxel below the lowest slice with grain voxels in it (a grain resting on
-  // the floor has its lowest voxel centre within a voxel above it, and the speck filter can
-  // take that slice's few voxels).
+  // The floor: a voxel and a half below the lowest slice holding at least a thousandth of
+  // the median grain voxels of the fitted slices (a stray bright cluster below the sand
+  // does not count; a grain resting on the floor has its lowest voxel centre within a voxel
+  // above it, and the half keeps that slice clear of the mask's one-voxel margin).
+  std::vector<double> counts;
+  for (const std::int64_t k : used)
+    counts.push_back(double(points[static_cast<std::size_t>(k)].solid));
+  const double least = 1e-3 * median(counts);
   std::int64_t lowest = -1;
   for (std::int64_t k = 0; k < n[2] && lowest < 0; ++k)
-    if (points[static_cast<std::size_t>(k)].solid > 0)
+    if (double(points[static_cast<std::size_t>(k)].solid) >= std::max(1.0, least))
       lowest = k;
-  const double floor_z = scan.origin[2] + (double(lowest) - 1.0) * scan.spacing[2];
+  const double floor_z = scan.origin[2] + (double(lowest) - 1.5) * scan.spacing[2];
   const double top_z = scan.origin[2] + double(n[2] - 1) * scan.spacing[2];
 
   ContainerDetection out;

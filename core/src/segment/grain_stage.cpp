@@ -49,6 +49,9 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   out.segmentation = segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
   {
     LabelRepairOptions repair;
+    repair.merge_face_fraction = parameters.segmentation.repair_merge_face_fraction;
+    repair.split_excess = parameters.segmentation.repair_split_excess;
+    repair.split_h_voxels = parameters.segmentation.repair_split_h_voxels;
     repair.min_grain_voxels = parameters.segmentation.min_grain_voxels;
     repair.repair = options.repair_labels;
     out.repair = repair_labels(out.segmentation.labels, repair,
@@ -66,7 +69,7 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   }
   out.porosity = measure_porosity(scan, out.segmentation.peaks, container,
                                   parameters.segmentation.porosity_window_mm * 1e-3,
-                                  progress.sub_range(segmented, segmented + 0.01));
+                                  progress.sub_range(segmented + 0.005, segmented + 0.01));
   out.contacts =
       find_label_contacts(labels, 1, progress.sub_range(segmented + 0.01, segmented + 0.05));
   count_coordination(grains, out.contacts);

@@ -11,7 +11,6 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
-#include <unordered_map>
 
 #include "burrow/error.h"
 #include "burrow/segment/label_contacts.h"
@@ -54,10 +53,11 @@ struct LabelMoments {
   }
 };
 
-std::unordered_map<std::uint32_t, LabelMoments> moments_of(const Volume& labels) {
+// Indexed by label (labels are dense: 1..max); entries of absent labels have count 0.
+std::vector<LabelMoments> moments_of(const Volume& labels, std::uint32_t max_label) {
   const Index3& n = labels.dims;
   const auto v = labels.as<std::uint32_t>();
-  std::unordered_map<std::uint32_t, LabelMoments> out;
+  std::vector<LabelMoments> out(static_cast<std::size_t>(max_label) + 1);
   std::size_t q = 0;
   for (std::int64_t k = 0; k < n[2]; ++k)
     for (std::int64_t j = 0; j < n[1]; ++j)
@@ -163,20 +163,22 @@ LabelRepairReport repair_labels(Volume& labels, const LabelRepairOptions& o, Pro
   std::uint32_t max_label = 0;
   for (const std::uint32_t l : v)
     max_label = std::max(max_label, l);
-  std::unordered_map<std::uint32_t, LabelMoments> moments = moments_of(labels);
-  report.labels_before = moments.size();
+  std::vector<LabelMoments> moments = moments_of(labels, max_label);
+  report.labels_before = static_cast<std::size_t>(std::count_if(
+      moments.begin(), moments.end(), [](const LabelMoments& m) { return m.count > 0; }));
   progress.update(0.2);
 
   // Cut grains: a shared face larger than a fraction of the smaller one's cross-section.
   const ContactList contacts = find_label_contacts(labels, 1);
-  const double face = labels.spacing[0] * labels.spacing[1];
+  const double voxel_volume = labels.spacing[0] * labels.spacing[1] * labels.spacing[2];
   std::vector<std::uint32_t> parent(static_cast<std::size_t>(max_label) + 1);
   std::iota(parent.begin(), parent.end(), 0u);
   for (std::size_t c = 0; c < contacts.size(); ++c) {
     const auto [a, b] = contacts.pairs[c];
-    const double smaller = std::min(moments[a].count, moments[b].count);
+    // In m² both: the contact area mixes faces of all three orientations.
+    const double smaller = std::min(moments[a].count, moments[b].count) * voxel_volume;
     const double r_eq = std::cbrt(3 * smaller / (4 * std::numbers::pi));
-    if (contacts.area[c] / face > o.merge_face_fraction * std::numbers::pi * r_eq * r_eq) {
+    if (contacts.area[c] > o.merge_face_fraction * std::numbers::pi * r_eq * r_eq) {
       report.merged.push_back({a, b});
       if (o.repair)
         parent[find(parent, std::max(a, b))] = find(parent, std::min(a, b));
@@ -186,20 +188,19 @@ LabelRepairReport repair_labels(Volume& labels, const LabelRepairOptions& o, Pro
     for (std::uint32_t& l : v)
       if (l != 0)
         l = find(parent, l);
-    moments = moments_of(labels);
+    moments = moments_of(labels, max_label);
   }
   progress.update(0.5);
 
   // Merged grains: an inertia-equivalent ellipsoid much larger than the label.
-  std::vector<std::uint32_t> suspects;
-  for (const auto& [label, m] : moments)
-    if (m.excess() > o.split_excess)
-      suspects.push_back(label);
-  std::sort(suspects.begin(), suspects.end());
+  std::vector<std::uint32_t> suspects;  // in label order
+  for (std::size_t label = 1; label < moments.size(); ++label)
+    if (moments[label].count > 0 && moments[label].excess() > o.split_excess)
+      suspects.push_back(static_cast<std::uint32_t>(label));
   std::uint32_t next = max_label + 1;
   for (const std::uint32_t label : suspects) {
     progress.check_cancelled();
-    const LabelMoments& m = moments.at(label);
+    const LabelMoments& m = moments[label];
     std::vector<std::uint32_t> parts;
     Index3 dims{}, origin{};
     const std::uint32_t count = resplit(labels, label, m, o.split_h_voxels, parts, dims, origin);
@@ -235,24 +236,31 @@ LabelRepairReport repair_labels(Volume& labels, const LabelRepairOptions& o, Pro
   }
   progress.update(0.9);
 
-  // Renumber 1..n by decreasing size (ties: the smaller old label first).
+  // Renumber 1..n by decreasing size (ties: the smaller old label first), and name the
+  // reported labels as they now are.
   if (o.repair && (!report.merged.empty() || !report.split.empty())) {
-    std::unordered_map<std::uint32_t, std::size_t> size;
+    std::vector<std::uint64_t> size(static_cast<std::size_t>(next), 0);
     for (const std::uint32_t l : v)
       if (l != 0)
         ++size[l];
-    std::vector<std::pair<std::size_t, std::uint32_t>> order;
-    for (const auto& [l, s] : size)
-      order.push_back({s, l});
-    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
-      return a.first != b.first ? a.first > b.first : a.second < b.second;
-    });
-    std::unordered_map<std::uint32_t, std::uint32_t> renumber;
+    std::vector<std::uint32_t> order;
+    for (std::uint32_t l = 1; l < next; ++l)
+      if (size[l] > 0)
+        order.push_back(l);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return size[a] > size[b]; });
+    std::vector<std::uint32_t> renumber(static_cast<std::size_t>(next), 0);
     for (std::size_t r = 0; r < order.size(); ++r)
-      renumber[order[r].second] = static_cast<std::uint32_t>(r + 1);
+      renumber[order[r]] = static_cast<std::uint32_t>(r + 1);
     for (std::uint32_t& l : v)
       if (l != 0)
-        l = renumber.at(l);
+        l = renumber[l];
+    for (auto& pair : report.merged)
+      pair = {renumber[find(parent, pair[0])], renumber[find(parent, pair[1])]};
+    for (std::uint32_t& l : report.split)
+      l = renumber[l];
+    for (std::uint32_t& l : report.unresolved)
+      l = renumber[l];
     report.labels_after = order.size();
   } else {
     report.labels_after = report.labels_before;

@@ -65,6 +65,7 @@ PorosityField measure_porosity(const Volume& scan, const GreyPeaks& peaks,
   Index3 w{};
   for (int a = 0; a < 3; ++a) {
     w[a] = std::max<std::int64_t>(1, std::llround(window_m / scan.spacing[a]));
+    f.step[a] = double(w[a]) * scan.spacing[a];
     f.dims[a] = (n[a] + w[a] - 1) / w[a];
     f.origin[a] = scan.origin[a] + 0.5 * double(w[a] - 1) * scan.spacing[a];
   }

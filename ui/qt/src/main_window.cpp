@@ -47,6 +47,7 @@
 #include "burrow/scene/grain_meshes.h"
 #include "burrow/scene/movie_writer.h"
 #include "burrow/scene/movies.h"
+#include "burrow/segment/container_detection.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/track/track_stage.h"
 #include "burrow/tunnel/knot_edit.h"
@@ -291,8 +292,13 @@ void MainWindow::build_menus() {
     const double voxel = QInputDialog::getDouble(
         this, tr("Voxel size"), tr("Voxel size in mm (0: from the file's metadata):"), 0, 0, 100, 4,
         &ok);
-    if (ok)
-      segment_scan(scan, voxel);
+    if (!ok)
+      return;
+    const auto answer = QMessageBox::question(
+        this, tr("Container"),
+        tr("Find the container in the scan (a frustum or cylinder standing along z) and mask "
+           "it out?\nNo: the whole volume is sand (a scan cropped to it)."));
+    segment_scan(scan, voxel, answer == QMessageBox::Yes);
   });
   QMenu* export_menu = file->addMenu(tr("&Export"));
   const struct {
@@ -585,21 +591,28 @@ void MainWindow::open_project(const QString& path) {
       });
 }
 
-void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm) {
+void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm,
+                              bool detect_container) {
   auto result = std::make_shared<Project>();
   auto meshes = std::make_shared<std::shared_ptr<const scene::GrainMeshes>>();
   const std::string file = scan_path.toStdString();
   const Parameters parameters = project_->parameters;
   jobs_->start(
       tr("Segmenting %1").arg(QFileInfo(scan_path).fileName()),
-      [result, meshes, file, voxel_size_mm, parameters, detail = mesh_detail_](Progress progress) {
+      [result, meshes, file, voxel_size_mm, detect_container, parameters,
+       detail = mesh_detail_](Progress progress) {
         io::ReadOptions read;
         if (voxel_size_mm > 0)
           read.voxel_size_mm = voxel_size_mm;
         const Volume scan = io::read_volume(file, read, progress.sub_range(0, 0.1));
-        segment::GrainStageResult stage =
-            segment::run_grain_stage(scan, parameters, {}, {}, progress.sub_range(0.1, 1.0));
-        *result = segment::make_segmented_project(std::move(stage), scan, file, parameters, {});
+        const Container container =
+            detect_container
+                ? segment::detect_container(scan, file, progress.sub_range(0.1, 0.12)).container
+                : Container{};
+        segment::GrainStageResult stage = segment::run_grain_stage(scan, parameters, container, {},
+                                                                   progress.sub_range(0.12, 1.0));
+        *result =
+            segment::make_segmented_project(std::move(stage), scan, file, parameters, container);
         *meshes = std::make_shared<const scene::GrainMeshes>(
             *result, mesh_detail_for(result->grains.size(), detail));
       },

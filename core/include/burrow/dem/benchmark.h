@@ -47,19 +47,17 @@ struct DemBenchmarkResult {
   double plain_contacts_per_grain = 0;
 };
 
-/// The packing file of DemBenchmarkOptions::export_packing: comment lines (`#`) giving
-/// the model's constants as `# key = value` in SI units (time_step, normal_stiffness and
+/// The packing of settle_frustum_packing, settled, then a timed window of steps (and one
+/// more per entry of `also_threads`). Memory is reported as if each grain had its own
+/// level set.
+///
+/// With `export_packing`, the packing file has comment lines (`#`) giving the model's
+/// constants as `# key = value` in SI units (time_step, normal_stiffness and
 /// shear_stiffness per node, friction, restitution, density, global_damping, gravity,
-/// cells_per_radius, nodes, floor_z), then the header
-/// `grain,a,b,c,x,y,z,qw,qx,qy,qz` and one row per grain: the ellipsoid's semi-axes along
-/// its own x, y, z (m), its centre (m) and its orientation (unit quaternion, body → world).
-/// Written atomically; throws FileError naming the file when it cannot be.
-
-/// Grains: ellipsoids with semi-axes r·(1, 0.9, 0.8), random orientations, on a dense
-/// random packing of spheres of radius r (mean 1.15 mm, 6 % spread) in the paper's
-/// frustum scaled to hold them; 16 distinct shapes, one per radius class (the level sets
-/// are shared; memory is reported as if each grain had its own). Paper material
-/// constants; bonds on (stiffness for a 70 µm voxel) once the grains have fallen.
+/// cells_per_radius, nodes, floor_z), then the header `grain,a,b,c,x,y,z,qw,qx,qy,qz` and
+/// one row per grain: the ellipsoid's semi-axes along its own x, y, z (m), its centre (m)
+/// and its orientation (unit quaternion, body → world); it is written atomically, and a
+/// FileError names it when it cannot be.
 [[nodiscard]] DemBenchmarkResult run_dem_benchmark(const DemBenchmarkOptions& options,
                                                    Progress progress = {});
 

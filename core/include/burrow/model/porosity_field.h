@@ -11,7 +11,8 @@
 namespace burrow {
 
 struct PorosityField {
-  double window = 0;            ///< m: the edge of the cubic windows; 0: not measured
+  double window = 0;            ///< m: the window edge asked for; 0: not measured
+  Vec3 step{0, 0, 0};           ///< m: the windows' real edges (whole voxels), centre spacing
   Index3 dims{0, 0, 0};         ///< windows along x, y, z
   Vec3 origin{0, 0, 0};         ///< m: centre of window (0, 0, 0), reference-scan world frame
   std::vector<float> porosity;  ///< per window (x fastest), 0..1; NaN: less than half sand
@@ -22,8 +23,9 @@ struct PorosityField {
   friend bool operator==(const PorosityField& a, const PorosityField& b) {
     // NaN marks "no value" here, and two fields with the same gaps are the same field.
     const auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
-    if (a.window != b.window || a.dims != b.dims || a.origin != b.origin || !same(a.bulk, b.bulk) ||
-        a.sand_top_z != b.sand_top_z || a.porosity.size() != b.porosity.size())
+    if (a.window != b.window || a.step != b.step || a.dims != b.dims || a.origin != b.origin ||
+        !same(a.bulk, b.bulk) || a.sand_top_z != b.sand_top_z ||
+        a.porosity.size() != b.porosity.size())
       return false;
     for (std::size_t i = 0; i < a.porosity.size(); ++i)
       if (!same(a.porosity[i], b.porosity[i]))

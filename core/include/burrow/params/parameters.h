@@ -23,6 +23,10 @@ struct SegmentationParameters {
   double h_maxima_voxels = 1.5;         ///< h of the h-maxima markers on the distance map
   std::int64_t min_grain_voxels = 200;  ///< smaller labels are specks and are removed
   double porosity_window_mm = 5;        ///< edge of the porosity field's cubic windows
+  /// Repair of cut and merged grains (segment::repair_labels, LabelRepairOptions).
+  double repair_merge_face_fraction = 1.0;
+  double repair_split_excess = 0.15;
+  double repair_split_h_voxels = 0.5;
   // Non-local means (not built yet: these two are read and stored but have no effect).
   std::int64_t denoise_patch_radius_voxels = 1;
   std::int64_t denoise_search_radius_voxels = 3;
@@ -149,6 +153,19 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"segmentation.porosity_window_mm", "mm",
                       "edge of the cubic windows of the porosity field", 1e-3, 1e4},
         s.porosity_window_mm);
+  visit(ParameterSpec{"segmentation.repair_merge_face_fraction", "1",
+                      "labels sharing a face larger than this fraction of the smaller one's "
+                      "cross-section are one grain cut in two",
+                      0, inf},
+        s.repair_merge_face_fraction);
+  visit(ParameterSpec{"segmentation.repair_split_excess", "1",
+                      "a label whose inertia-equivalent ellipsoid is this much larger than it "
+                      "is re-split as two grains or more",
+                      0, inf},
+        s.repair_split_excess);
+  visit(ParameterSpec{"segmentation.repair_split_h_voxels", "voxel",
+                      "h of the markers that re-split a suspected merge", 0, 100},
+        s.repair_split_h_voxels);
   visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel",
                       "non-local means patch radius (0 = no denoising)", 0, 10},
         s.denoise_patch_radius_voxels);

@@ -26,8 +26,9 @@ struct ContainerDetection {
 /// sectors about the axis is a point on or just inside the wall; a circle fitted to those
 /// points in each slice gives the axis (the median centre), a straight line through the
 /// slices' radii the frustum, and the wall is then moved out to the upper envelope of the
-/// points (grains touch it somewhere in every sector). The floor is the lowest slice with
-/// grain voxels in it; the height runs to the top of the scan (the wall above the sand is
+/// points (grains touch it somewhere in every sector). The floor is a voxel and a half below
+/// the lowest slice with grain voxels (at least a thousandth of a typical slice's); the
+/// height runs to the top of the scan (the wall above the sand is
 /// not needed to mask or simulate it). Grains need not fill the container's whole width
 /// at every height, but most sectors of most slices must reach the wall. Throws FileError
 /// naming the scan when it has too few grain slices to fit (fewer than 8 slices with grain

@@ -21,17 +21,21 @@ struct LabelRepairOptions {
   double merge_face_fraction = 1.0;
   /// A label whose inertia-equivalent ellipsoid (the ellipsoid with its mass and principal
   /// moments) is larger than the label by more than this fraction is two grains or more
-  /// (an ellipsoid: 0; two equal touching spheres: 0.22).
-  double split_excess = 0.12;
+  /// (an ellipsoid: 0; a cube: 0.127; two equal touching spheres: 0.22). A suspect is only
+  /// changed when its re-split parts fit ellipsoids better.
+  double split_excess = 0.15;
   /// h of the markers (voxels of the label's own distance map) that re-split a suspect.
   double split_h_voxels = 0.5;
   std::int64_t min_grain_voxels = 200;  ///< a re-split part smaller than this is not a grain
   bool repair = true;                   ///< false: diagnose only, leave the labels as they are
 };
 
+/// Labels are named as they are in the repaired volume (after renumbering): a joined pair
+/// names the label both became, twice; a re-split label names its first part. With
+/// `repair` false, as they are in the (unchanged) volume.
 struct LabelRepairReport {
-  std::vector<std::array<std::uint32_t, 2>> merged;  ///< label pairs joined (original ids)
-  std::vector<std::uint32_t> split;                  ///< labels cut into grains (original ids)
+  std::vector<std::array<std::uint32_t, 2>> merged;  ///< label pairs joined
+  std::vector<std::uint32_t> split;                  ///< labels cut into grains
   std::vector<std::uint32_t> unresolved;             ///< split suspects no re-split improved
   std::size_t labels_before = 0, labels_after = 0;
 };

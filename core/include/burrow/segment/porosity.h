@@ -19,7 +19,9 @@ namespace burrow::segment {
 /// each voxel: noise beyond the peaks would bias them).
 ///
 /// Counted: voxels inside the container (when defined, shrunk by one voxel: the wall is not
-/// sand) and below the sand's surface — the highest slice whose solid fraction is at least
+/// sand; without one the whole volume counts, as for a scan cropped to the sand — air
+/// around an uncropped sample would then read as pore, so give or detect the container)
+/// and below the sand's surface — the highest slice whose solid fraction is at least
 /// half the median of the slices that hold sand; the air above the sand is not pore space.
 /// The windows are cubes of `window_m` (rounded to whole voxels) tiling the scan from voxel
 /// 0; a window with less than half its voxels counted is NaN. Deterministic. Throws

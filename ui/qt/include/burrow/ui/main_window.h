@@ -60,7 +60,9 @@ class MainWindow : public QMainWindow {
   void save_project(const QString& path = {});
   /// Runs stage 1 (segment::run_grain_stage) on a scan on the worker thread and shows the
   /// result as a new, unsaved project. `voxel_size_mm` ≤ 0 takes the file's metadata.
-  void segment_scan(const QString& scan_path, double voxel_size_mm);
+  /// `detect_container`: find the container in the scan first (segment::detect_container)
+  /// and mask it out; otherwise the whole volume counts as sand.
+  void segment_scan(const QString& scan_path, double voxel_size_mm, bool detect_container = false);
   /// Runs stage 2 (track::run_track_stage) on the frames in a folder or matching a pattern
   /// on the worker thread; the result replaces the project's removals as one undoable
   /// edit. `voxel_size_mm` ≤ 0 takes the frames' metadata.
