@@ -133,7 +133,16 @@ class ViewsTest : public QObject {
     auto* threshold = window.display_panel()->findChild<QSlider*>("forceThreshold");
     threshold->setValue(0);
     const std::size_t all_chains = scene->drawn_force_chains();
-    QVERIFY(all_chains > 10);
+    // At most one chain per grain–grain contact of the scan shown, and some (the short
+    // simulation of this small demo leaves a few tens of contacts, not all between grains).
+    std::size_t grain_contacts = 0;
+    for (const auto& f : p.simulation_frames)
+      if (f.frame_index == last)
+        for (const auto& c : f.contacts)
+          grain_contacts += c.second != burrow::ContactRecord::wall_contact ? 1 : 0;
+    QVERIFY(grain_contacts > 2);
+    QVERIFY(all_chains > 2);
+    QVERIFY(all_chains <= grain_contacts);
     threshold->setValue(50);
     QVERIFY(scene->drawn_force_chains() < all_chains);
     QVERIFY(drawn_pixels(*window.view()) > 2000);
