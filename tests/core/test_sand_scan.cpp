@@ -70,12 +70,18 @@ Volume scan_of(const Container& truth, double fill, double noise, std::uint64_t 
   return v;
 }
 
+// The cup of both tests: a frustum 5 → 6.2 mm in radius over 10 mm, off the scan's centre.
+Container cup() {
+  Container c;
+  c.axis_center = {7.13e-3, 6.71e-3, 0.9e-3};
+  c.bottom_radius = 5.0e-3;
+  c.top_radius = 6.2e-3;
+  c.height = 10e-3;
+  return c;
+}
+
 TEST(ContainerDetection, FindsAFrustumOfSandToAboutAVoxel) {
-  Container truth;
-  truth.axis_center = {7.13e-3, 6.71e-3, 0.9e-3};
-  truth.bottom_radius = 5.0e-3;
-  truth.top_radius = 6.2e-3;
-  truth.height = 10e-3;
+  const Container truth = cup();
   const Volume scan = scan_of(truth, 7e-3, 6, 3);
   const ContainerDetection d = detect_container(scan, "cup.tif");
   const Container& c = d.container;
@@ -94,11 +100,7 @@ TEST(ContainerDetection, FindsAFrustumOfSandToAboutAVoxel) {
 }
 
 TEST(Porosity, GreyLevelPorosityOfTheSandMatchesTheVoxelCount) {
-  Container truth;
-  truth.axis_center = {7.13e-3, 6.71e-3, 0.9e-3};
-  truth.bottom_radius = 5.0e-3;
-  truth.top_radius = 6.2e-3;
-  truth.height = 10e-3;
+  const Container truth = cup();
   const Volume scan = scan_of(truth, 7e-3, 6, 3);
   const PorosityField f = measure_porosity(scan, {70, 200}, truth, 2e-3);
   // The sand's surface: the spheres fill to 7 mm above the floor, and the top layer is

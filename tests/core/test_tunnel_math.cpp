@@ -239,8 +239,25 @@ struct Dig {
   Excavation excavation;
 };
 
-Dig two_tunnels() {
+// Grains at `centroid` (ids from 1) removed at `frame` (−1 never), frames 0..last 10 minutes
+// apart.
+Dig dig_of(const std::vector<Vec3>& centroid, const std::vector<std::int32_t>& frame, int last) {
   Dig d;
+  d.grains.resize(centroid.size());
+  for (std::size_t r = 0; r < centroid.size(); ++r) {
+    d.grains.id[r] = static_cast<std::uint32_t>(r + 1);
+    d.grains.centroid[r] = centroid[r];
+  }
+  for (int f = 0; f <= last; ++f) {
+    d.excavation.frame_indices.push_back(f);
+    d.excavation.frame_times_minutes.push_back(10.0 * f);
+  }
+  d.excavation.removal_frame = frame;
+  d.excavation.moved.assign(centroid.size(), 0);
+  return d;
+}
+
+Dig two_tunnels() {
   std::vector<Vec3> centroid;
   std::vector<std::int32_t> frame;
   std::mt19937_64 rng(7);
@@ -264,18 +281,7 @@ Dig two_tunnels() {
     centroid.push_back({0.05 + 0.01 * u(rng), 0.05 + 0.01 * u(rng), 0.03 + 0.01 * u(rng)});
     frame.push_back(-1);
   }
-  d.grains.resize(centroid.size());
-  for (std::size_t r = 0; r < centroid.size(); ++r) {
-    d.grains.id[r] = static_cast<std::uint32_t>(r + 1);
-    d.grains.centroid[r] = centroid[r];
-  }
-  for (int f = 0; f <= 5; ++f) {
-    d.excavation.frame_indices.push_back(f);
-    d.excavation.frame_times_minutes.push_back(10.0 * f);
-  }
-  d.excavation.removal_frame = frame;
-  d.excavation.moved.assign(centroid.size(), 0);
-  return d;
+  return dig_of(centroid, frame, 5);
 }
 
 TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
@@ -310,7 +316,6 @@ TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
   // Removals that run 35 mm down at 40° over frames 1–3, then from that bottom 35 mm back
   // up at 40° to the surface over frames 4–6: one track whose centreline is a V. Ants dig
   // down, so these are two tunnels from their own mouths that meet at the bottom.
-  Dig d;
   std::vector<Vec3> centroid;
   std::vector<std::int32_t> frame;
   std::mt19937_64 rng(11);
@@ -333,17 +338,7 @@ TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
     }
     first_frame += 3;
   }
-  d.grains.resize(centroid.size());
-  for (std::size_t r = 0; r < centroid.size(); ++r) {
-    d.grains.id[r] = static_cast<std::uint32_t>(r + 1);
-    d.grains.centroid[r] = centroid[r];
-  }
-  for (int f = 0; f <= 6; ++f) {
-    d.excavation.frame_indices.push_back(f);
-    d.excavation.frame_times_minutes.push_back(10.0 * f);
-  }
-  d.excavation.removal_frame = frame;
-  d.excavation.moved.assign(centroid.size(), 0);
+  const Dig d = dig_of(centroid, frame, 6);
   TunnelParameters p;
   p.surface_layer_mm = 0;
   const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
