@@ -116,7 +116,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                               {"labels_after", stage.repair.labels_after}};
         for (const auto& pair : stage.repair.merged)
           repair["cut_pairs"].push_back({pair[0], pair[1]});
-        const auto stage_repair_merged = stage.repair.merged;
+        const std::size_t stage_repair_cut = stage.repair.merged.size();
         const std::size_t stage_repair_split = stage.repair.split.size();
         const std::size_t stage_repair_unresolved = stage.repair.unresolved.size();
         const double worst_overlap = stage.contraction.worst_overlap_before;
@@ -152,11 +152,10 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         if (o->json) {
           std::cout << j.dump(2) << "\n";
         } else if (global.verbosity() != Verbosity::quiet) {
-          if (!stage_repair_merged.empty() || stage_repair_split > 0 || stage_repair_unresolved > 0)
+          if (stage_repair_cut > 0 || stage_repair_split > 0 || stage_repair_unresolved > 0)
             std::cout << (o->no_repair ? "found (not repaired): " : "repaired: ")
-                      << stage_repair_merged.size()
-                      << " pairs of labels that are one grain cut in two, " << stage_repair_split
-                      << " labels holding several grains"
+                      << stage_repair_cut << " pairs of labels that are one grain cut in two, "
+                      << stage_repair_split << " labels holding several grains"
                       << (stage_repair_unresolved > 0
                               ? ", " + std::to_string(stage_repair_unresolved) +
                                     " suspects left as they are"

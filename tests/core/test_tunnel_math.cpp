@@ -257,6 +257,25 @@ Dig dig_of(const std::vector<Vec3>& centroid, const std::vector<std::int32_t>& f
   return d;
 }
 
+// `count` removed grains spread along the segment from `start` along unit `dir` for
+// `length` (m), each within `radius` of it, removed at frame_of(arc length).
+template <typename FrameOf>
+void add_tube(std::vector<Vec3>& centroid, std::vector<std::int32_t>& frame,
+              const Eigen::Vector3d& start, const Eigen::Vector3d& dir, double length, int count,
+              double radius, std::mt19937_64& rng, FrameOf frame_of) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < count; ++i) {
+    const double s = length * (i + 0.5) / count;
+    Eigen::Vector3d off(u(rng), u(rng), u(rng));
+    off -= off.dot(dir) * dir;
+    if (off.norm() > 1)
+      off.normalize();
+    const Eigen::Vector3d p = start + s * dir + radius * off;
+    centroid.push_back({p[0], p[1], p[2]});
+    frame.push_back(frame_of(s));
+  }
+}
+
 Dig two_tunnels() {
   std::vector<Vec3> centroid;
   std::vector<std::int32_t> frame;
@@ -265,18 +284,9 @@ Dig two_tunnels() {
   const double angle = 35 * pi / 180;
   const Eigen::Vector3d start_a(0.010, 0.010, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
   const Eigen::Vector3d start_b(0.080, 0.080, 0.060), dir_b(0, 0, -1);
-  for (const auto& [start, dir] : {std::pair{start_a, dir_a}, std::pair{start_b, dir_b}}) {
-    for (int i = 0; i < 400; ++i) {
-      const double s = 0.040 * (i + 0.5) / 400;  // 40 mm long
-      Eigen::Vector3d off(u(rng), u(rng), u(rng));
-      off -= off.dot(dir) * dir;
-      if (off.norm() > 1)
-        off.normalize();
-      const Eigen::Vector3d p = start + s * dir + 0.003 * off;
-      centroid.push_back({p[0], p[1], p[2]});
-      frame.push_back(1 + static_cast<int>(s / 0.008));  // 8 mm per frame
-    }
-  }
+  for (const auto& [start, dir] : {std::pair{start_a, dir_a}, std::pair{start_b, dir_b}})
+    add_tube(centroid, frame, start, dir, 0.040, 400, 0.003, rng,  // 40 mm long, 8 mm a frame
+             [](double s) { return 1 + static_cast<int>(s / 0.008); });
   for (int i = 0; i < 300; ++i) {  // kept grains, away from both tunnels
     centroid.push_back({0.05 + 0.01 * u(rng), 0.05 + 0.01 * u(rng), 0.03 + 0.01 * u(rng)});
     frame.push_back(-1);
@@ -319,25 +329,14 @@ TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
   std::vector<Vec3> centroid;
   std::vector<std::int32_t> frame;
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
   const double angle = 40 * pi / 180;
   const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
   const Eigen::Vector3d start_b = start_a + 0.035 * dir_a,
                         dir_b(std::cos(angle), 0, std::sin(angle));
-  int first_frame = 1;
-  for (const auto& [start, dir] : {std::pair{start_a, dir_a}, std::pair{start_b, dir_b}}) {
-    for (int i = 0; i < 350; ++i) {
-      const double s = 0.035 * (i + 0.5) / 350;
-      Eigen::Vector3d off(u(rng), u(rng), u(rng));
-      off -= off.dot(dir) * dir;
-      if (off.norm() > 1)
-        off.normalize();
-      const Eigen::Vector3d p = start + s * dir + 0.0025 * off;
-      centroid.push_back({p[0], p[1], p[2]});
-      frame.push_back(first_frame + static_cast<int>(s / 0.0117));
-    }
-    first_frame += 3;
-  }
+  add_tube(centroid, frame, start_a, dir_a, 0.035, 350, 0.0025, rng,
+           [](double s) { return 1 + static_cast<int>(s / 0.0117); });
+  add_tube(centroid, frame, start_b, dir_b, 0.035, 350, 0.0025, rng,
+           [](double s) { return 4 + static_cast<int>(s / 0.0117); });
   const Dig d = dig_of(centroid, frame, 6);
   TunnelParameters p;
   p.surface_layer_mm = 0;
