@@ -23,6 +23,8 @@ add_library(burrow_core SHARED
   src/io/png.cpp
   src/segment/label_statistics.cpp
   src/segment/segmentation.cpp
+  src/segment/marker_watershed.cpp
+  src/segment/denoise.cpp
   src/segment/grain_shape.cpp
   src/segment/label_contacts.cpp
   src/avatar/level_set.cpp
@@ -85,7 +87,7 @@ if(BURROW_SANITIZE)
   # iterator on an empty image and offsets a null pointer: undefined behaviour in ITK's
   # headers, harmless in practice, and not ours to fix. Only that check, only the files
   # that use it.
-  set_source_files_properties(src/segment/segmentation.cpp src/segment/label_repair.cpp PROPERTIES
+  set_source_files_properties(src/segment/marker_watershed.cpp PROPERTIES
     COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
 endif()
 # The narrow phase is the hot loop; its figures in docs/performance.md were measured at

@@ -104,6 +104,9 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         if (!o->labels_out.empty())
           io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));
         const auto markers = result.markers, specks = result.specks_removed;
+        const auto blocks = result.blocks, block_conflicts = result.block_conflict_voxels;
+        const auto block_reruns = result.block_reruns;
+        const double noise_sigma = stage.denoise_noise_sigma, denoise_h = stage.denoise_h;
         const auto peaks = result.peaks;
         const double solid_fraction = result.solid_fraction;
         const std::size_t avatars_failed = stage.avatars_failed;
@@ -131,6 +134,9 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                          {"grains", project.grains.size()},
                          {"markers", markers},
                          {"specks_removed", specks},
+                         {"blocks", blocks},
+                         {"block_conflict_voxels", block_conflicts},
+                         {"block_reruns", block_reruns},
                          {"pore_peak", peaks.pore},
                          {"solid_peak", peaks.solid},
                          {"solid_fraction", solid_fraction},
@@ -142,6 +148,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                          {"worst_overlap_mm", worst_overlap * 1e3},
                          {"seconds", seconds}};
         j["repair"] = repair;
+        if (noise_sigma > 0)
+          j["denoise"] = {{"noise_sigma", noise_sigma}, {"h", denoise_h}};
         if (o->detect_container)
           j["container"] = detected;
         if (project.porosity.measured())
@@ -161,6 +169,8 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                                     " suspects left as they are"
                               : std::string{})
                       << "\n";
+          if (blocks > 1)
+            std::cout << "watershed in " << blocks << " blocks of z slices\n";
           std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains, "
                     << project.avatars.size() << " avatars (" << contracted << " contracted), "
                     << project.contacts.size() << " contacts in " << seconds << " s\n";

@@ -16,6 +16,7 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
     std::uint64_t seed = 1;
     std::int64_t grains = 0;
     int frames = 0;
+    double noise = -1;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -28,6 +29,9 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(2, 2000000));
   cmd->add_option("--frames", o->frames, "override the preset's number of frames")
       ->check(CLI::Range(1, 999));
+  cmd->add_option("--noise", o->noise,
+                  "noise σ as a fraction of the solid-pore contrast (default 0.1)")
+      ->check(CLI::Range(0.0, 2.0));
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--json", o->json, "print what was generated as JSON");
   return {cmd, [o, &global] {
@@ -37,6 +41,8 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
               options.grains = o->grains;
             if (o->frames > 0)
               options.frames = o->frames;
+            if (o->noise >= 0)
+              options.noise_fraction = o->noise;
             TerminalProgress sink(global.verbosity(), CancelToken{});
             const synth::ExperimentSummary s =
                 synth::write_experiment(options, o->out, sink.progress());

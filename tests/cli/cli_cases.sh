@@ -579,6 +579,18 @@ exact = 4 / 3 * math.pi * (10 * 0.07e-3) ** 3
 assert abs(volume / exact - 1) < 0.05, (volume, exact)
 assert abs(r / 0.7e-3 - 1) < 0.08, r
 PY
+    # Block-wise: four slabs of 10 slices find the one grain; with an overlap below its height
+    # the slab that owns it reads further and runs again.
+    printf '[segmentation]\nblock_slices = 10\nblock_overlap_voxels = 24\n' > blocks.toml
+    "$cli" segment --scan one.tif --voxel-size 0.07 --params blocks.toml --out blocks.burrow --no-avatars --json -q > blocks.json || fail "segment in blocks"
+    /usr/bin/python3 -c 'import json; s = json.load(open("blocks.json")); assert s["blocks"] == 4 and s["grains"] == 1 and s["block_conflict_voxels"] == 0 and s["block_reruns"] == 0, s' || fail "blocks result"
+    printf '[segmentation]\nblock_slices = 10\nblock_overlap_voxels = 3\n' > thin.toml
+    "$cli" segment --scan one.tif --voxel-size 0.07 --params thin.toml --out thin.burrow --no-avatars --json -q > thin.json || fail "segment in thin blocks"
+    /usr/bin/python3 -c 'import json; s = json.load(open("thin.json")); assert s["grains"] == 1 and s["block_reruns"] >= 1, s' || fail "thin blocks result"
+    # Non-local means first: it measures the noise one.tif was made with (σ = 5 grey).
+    printf '[segmentation]\ndenoise_patch_radius_voxels = 1\n' > nlm.toml
+    "$cli" segment --scan one.tif --voxel-size 0.07 --params nlm.toml --out nlm.burrow --no-avatars --json -q > nlm.json || fail "segment with denoising"
+    /usr/bin/python3 -c 'import json; s = json.load(open("nlm.json")); assert s["grains"] == 1 and abs(s["denoise"]["noise_sigma"] - 5) < 1 and s["denoise"]["h"] == s["denoise"]["noise_sigma"], s' || fail "denoising result"
     expect_error 1 "no morph_1.dat" "$cli" import --lsdem . --voxel-size 0.07 --out x.burrow -q
     "$cli" segment --scan one.tif --voxel-size 0.07 --out bare.burrow --no-avatars -q || fail "--no-avatars"
     expect_error 1 "has no avatars" "$cli" export --project bare.burrow --stl x.stl -q

@@ -16,6 +16,7 @@ add_executable(burrow_core_tests
   test_views_geometry.cpp
   test_sand_scan.cpp
   test_label_repair.cpp
+  test_denoise.cpp
 )
 target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
                                                 HDF5::HDF5 Eigen3::Eigen TIFF::TIFF

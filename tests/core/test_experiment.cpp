@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -220,6 +221,86 @@ TEST_F(TinyExperiment, SegmentationRecoversTheGrains) {
   EXPECT_LE(m.median_centroid_error_voxels, 0.5);
   EXPECT_LE(m.median_volume_error, 0.03);
   EXPECT_EQ(result.grains.size(), m.predicted_grains);
+}
+
+// Issue 4: the watershed in slabs of z slices gives the labels of the whole-volume watershed,
+// voxel for voxel and number for number, whatever the slab size.
+TEST_F(TinyExperiment, SegmentationDoesNotDependOnTheBlockSize) {
+  // The middle 120 × 120 columns of the scan, all its height: a scan cropped to the sand,
+  // small enough for a few slabs to run in seconds.
+  const Volume full = io::read_volume(*dir_ / "scan-hr.tif");
+  ASSERT_EQ(full.type, VoxelType::uint16);
+  constexpr std::int64_t side = 120;
+  Volume scan = Volume::allocate({side, side, full.dims[2]}, full.spacing, VoxelType::uint16);
+  const std::int64_t i0 = (full.dims[0] - side) / 2, j0 = (full.dims[1] - side) / 2;
+  scan.origin = {full.origin[0] + double(i0) * full.spacing[0],
+                 full.origin[1] + double(j0) * full.spacing[1], full.origin[2]};
+  const auto from = full.as<std::uint16_t>();
+  auto to = scan.as<std::uint16_t>();
+  for (std::int64_t k = 0, q = 0; k < scan.dims[2]; ++k)
+    for (std::int64_t j = 0; j < side; ++j)
+      for (std::int64_t i = 0; i < side; ++i, ++q)
+        to[static_cast<std::size_t>(q)] =
+            from[static_cast<std::size_t>((k * full.dims[1] + j0 + j) * full.dims[0] + i0 + i)];
+  const segment::SegmentationResult whole = segment::segment_scan(scan, Parameters{});
+  ASSERT_GT(whole.grains.size(), 50u);
+  ASSERT_EQ(whole.blocks, 1u);
+  const auto expected = whole.labels.as<std::uint32_t>();
+  const auto slab_voxels = static_cast<double>(scan.dims[0] * scan.dims[1]);
+  Parameters by_slices;
+  by_slices.segmentation.block_slices = 57;
+  Parameters by_memory;  // 244 slices of working memory: 100 owned + 2 × 72 of overlap
+  by_memory.segmentation.block_memory_gb = 17 * slab_voxels * 244.5 / 1e9;
+  for (const Parameters& p : {by_slices, by_memory}) {
+    const segment::SegmentationResult blocks = segment::segment_scan(scan, p);
+    EXPECT_EQ(blocks.blocks,
+              p.segmentation.block_slices == 57 ? 6u : 4u);  // 312 = 5 × 57 + 27 = 3 × 100 + 12
+    EXPECT_EQ(blocks.block_conflict_voxels, 0u);
+    EXPECT_EQ(blocks.markers, whole.markers);
+    EXPECT_EQ(blocks.specks_removed, whole.specks_removed);
+    ASSERT_EQ(blocks.grains.size(), whole.grains.size());
+    const auto got = blocks.labels.as<std::uint32_t>();
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < got.size(); ++i)
+      differ += got[i] != expected[i] ? 1 : 0;
+    EXPECT_EQ(differ, 0u) << "of " << got.size() << " voxels";
+    EXPECT_DOUBLE_EQ(blocks.solid_fraction, whole.solid_fraction);
+  }
+  // An overlap lower than a grain's height: the blocks read further and run again, and the
+  // labels are still those of the whole volume.
+  Parameters thin;
+  thin.segmentation.block_slices = 150;
+  thin.segmentation.block_overlap_voxels = 3;
+  const segment::SegmentationResult regrown = segment::segment_scan(scan, thin);
+  EXPECT_GT(regrown.block_reruns, 0u);
+  const auto got = regrown.labels.as<std::uint32_t>();
+  EXPECT_TRUE(std::equal(got.begin(), got.end(), expected.begin()));
+}
+
+// A label as tall as the scan (a wall left in) would make a memory-bounded slab read it
+// all: refused, naming the label's slices and the parameter, before memory runs out.
+TEST(Segmentation, ALabelTooTallForTheBlockMemoryIsRefused) {
+  Volume scan = Volume::allocate({40, 40, 200}, {7e-5, 7e-5, 7e-5}, VoxelType::uint16);
+  auto values = scan.as<std::uint16_t>();
+  for (std::int64_t k = 0, q = 0; k < 200; ++k)
+    for (std::int64_t j = 0; j < 40; ++j)
+      for (std::int64_t i = 0; i < 40; ++i, ++q)
+        values[static_cast<std::size_t>(q)] =
+            i >= 16 && i < 24 && j >= 16 && j < 24 ? 36000 : 12000;
+  Parameters p;
+  p.segmentation.block_overlap_voxels = 8;
+  p.segmentation.block_memory_gb = 17 * 1600 * 60.5 / 1e9;  // 60 slices: 44 owned
+  try {
+    (void)segment::segment_scan(scan, p);
+    ADD_FAILURE() << "a 200-slice label was segmented in 60-slice blocks";
+  } catch (const ParameterError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("a label spanning slices 0-"), std::string::npos) << message;
+    EXPECT_NE(message.find("block_memory_gb"), std::string::npos) << message;
+  }
+  // Given the whole scan's memory, the column is one label.
+  p.segmentation.block_memory_gb = 1;
+  EXPECT_EQ(segment::segment_scan(scan, p).grains.size(), 1u);
 }
 
 TEST(Segmentation, BadScansAreRefusedWithAReason) {

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "burrow/avatar/build_avatars.h"
+#include "burrow/segment/denoise.h"
 #include "burrow/segment/label_contacts.h"
 #include "burrow/segment/label_statistics.h"
 #include "burrow/segment/porosity.h"
@@ -46,7 +47,23 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   GrainStageResult out;
   const double avatar_share = options.build_avatars ? 0.3 : 0.0;
   const double segmented = 0.95 - avatar_share;
-  out.segmentation = segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
+  const auto& sp = parameters.segmentation;
+  if (sp.denoise_patch_radius_voxels > 0) {
+    // The segmentation sees the denoised scan; the porosity below keeps the raw grey values,
+    // whose window means the filter would only blur.
+    NonLocalMeansOptions denoise;
+    denoise.patch_radius = sp.denoise_patch_radius_voxels;
+    denoise.search_radius = sp.denoise_search_radius_voxels;
+    denoise.strength = sp.denoise_strength;
+    NonLocalMeansResult filtered = non_local_means(scan, denoise, progress.sub_range(0.0, 0.3));
+    out.denoise_noise_sigma = filtered.noise_sigma;
+    out.denoise_h = filtered.h;
+    out.segmentation =
+        segment_scan(filtered.denoised, parameters, container, progress.sub_range(0.3, segmented));
+  } else {
+    out.segmentation =
+        segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
+  }
   {
     LabelRepairOptions repair;
     repair.merge_face_fraction = parameters.segmentation.repair_merge_face_fraction;

@@ -1,12 +1,5 @@
 #include "burrow/segment/label_repair.h"
 
-#include <itkConnectedComponentImageFilter.h>
-#include <itkHMaximaImageFilter.h>
-#include <itkImage.h>
-#include <itkMorphologicalWatershedFromMarkersImageFilter.h>
-#include <itkRegionalMaximaImageFilter.h>
-#include <itkSignedMaurerDistanceMapImageFilter.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -14,14 +7,11 @@
 
 #include "burrow/error.h"
 #include "burrow/segment/label_contacts.h"
+#include "marker_watershed.h"
 
 namespace burrow::segment {
 
 namespace {
-
-using FloatImage = itk::Image<float, 3>;
-using MaskImage = itk::Image<std::uint8_t, 3>;
-using LabelImage = itk::Image<std::uint32_t, 3>;
 
 // Per label: voxel count, first and second moments of the voxel centres, bounding box.
 struct LabelMoments {
@@ -81,12 +71,7 @@ std::uint32_t resplit(const Volume& labels, std::uint32_t label, const LabelMome
     origin[a] = std::max<std::int64_t>(0, box.lo[a] - 1);
     dims[a] = std::min<std::int64_t>(labels.dims[a] - 1, box.hi[a] + 1) - origin[a] + 1;
   }
-  auto mask = MaskImage::New();
-  MaskImage::SizeType size;
-  for (unsigned a = 0; a < 3; ++a)
-    size[a] = static_cast<itk::SizeValueType>(dims[a]);
-  mask->SetRegions(MaskImage::RegionType(size));
-  mask->Allocate();
+  const detail::MaskImage::Pointer mask = detail::make_mask_image(dims);
   const auto v = labels.as<std::uint32_t>();
   const auto count = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
   std::uint8_t* m = mask->GetBufferPointer();
@@ -98,49 +83,12 @@ std::uint32_t resplit(const Volume& labels, std::uint32_t label, const LabelMome
             labels.dims[0] * ((origin[1] + j) + labels.dims[1] * (origin[2] + k)));
         m[q] = v[g] == label ? 1 : 0;
       }
-  using Distance = itk::SignedMaurerDistanceMapImageFilter<MaskImage, FloatImage>;
-  auto distance = Distance::New();
-  distance->SetInput(mask);
-  distance->SetBackgroundValue(0);
-  distance->SetInsideIsPositive(true);
-  distance->SetUseImageSpacing(false);
-  distance->SetSquaredDistance(false);
-  distance->Update();
-  FloatImage::Pointer depth = distance->GetOutput();
-  for (std::size_t q = 0; q < count; ++q)
-    depth->GetBufferPointer()[q] = m[q] != 0 ? depth->GetBufferPointer()[q] : 0.0f;
-  auto hmax = itk::HMaximaImageFilter<FloatImage, FloatImage>::New();
-  hmax->SetInput(depth);
-  hmax->SetHeight(static_cast<float>(h));
-  auto regional = itk::RegionalMaximaImageFilter<FloatImage, MaskImage>::New();
-  regional->SetInput(hmax->GetOutput());
-  regional->SetFullyConnected(true);
-  regional->SetForegroundValue(1);
-  regional->SetBackgroundValue(0);
-  regional->Update();
-  MaskImage::Pointer peaks = regional->GetOutput();
-  for (std::size_t q = 0; q < count; ++q)
-    if (m[q] == 0)
-      peaks->GetBufferPointer()[q] = 0;
-  auto components = itk::ConnectedComponentImageFilter<MaskImage, LabelImage>::New();
-  components->SetInput(peaks);
-  components->SetFullyConnected(true);
-  components->Update();
-  const auto markers = static_cast<std::uint32_t>(components->GetObjectCount());
+  const detail::MarkerWatershed split = detail::marker_watershed(mask, h, {}, 2);
+  const auto markers = static_cast<std::uint32_t>(split.markers);
   if (markers < 2)
     return markers;
-  for (std::size_t q = 0; q < count; ++q)
-    depth->GetBufferPointer()[q] = -depth->GetBufferPointer()[q];
-  auto watershed = itk::MorphologicalWatershedFromMarkersImageFilter<FloatImage, LabelImage>::New();
-  watershed->SetInput(depth);
-  watershed->SetMarkerImage(components->GetOutput());
-  watershed->SetMarkWatershedLine(false);
-  watershed->SetFullyConnected(true);
-  watershed->Update();
-  const std::uint32_t* w = watershed->GetOutput()->GetBufferPointer();
-  parts.assign(count, 0);
-  for (std::size_t q = 0; q < count; ++q)
-    parts[q] = m[q] != 0 ? w[q] : 0;
+  const std::uint32_t* w = split.labels->GetBufferPointer();
+  parts.assign(w, w + count);
   return markers;
 }
 

@@ -1,102 +1,63 @@
-// The ITK part of segmentation, kept in this one translation unit (ITK headers are heavy).
+// Segmentation: grey peaks, the container mask, and the block-wise watershed of a scan.
 
 #include "burrow/segment/segmentation.h"
 
-#include <itkConnectedComponentImageFilter.h>
-#include <itkHMaximaImageFilter.h>
-#include <itkImage.h>
-#include <itkMorphologicalWatershedFromMarkersImageFilter.h>
-#include <itkRegionalMaximaImageFilter.h>
-#include <itkRelabelComponentImageFilter.h>
-#include <itkSignedMaurerDistanceMapImageFilter.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "burrow/error.h"
 #include "burrow/segment/label_statistics.h"
+#include "marker_watershed.h"
 
 namespace burrow::segment {
 
 namespace {
 
-using FloatImage = itk::Image<float, 3>;
-using MaskImage = itk::Image<std::uint8_t, 3>;
-using LabelImage = itk::Image<std::uint32_t, 3>;
+using detail::LabelImage;
+using detail::MaskImage;
 
-template <typename Image>
-typename Image::Pointer make_image(const Volume& like) {
-  auto image = Image::New();
-  typename Image::RegionType region;
-  typename Image::SizeType size;
-  for (int d = 0; d < 3; ++d)
-    size[static_cast<unsigned>(d)] = static_cast<itk::SizeValueType>(like.dims[d]);
-  region.SetSize(size);
-  image->SetRegions(region);
-  // Voxel units throughout: h-maxima depth and distances are in voxels.
-  image->Allocate();
-  return image;
-}
-
-// Reports an ITK filter's progress into ours and stops it when cancelled.
-class ProgressBridge : public itk::Command {
+// Which voxel centres lie inside a container shrunk by a margin: per slice, per row and
+// per column squared offsets from the axis, so the test is two additions per voxel.
+class ContainerTest {
  public:
-  using Self = ProgressBridge;
-  using Pointer = itk::SmartPointer<Self>;
-  itkNewMacro(Self) void bind(Progress* progress) { progress_ = progress; }
-  void Execute(itk::Object* caller, const itk::EventObject& event) override {
-    Execute(static_cast<const itk::Object*>(caller), event);
-  }
-  void Execute(const itk::Object* caller, const itk::EventObject&) override {
-    const auto* process = dynamic_cast<const itk::ProcessObject*>(caller);
-    if (process == nullptr || progress_ == nullptr)
+  ContainerTest(const Volume& scan, const Container& c, double margin) : defined_(c.defined()) {
+    if (!defined_)
       return;
-    progress_->update(process->GetProgress());
-    if (progress_->cancelled())
-      const_cast<itk::ProcessObject*>(process)->AbortGenerateDataOn();
+    const auto [nx, ny, nz] = scan.dims;
+    xx_.resize(static_cast<std::size_t>(nx));
+    yy_.resize(static_cast<std::size_t>(ny));
+    rr_.resize(static_cast<std::size_t>(nz));
+    for (std::int64_t i = 0; i < nx; ++i) {
+      const double x = scan.origin[0] + double(i) * scan.spacing[0] - c.axis_center[0];
+      xx_[static_cast<std::size_t>(i)] = x * x;
+    }
+    for (std::int64_t j = 0; j < ny; ++j) {
+      const double y = scan.origin[1] + double(j) * scan.spacing[1] - c.axis_center[1];
+      yy_[static_cast<std::size_t>(j)] = y * y;
+    }
+    for (std::int64_t k = 0; k < nz; ++k) {
+      const double z = scan.origin[2] + double(k) * scan.spacing[2] - c.axis_center[2];
+      const double R = c.bottom_radius + (c.top_radius - c.bottom_radius) * z / c.height - margin;
+      // A negative squared radius: no voxel of the slice is inside.
+      rr_[static_cast<std::size_t>(k)] = z < margin || z > c.height - margin || R <= 0 ? -1 : R * R;
+    }
+  }
+  [[nodiscard]] bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return !defined_ || xx_[static_cast<std::size_t>(i)] + yy_[static_cast<std::size_t>(j)] <
+                            rr_[static_cast<std::size_t>(k)];
   }
 
  private:
-  Progress* progress_ = nullptr;
+  bool defined_;
+  std::vector<double> xx_, yy_, rr_;
 };
 
-template <typename Filter>
-void run(Filter* filter, Progress progress, const char* step) {
-  progress.begin_step(step);
-  auto bridge = ProgressBridge::New();
-  bridge->bind(&progress);
-  filter->AddObserver(itk::ProgressEvent(), bridge);
-  try {
-    filter->Update();
-  } catch (const itk::ProcessAborted&) {
-    throw Cancelled();
-  }
-  progress.check_cancelled();
-}
-
-}  // namespace
-
-std::vector<std::uint8_t> container_mask(const Volume& scan, const Container& c, double margin) {
-  std::vector<std::uint8_t> inside(static_cast<std::size_t>(scan.voxel_count()), 0);
-  const auto [nx, ny, nz] = scan.dims;
-  for (std::int64_t k = 0; k < nz; ++k) {
-    const double z = scan.origin[2] + double(k) * scan.spacing[2] - c.axis_center[2];
-    if (z < margin || z > c.height - margin)
-      continue;
-    const double R = c.bottom_radius + (c.top_radius - c.bottom_radius) * z / c.height - margin;
-    for (std::int64_t j = 0; j < ny; ++j) {
-      const double y = scan.origin[1] + double(j) * scan.spacing[1] - c.axis_center[1];
-      for (std::int64_t i = 0; i < nx; ++i) {
-        const double x = scan.origin[0] + double(i) * scan.spacing[0] - c.axis_center[0];
-        inside[static_cast<std::size_t>((k * ny + j) * nx + i)] = x * x + y * y < R * R ? 1 : 0;
-      }
-    }
-  }
-  return inside;
-}
-
-GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* inside) {
+// The grey-value range of the scan; refuses NaN, infinities and a single value.
+std::pair<double, double> grey_range(const Volume& scan) {
   if (!scan.in_memory())
     throw FileError("'" + scan.source_path + "': the scan is not in memory");
   const auto n = static_cast<std::size_t>(scan.voxel_count());
@@ -114,16 +75,16 @@ GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* i
     throw FileError("'" + scan.source_path + "': the scan has a single grey value (" +
                     std::to_string(lo) + "); expected pores and grains");
   }
-  constexpr int bins = 512;
-  std::vector<double> histogram(bins, 0);
+  return {lo, hi};
+}
+
+// The two peaks of a histogram of `bins` bins over [lo, hi] (see find_grey_peaks).
+GreyPeaks peaks_of_histogram(std::vector<double> histogram, double lo, double hi,
+                             const std::string& source) {
+  const int bins = static_cast<int>(histogram.size());
   double counted = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (inside != nullptr && (*inside)[i] == 0)
-      continue;
-    const int b = std::min(bins - 1, static_cast<int>((scan.value(i) - lo) / (hi - lo) * bins));
-    histogram[static_cast<std::size_t>(b)] += 1;
-    counted += 1;
-  }
+  for (double h : histogram)
+    counted += h;
   // Ignore the darkest 2 % of voxels (air, outside a container), then smooth.
   double cumulative = 0;
   for (auto& h : histogram) {
@@ -132,7 +93,7 @@ GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* i
       break;
     h = 0;
   }
-  std::vector<double> smooth(bins, 0);
+  std::vector<double> smooth(static_cast<std::size_t>(bins), 0);
   for (int b = 0; b < bins; ++b)
     for (int k = -6; k <= 6; ++k)
       smooth[static_cast<std::size_t>(b)] +=
@@ -160,12 +121,202 @@ GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* i
                                         smooth[static_cast<std::size_t>(second)]);
   }
   if (!separated) {
-    throw FileError("'" + scan.source_path +
+    throw FileError("'" + source +
                     "': the grey-value histogram has one peak; expected a pore and a solid peak "
                     "(a scan with no grains, or all solid?)");
   }
   const auto grey = [&](int b) { return lo + (double(b) + 0.5) / bins * (hi - lo); };
   return {grey(std::min(first, second)), grey(std::max(first, second))};
+}
+
+constexpr int histogram_bins = 512;
+
+int histogram_bin(double value, double lo, double hi) {
+  return std::min(histogram_bins - 1, static_cast<int>((value - lo) / (hi - lo) * histogram_bins));
+}
+
+// The slices of one block: it owns [own_begin, own_end) and reads [read_begin, read_end).
+struct Block {
+  std::int64_t own_begin = 0, own_end = 0;
+  std::int64_t read_begin = 0, read_end = 0;
+};
+
+// How many slices of `dims` the watershed's working set of `memory_gb` holds: the mask, the
+// distance, the h-maxima reconstruction and markers, then the flood (detail::marker_watershed;
+// measured in docs/performance.md).
+double block_memory_slices(Index3 dims, double memory_gb) {
+  constexpr double bytes_per_voxel = 17;
+  return memory_gb * 1e9 / (bytes_per_voxel * double(dims[0] * dims[1]));
+}
+
+std::vector<Block> plan_blocks(const Volume& scan, const SegmentationParameters& s) {
+  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t overlap = s.block_overlap_voxels;
+  std::int64_t own = s.block_slices;
+  if (own == 0) {
+    const double slices = block_memory_slices(scan.dims, s.block_memory_gb);
+    if (slices >= double(nz)) {
+      own = nz;
+    } else {
+      own = static_cast<std::int64_t>(slices) - 2 * overlap;
+      if (own < std::max<std::int64_t>(1, overlap / 2)) {
+        throw ParameterError(
+            "segmentation.block_memory_gb = " + std::to_string(s.block_memory_gb) + " GB holds " +
+            std::to_string(static_cast<std::int64_t>(slices)) + " slices of " + std::to_string(nx) +
+            "x" + std::to_string(ny) + " voxels, too few for blocks with an overlap of " +
+            std::to_string(overlap) + " slices on each side; expected room for at least " +
+            std::to_string(2 * overlap + std::max<std::int64_t>(1, overlap / 2)) + " slices");
+      }
+    }
+  }
+  std::vector<Block> blocks;
+  for (std::int64_t k = 0; k < nz; k += own) {
+    Block b;
+    b.own_begin = k;
+    b.own_end = std::min(nz, k + own);
+    b.read_begin = std::max<std::int64_t>(0, k - overlap);
+    b.read_end = std::min(nz, b.own_end + overlap);
+    blocks.push_back(b);
+  }
+  return blocks;
+}
+
+struct Claim {
+  std::uint32_t grains = 0;     ///< grains the block owns, copied into the labels
+  std::int64_t grow_below = 0;  ///< slices more to read below before the grains can be kept
+  std::int64_t grow_above = 0;  ///< … and above
+  std::int64_t tallest_lowest = 0, tallest_highest = -1;  ///< slices of the tallest owned grain
+};
+
+// Copies into `labels` the grains a block owns: those whose mean voxel slice lies in the
+// slices it owns, numbered next_label, next_label + 1, … in the order of their markers.
+//
+// The labels of a grain depend on its neighbours: their voxels, and their markers, which a
+// neighbour cut by the edge of what the block read may lose. So the owned grains must stay
+// half the tallest owned grain's height (plus two slices) away from both edges, and a
+// neighbour on the far side then keeps its middle, where its marker is. When they do not,
+// nothing is copied and the claim says how many slices more to read on each side.
+// Counts voxels another block had already claimed in `conflicts`.
+Claim claim_owned_grains(const LabelImage::Pointer& block_labels, std::size_t markers,
+                         const Block& block, Index3 dims, std::uint32_t next_label,
+                         std::uint32_t* labels, std::size_t& conflicts) {
+  const auto slice = static_cast<std::size_t>(dims[0] * dims[1]);
+  const std::uint32_t* local = block_labels->GetBufferPointer();
+  const std::int64_t slices = block.read_end - block.read_begin;
+  constexpr std::int64_t unseen = std::numeric_limits<std::int64_t>::max();
+  std::vector<std::int64_t> lowest(markers + 1, unseen), highest(markers + 1, -1);
+  std::vector<std::int64_t> count(markers + 1, 0), sum_z(markers + 1, 0);
+  for (std::int64_t k = 0; k < slices; ++k) {
+    const std::uint32_t* row = local + static_cast<std::size_t>(k) * slice;
+    const std::int64_t z = block.read_begin + k;
+    for (std::size_t i = 0; i < slice; ++i) {
+      const std::uint32_t label = row[i];
+      if (label == 0)
+        continue;
+      lowest[label] = std::min(lowest[label], z);
+      highest[label] = z;
+      count[label] += 1;
+      sum_z[label] += z;
+    }
+  }
+  Claim claim;
+  std::vector<std::uint32_t> global(markers + 1, 0);
+  std::int64_t owned_lowest = unseen, owned_highest = -1, tallest = 0;
+  for (std::size_t label = 1; label <= markers; ++label) {
+    if (count[label] == 0)
+      continue;
+    const std::int64_t middle = sum_z[label] / count[label];
+    if (middle < block.own_begin || middle >= block.own_end)
+      continue;
+    owned_lowest = std::min(owned_lowest, lowest[label]);
+    owned_highest = std::max(owned_highest, highest[label]);
+    if (highest[label] - lowest[label] + 1 > tallest) {
+      tallest = highest[label] - lowest[label] + 1;
+      claim.tallest_lowest = lowest[label], claim.tallest_highest = highest[label];
+    }
+    global[label] = next_label + claim.grains++;
+  }
+  if (claim.grains == 0)
+    return claim;
+  const std::int64_t margin = tallest / 2 + 2;
+  if (block.read_begin > 0)
+    claim.grow_below = std::max<std::int64_t>(0, margin - (owned_lowest - block.read_begin));
+  if (block.read_end < dims[2])
+    claim.grow_above = std::max<std::int64_t>(0, margin - (block.read_end - 1 - owned_highest));
+  if (claim.grow_below > 0 || claim.grow_above > 0)
+    return claim;
+  const std::size_t offset = static_cast<std::size_t>(block.read_begin) * slice;
+  const std::size_t n = static_cast<std::size_t>(slices) * slice;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t label = global[local[i]];
+    if (label == 0)
+      continue;
+    std::uint32_t& out = labels[offset + i];
+    if (out == 0)
+      out = label;
+    else
+      ++conflicts;
+  }
+  return claim;
+}
+
+// Removes labels under `min_voxels` and renumbers the rest 1..n by decreasing size, ties by
+// their first voxel in memory order, so the numbering depends only on the label image.
+std::size_t relabel_by_size(std::uint32_t* labels, std::size_t n, std::size_t count,
+                            std::int64_t min_voxels, std::size_t& kept) {
+  std::vector<std::uint64_t> size(count + 1, 0);
+  std::vector<std::size_t> first(count + 1, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t label = labels[i];
+    if (label == 0)
+      continue;
+    if (size[label]++ == 0)
+      first[label] = i;
+  }
+  std::vector<std::uint32_t> order;
+  std::size_t specks = 0;
+  for (std::uint32_t label = 1; label <= count; ++label) {
+    if (size[label] >= static_cast<std::uint64_t>(min_voxels))
+      order.push_back(label);
+    else if (size[label] > 0)
+      ++specks;
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return size[a] != size[b] ? size[a] > size[b] : first[a] < first[b];
+  });
+  std::vector<std::uint32_t> renumber(count + 1, 0);
+  for (std::size_t r = 0; r < order.size(); ++r)
+    renumber[order[r]] = static_cast<std::uint32_t>(r + 1);
+  for (std::size_t i = 0; i < n; ++i)
+    labels[i] = renumber[labels[i]];
+  kept = order.size();
+  return specks;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> container_mask(const Volume& scan, const Container& c, double margin) {
+  std::vector<std::uint8_t> inside(static_cast<std::size_t>(scan.voxel_count()), 0);
+  const ContainerTest test(scan, c, margin);
+  const auto [nx, ny, nz] = scan.dims;
+  std::size_t index = 0;
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i)
+        inside[index++] = test.inside(i, j, k) ? 1 : 0;
+  return inside;
+}
+
+GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* inside) {
+  const auto [lo, hi] = grey_range(scan);
+  const auto n = static_cast<std::size_t>(scan.voxel_count());
+  std::vector<double> histogram(histogram_bins, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (inside != nullptr && (*inside)[i] == 0)
+      continue;
+    histogram[static_cast<std::size_t>(histogram_bin(scan.value(i), lo, hi))] += 1;
+  }
+  return peaks_of_histogram(std::move(histogram), lo, hi, scan.source_path);
 }
 
 SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const Container& container,
@@ -178,99 +329,115 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   }
   SegmentationResult result;
   progress.begin_step("normalising grey values");
-  std::vector<std::uint8_t> inside;
-  if (container.defined())
-    inside = container_mask(scan, container, scan.spacing[0]);
-  result.peaks = find_grey_peaks(scan, container.defined() ? &inside : nullptr);
+  // The histogram streams over the scan with the container test, so no mask of the whole
+  // scan is held.
+  const ContainerTest inside(scan, container, scan.spacing[0]);
+  const auto [lo, hi] = grey_range(scan);
+  const auto [nx, ny, nz] = scan.dims;
+  {
+    std::vector<double> histogram(histogram_bins, 0);
+    std::size_t index = 0;
+    for (std::int64_t k = 0; k < nz; ++k)
+      for (std::int64_t j = 0; j < ny; ++j)
+        for (std::int64_t i = 0; i < nx; ++i, ++index)
+          if (inside.inside(i, j, k))
+            histogram[static_cast<std::size_t>(histogram_bin(scan.value(index), lo, hi))] += 1;
+    result.peaks = peaks_of_histogram(std::move(histogram), lo, hi, scan.source_path);
+  }
   const double scale = (p.normalisation.solid_grey - p.normalisation.pore_grey) /
                        (result.peaks.solid - result.peaks.pore);
   const double threshold = 0.5 * (p.normalisation.pore_grey + p.normalisation.solid_grey);
-  const auto n = static_cast<std::size_t>(scan.voxel_count());
-
-  auto solid = make_image<MaskImage>(scan);
-  std::uint8_t* mask = solid->GetBufferPointer();
-  std::size_t solid_voxels = 0, bright_voxels = 0;
   const double half_pore = p.normalisation.pore_grey / 2;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double normalised =
-        p.normalisation.pore_grey + (scan.value(i) - result.peaks.pore) * scale;
-    mask[i] = normalised > threshold && (inside.empty() || inside[i] != 0) ? 1 : 0;
-    solid_voxels += mask[i];
-    bright_voxels += normalised > half_pore ? 1 : 0;
-  }
-  result.solid_fraction = bright_voxels > 0 ? double(solid_voxels) / double(bright_voxels) : 0;
-  if (solid_voxels == 0)
-    throw FileError("'" + scan.source_path +
-                    "': no solid voxels after normalisation; no grains to segment");
+  const auto normalised = [&](std::size_t i) {
+    return p.normalisation.pore_grey + (scan.value(i) - result.peaks.pore) * scale;
+  };
   progress.check_cancelled();
 
-  using Distance = itk::SignedMaurerDistanceMapImageFilter<MaskImage, FloatImage>;
-  auto distance = Distance::New();
-  distance->SetInput(solid);
-  distance->SetBackgroundValue(0);
-  distance->SetInsideIsPositive(true);
-  distance->SetUseImageSpacing(false);
-  distance->SetSquaredDistance(false);
-  run(distance.GetPointer(), progress.sub_range(0.05, 0.3), "distance map");
-  // Outside the solid the distance is negative; clamp so that the watershed floods pores last.
-  FloatImage::Pointer depth = distance->GetOutput();
-  for (std::size_t i = 0; i < n; ++i) {
-    float& v = depth->GetBufferPointer()[i];
-    v = mask[i] != 0 ? v : 0.0f;
-  }
-
-  using HMaxima = itk::HMaximaImageFilter<FloatImage, FloatImage>;
-  auto hmax = HMaxima::New();
-  hmax->SetInput(depth);
-  hmax->SetHeight(static_cast<float>(p.segmentation.h_maxima_voxels));
-  run(hmax.GetPointer(), progress.sub_range(0.3, 0.5), "h-maxima markers");
-  using Regional = itk::RegionalMaximaImageFilter<FloatImage, MaskImage>;
-  auto regional = Regional::New();
-  regional->SetInput(hmax->GetOutput());
-  regional->SetFullyConnected(true);
-  regional->SetForegroundValue(1);
-  regional->SetBackgroundValue(0);
-  run(regional.GetPointer(), progress.sub_range(0.5, 0.6), "h-maxima markers");
-  // Plateaus of the pore (distance 0) are regional maxima too when no grain is near.
-  MaskImage::Pointer peaks = regional->GetOutput();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (mask[i] == 0)
-      peaks->GetBufferPointer()[i] = 0;
-  }
-  using Components = itk::ConnectedComponentImageFilter<MaskImage, LabelImage>;
-  auto components = Components::New();
-  components->SetInput(peaks);
-  components->SetFullyConnected(true);
-  run(components.GetPointer(), progress.sub_range(0.6, 0.65), "h-maxima markers");
-  result.markers = components->GetObjectCount();
-
-  // Flood the inverted distance from the markers.
-  for (std::size_t i = 0; i < n; ++i)
-    depth->GetBufferPointer()[i] = -depth->GetBufferPointer()[i];
-  using Watershed = itk::MorphologicalWatershedFromMarkersImageFilter<FloatImage, LabelImage>;
-  auto watershed = Watershed::New();
-  watershed->SetInput(depth);
-  watershed->SetMarkerImage(components->GetOutput());
-  watershed->SetMarkWatershedLine(false);
-  watershed->SetFullyConnected(true);
-  run(watershed.GetPointer(), progress.sub_range(0.65, 0.85), "watershed");
-  LabelImage::Pointer flooded = watershed->GetOutput();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (mask[i] == 0)
-      flooded->GetBufferPointer()[i] = 0;
-  }
-
-  using Relabel = itk::RelabelComponentImageFilter<LabelImage, LabelImage>;
-  auto relabel = Relabel::New();
-  relabel->SetInput(flooded);
-  relabel->SetMinimumObjectSize(static_cast<itk::SizeValueType>(p.segmentation.min_grain_voxels));
-  run(relabel.GetPointer(), progress.sub_range(0.85, 0.9), "removing specks");
-  result.specks_removed = relabel->GetOriginalNumberOfObjects() - relabel->GetNumberOfObjects();
-
+  const std::vector<Block> blocks = plan_blocks(scan, p.segmentation);
+  result.blocks = blocks.size();
   result.labels = Volume::allocate(scan.dims, scan.spacing, VoxelType::uint32);
   result.labels.origin = scan.origin;
-  std::memcpy(result.labels.voxels.data(), relabel->GetOutput()->GetBufferPointer(),
-              n * sizeof(std::uint32_t));
+  std::uint32_t* labels = result.labels.as<std::uint32_t>().data();
+  const auto slice = static_cast<std::size_t>(nx * ny);
+  std::size_t solid_voxels = 0, bright_voxels = 0, claimed = 0;
+  const double watershed_share = 0.88;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    Block block = blocks[b];
+    Progress block_progress =
+        progress.sub_range(watershed_share * double(b) / double(blocks.size()),
+                           watershed_share * double(b + 1) / double(blocks.size()));
+    for (;;) {
+      if (blocks.size() > 1) {
+        block_progress.begin_step("block " + std::to_string(b + 1) + " of " +
+                                  std::to_string(blocks.size()));
+      }
+      MaskImage::Pointer solid =
+          detail::make_mask_image({nx, ny, block.read_end - block.read_begin});
+      std::uint8_t* mask = solid->GetBufferPointer();
+      std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
+      std::size_t block_solid = 0, block_bright = 0;
+      for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
+        const bool owned = k >= block.own_begin && k < block.own_end;
+        for (std::int64_t j = 0; j < ny; ++j) {
+          for (std::int64_t i = 0; i < nx; ++i, ++index, ++local) {
+            const double grey = normalised(index);
+            mask[local] = grey > threshold && inside.inside(i, j, k) ? 1 : 0;
+            if (owned) {
+              block_solid += mask[local];
+              block_bright += grey > half_pore ? 1 : 0;
+            }
+          }
+        }
+      }
+      if (b + 1 == blocks.size() && solid_voxels + block_solid == 0) {
+        throw FileError("'" + scan.source_path +
+                        "': no solid voxels after normalisation; no grains to segment");
+      }
+      block_progress.check_cancelled();
+      detail::MarkerWatershed flood =
+          detail::marker_watershed(solid, p.segmentation.h_maxima_voxels, block_progress);
+      solid = nullptr;
+      if (claimed + flood.markers >= std::numeric_limits<std::uint32_t>::max())
+        throw FileError("'" + scan.source_path + "': more than 2^32 grains");
+      const Claim claim = claim_owned_grains(flood.labels, flood.markers, block, scan.dims,
+                                             static_cast<std::uint32_t>(claimed + 1), labels,
+                                             result.block_conflict_voxels);
+      if (claim.grow_below == 0 && claim.grow_above == 0) {
+        claimed += claim.grains;
+        solid_voxels += block_solid, bright_voxels += block_bright;
+        break;
+      }
+      // A grain taller than the overlap allows (or a long label, such as grains cut by the
+      // scan's sides): read further and run the block again, so that the labels stay those
+      // of the whole volume.
+      ++result.block_reruns;
+      block.read_begin = std::max<std::int64_t>(0, block.read_begin - claim.grow_below);
+      block.read_end = std::min(nz, block.read_end + claim.grow_above);
+      // With the memory to bound (block_slices = 0), a label so tall that its block would need
+      // more than twice that memory is not a grain: refuse it rather than exhaust the machine.
+      if (p.segmentation.block_slices == 0 &&
+          double(block.read_end - block.read_begin) >
+              2 * block_memory_slices(scan.dims, p.segmentation.block_memory_gb)) {
+        throw ParameterError(
+            "'" + scan.source_path + "': a label spanning slices " +
+            std::to_string(claim.tallest_lowest) + "-" + std::to_string(claim.tallest_highest) +
+            " needs blocks of " + std::to_string(block.read_end - block.read_begin) +
+            " slices, more than twice what segmentation.block_memory_gb = " +
+            std::to_string(p.segmentation.block_memory_gb) +
+            " GB holds; expected grains shorter than segmentation.block_overlap_voxels (is the "
+            "container wall in the scan? give --container or --detect-container), or raise "
+            "segmentation.block_memory_gb");
+      }
+    }
+  }
+  result.markers = claimed;
+  result.solid_fraction = bright_voxels > 0 ? double(solid_voxels) / double(bright_voxels) : 0;
+
+  progress.sub_range(watershed_share, 0.9).begin_step("removing specks");
+  std::size_t kept = 0;
+  result.specks_removed = relabel_by_size(labels, static_cast<std::size_t>(scan.voxel_count()),
+                                          claimed, p.segmentation.min_grain_voxels, kept);
+  progress.check_cancelled();
   result.grains = measure_labels(result.labels, p.dem.density, progress.sub_range(0.9, 1.0));
   return result;
 }

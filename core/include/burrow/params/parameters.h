@@ -27,9 +27,15 @@ struct SegmentationParameters {
   double repair_merge_face_fraction = 1.0;
   double repair_split_excess = 0.15;
   double repair_split_h_voxels = 0.5;
-  // Non-local means (not built yet: these two are read and stored but have no effect).
-  std::int64_t denoise_patch_radius_voxels = 1;
-  std::int64_t denoise_search_radius_voxels = 3;
+  /// Block-wise watershed (segment_scan): slabs of z slices, each grown by an overlap.
+  std::int64_t block_slices = 0;           ///< slices a block owns; 0: as block_memory_gb allows
+  std::int64_t block_overlap_voxels = 72;  ///< slices added below and above every block
+  double block_memory_gb = 6;              ///< working memory of one block's watershed
+  /// Non-local means before the segmentation (segment::non_local_means); off by default,
+  /// see docs/performance.md for what it costs and buys.
+  std::int64_t denoise_patch_radius_voxels = 0;
+  std::int64_t denoise_search_radius_voxels = 2;
+  double denoise_strength = 1.0;  ///< h of the patch weights, in units of the noise's σ
   friend bool operator==(const SegmentationParameters&, const SegmentationParameters&) = default;
 };
 
@@ -166,12 +172,32 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"segmentation.repair_split_h_voxels", "voxel",
                       "h of the markers that re-split a suspected merge", 0, 100},
         s.repair_split_h_voxels);
+  visit(ParameterSpec{"segmentation.block_slices", "slice",
+                      "z slices each block of the watershed owns (0 = as many as "
+                      "segmentation.block_memory_gb allows; the whole scan when it fits)",
+                      0, inf},
+        s.block_slices);
+  visit(ParameterSpec{"segmentation.block_overlap_voxels", "voxel",
+                      "slices each block reads below and above the slices it owns; at least "
+                      "the largest grain's height plus a few voxels",
+                      0, inf},
+        s.block_overlap_voxels);
+  visit(ParameterSpec{"segmentation.block_memory_gb", "GB",
+                      "working memory one block of the watershed may use (about 17 bytes a "
+                      "voxel), beside the scan and the label volume",
+                      0.01, 1e6},
+        s.block_memory_gb);
   visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel",
                       "non-local means patch radius (0 = no denoising)", 0, 10},
         s.denoise_patch_radius_voxels);
   visit(ParameterSpec{"segmentation.denoise_search_radius_voxels", "voxel",
                       "non-local means search radius", 1, 50},
         s.denoise_search_radius_voxels);
+  visit(ParameterSpec{"segmentation.denoise_strength", "1",
+                      "non-local means filtering strength h, in units of the noise's standard "
+                      "deviation (estimated from the scan)",
+                      0.05, 20},
+        s.denoise_strength);
   auto& a = p.avatar;
   visit(ParameterSpec{"avatar.min_cells_per_radius", "1",
                       "level-set grid cells per grain radius, at least", 2, 100},

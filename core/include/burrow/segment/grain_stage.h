@@ -27,11 +27,14 @@ struct GrainStageResult {
   AvatarSet avatars;
   std::size_t avatars_failed = 0;  ///< grains flagged non-physical for want of an avatar
   avatar::ContractionResult contraction;
-  PorosityField porosity;    ///< grey-level porosity of the sand (segment::measure_porosity)
-  LabelRepairReport repair;  ///< cut and merged grains found (and mended unless told not to)
+  PorosityField porosity;          ///< grey-level porosity of the sand (segment::measure_porosity)
+  LabelRepairReport repair;        ///< cut and merged grains found (and mended unless told not to)
+  double denoise_noise_sigma = 0;  ///< σ of the noise non-local means removed; 0: not denoised
+  double denoise_h = 0;            ///< the filter's h (grey values)
 };
 
-/// segment_scan, then: the repair of cut and merged grains (repair_labels), the porosity field
+/// Non-local means (when `segmentation.denoise_patch_radius_voxels` > 0), segment_scan, then:
+/// the repair of cut and merged grains (repair_labels), the porosity field
 /// (windows of `segmentation.porosity_window_mm`), flags (grains touching the container's wall or
 /// bottom, when a container is given; grains cut by the top or bottom of the scan are also flagged
 /// non-physical, kept out of simulation), contacts and coordination numbers from the

@@ -42,6 +42,13 @@ struct SegmentationResult {
   std::size_t markers = 0;  ///< h-maxima markers found
   std::size_t specks_removed = 0;
   double solid_fraction = 0;  ///< solid voxels / voxels brighter than the pore peak's half
+  std::size_t blocks = 1;     ///< slabs of z slices the watershed ran in
+  /// Voxels two blocks both gave to a grain (the first block's grain keeps them); zero when
+  /// the overlap is wide enough for the blocks to agree.
+  std::size_t block_conflict_voxels = 0;
+  /// Blocks run again with a wider overlap because the grains they own came too close to the
+  /// edge of what they had read.
+  std::size_t block_reruns = 0;
 };
 
 /// Normalises grey values (pore peak → `normalisation.pore_grey`, solid peak →
@@ -51,6 +58,17 @@ struct SegmentationResult {
 /// with a marker-controlled watershed (fully connected, no watershed lines) restricted to
 /// the solid; labels with fewer than `segmentation.min_grain_voxels` voxels are removed.
 /// Throws FileError for an empty, all-solid or NaN-filled scan or a non-positive voxel size.
+///
+/// Block-wise: the watershed runs on slabs of `segmentation.block_slices` z slices (0: as
+/// many as `segmentation.block_memory_gb` holds, the whole scan when it fits), each read with
+/// `segmentation.block_overlap_voxels` more slices below and above. A slab keeps the grains
+/// whose mean voxel slice lies in the slices it owns; with an overlap a little larger than
+/// the tallest grain these are the grains the whole-volume watershed finds, so the labels do
+/// not depend on the block size. A slab whose kept grains come closer than half the tallest
+/// one's height (plus two slices) to the edge of what it read reads further and runs again.
+/// Grains are numbered by decreasing size (ties: first voxel in memory order). Throws
+/// ParameterError when the memory allows no slab, or (with `block_slices` = 0) when a label
+/// is so tall that its slab would need more than twice `block_memory_gb`.
 /// With a defined `container` (the frustum's geometry in the scan's world frame), the
 /// wall and the outside are masked out of the histogram and the segmentation; without it
 /// the whole volume counts, which suits scans cropped to the sand.
