@@ -25,7 +25,6 @@
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
-#include "burrow/segment/container_detection.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/synth/experiment.h"
 #include "burrow/synth/starter_sample.h"
@@ -229,12 +228,11 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         Volume scan = io::read_volume(scan_path, {}, progress.sub_range(0.08, 0.1));
         // The container found in the scan, as a user's scan would need; the truth only
         // tells how far off it is.
-        const Container container =
-            segment::detect_container(scan, scan_path.string(), progress.sub_range(0.1, 0.11))
-                .container;
         const Container truth_container = synth::read_truth(exp_dir / "truth.h5").container;
         segment::GrainStageResult stage = segment::run_grain_stage(
-            scan, parameters, container, {.build_avatars = true}, progress.sub_range(0.11, 0.35));
+            scan, parameters, {}, {.build_avatars = true, .detect_container = true},
+            progress.sub_range(0.1, 0.35));
+        const Container container = stage.container;
         Project project = segment::make_segmented_project(std::move(stage), scan, scan_path,
                                                           parameters, container);
         scan = Volume{};

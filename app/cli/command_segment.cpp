@@ -69,11 +69,24 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
           throw ParameterError(
               "segment: --container and --detect-container both given; expected one");
         Container container;
+        if (!o->container_mm.empty()) {
+          const auto& c = o->container_mm;
+          container = {
+              {c[0] * 1e-3, c[1] * 1e-3, c[2] * 1e-3}, c[3] * 1e-3, c[4] * 1e-3, c[5] * 1e-3};
+          if (!(container.bottom_radius > 0 && container.top_radius > 0 && container.height > 0)) {
+            throw ParameterError("segment: --container radii and height must be positive (mm)");
+          }
+        }
+        segment::GrainStageResult stage =
+            segment::run_grain_stage(scan, parameters, container,
+                                     {.build_avatars = !o->no_avatars,
+                                      .repair_labels = !o->no_repair,
+                                      .detect_container = o->detect_container},
+                                     progress.sub_range(0.1, 0.95));
+        container = stage.container;
         nlohmann::json detected;
         if (o->detect_container) {
-          const segment::ContainerDetection d =
-              segment::detect_container(scan, o->scan, progress.sub_range(0.1, 0.12));
-          container = d.container;
+          const segment::ContainerDetection& d = stage.detection;
           const Container& c = container;
           detected = {{"axis_center_mm",
                        {c.axis_center[0] * 1e3, c.axis_center[1] * 1e3, c.axis_center[2] * 1e3}},
@@ -88,18 +101,6 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                       << " mm, radius " << c.bottom_radius * 1e3 << " → " << c.top_radius * 1e3
                       << " mm over " << c.height * 1e3 << " mm\n";
         }
-        if (!o->container_mm.empty()) {
-          const auto& c = o->container_mm;
-          container = {
-              {c[0] * 1e-3, c[1] * 1e-3, c[2] * 1e-3}, c[3] * 1e-3, c[4] * 1e-3, c[5] * 1e-3};
-          if (!(container.bottom_radius > 0 && container.top_radius > 0 && container.height > 0)) {
-            throw ParameterError("segment: --container radii and height must be positive (mm)");
-          }
-        }
-        segment::GrainStageResult stage = segment::run_grain_stage(
-            scan, parameters, container,
-            {.build_avatars = !o->no_avatars, .repair_labels = !o->no_repair},
-            progress.sub_range(0.1, 0.95));
         const segment::SegmentationResult& result = stage.segmentation;
         if (!o->labels_out.empty())
           io::write_volume(result.labels, o->labels_out, {}, progress.sub_range(0.95, 0.98));

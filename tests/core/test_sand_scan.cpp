@@ -8,6 +8,7 @@
 
 #include "burrow/error.h"
 #include "burrow/segment/container_detection.h"
+#include "burrow/segment/denoise.h"
 #include "burrow/segment/porosity.h"
 #include "burrow/synth/sphere_packing.h"
 
@@ -78,6 +79,21 @@ Container cup() {
   c.top_radius = 6.2e-3;
   c.height = 10e-3;
   return c;
+}
+
+// Noise of a third of the grain-pore contrast fills the histogram's valley, so the grains
+// cannot be told from the pore; after non-local means they can, and the cup is found again.
+TEST(ContainerDetection, ANoisyScanIsFoundOnceDenoised) {
+  const Container truth = cup();
+  const Volume scan = scan_of(truth, 7e-3, 45, 3);
+  EXPECT_THROW((void)detect_container(scan, "noisy.tif"), FileError);
+  const NonLocalMeansResult filtered = non_local_means(scan);
+  EXPECT_NEAR(filtered.noise_sigma, 45, 0.15 * 45);
+  const Container c = detect_container(filtered.denoised, "noisy.tif").container;
+  EXPECT_NEAR(c.axis_center[0], truth.axis_center[0], 1.5 * voxel);
+  EXPECT_NEAR(c.axis_center[1], truth.axis_center[1], 1.5 * voxel);
+  EXPECT_NEAR(c.axis_center[2], truth.axis_center[2], 1.5 * voxel);
+  EXPECT_NEAR(c.bottom_radius, truth.bottom_radius, 1.5 * voxel);
 }
 
 TEST(ContainerDetection, FindsAFrustumOfSandToAboutAVoxel) {

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "burrow/avatar/build_avatars.h"
+#include "burrow/error.h"
 #include "burrow/segment/denoise.h"
 #include "burrow/segment/label_contacts.h"
 #include "burrow/segment/label_statistics.h"
@@ -48,22 +49,36 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   const double avatar_share = options.build_avatars ? 0.3 : 0.0;
   const double segmented = 0.95 - avatar_share;
   const auto& sp = parameters.segmentation;
+  if (options.detect_container && container.defined()) {
+    throw ParameterError("'" + scan.source_path +
+                         "': a container given and one to find in the scan; expected one");
+  }
+  // The segmentation and the container's detection see the denoised scan; the porosity
+  // below keeps the raw grey values, whose window means the filter would only blur.
+  NonLocalMeansResult filtered;
+  const Volume* grey = &scan;
+  double begin = 0;
   if (sp.denoise_patch_radius_voxels > 0) {
-    // The segmentation sees the denoised scan; the porosity below keeps the raw grey values,
-    // whose window means the filter would only blur.
     NonLocalMeansOptions denoise;
     denoise.patch_radius = sp.denoise_patch_radius_voxels;
     denoise.search_radius = sp.denoise_search_radius_voxels;
     denoise.strength = sp.denoise_strength;
-    NonLocalMeansResult filtered = non_local_means(scan, denoise, progress.sub_range(0.0, 0.3));
+    filtered = non_local_means(scan, denoise, progress.sub_range(0.0, 0.3));
     out.denoise_noise_sigma = filtered.noise_sigma;
     out.denoise_h = filtered.h;
-    out.segmentation =
-        segment_scan(filtered.denoised, parameters, container, progress.sub_range(0.3, segmented));
-  } else {
-    out.segmentation =
-        segment_scan(scan, parameters, container, progress.sub_range(0.0, segmented));
+    grey = &filtered.denoised;
+    begin = 0.3;
   }
+  out.container = container;
+  if (options.detect_container) {
+    out.detection =
+        detect_container(*grey, scan.source_path, progress.sub_range(begin, begin + 0.02));
+    out.container = out.detection.container;
+    begin += 0.02;
+  }
+  out.segmentation =
+      segment_scan(*grey, parameters, out.container, progress.sub_range(begin, segmented));
+  filtered = {};
   {
     LabelRepairOptions repair;
     repair.merge_face_fraction = parameters.segmentation.repair_merge_face_fraction;
@@ -79,12 +94,12 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   GrainTable& grains = out.segmentation.grains;
   const Volume& labels = out.segmentation.labels;
   // The mask leaves one voxel of wall; a grain within 1.5 voxels of it touches the wall.
-  flag_container_contact(grains, labels, container, 2.5 * labels.spacing[0]);
+  flag_container_contact(grains, labels, out.container, 2.5 * labels.spacing[0]);
   for (std::size_t r = 0; r < grains.size(); ++r) {
     if (grains.flags[r] & (grain_cut_by_top | grain_cut_by_bottom))
       grains.flags[r] |= grain_non_physical;
   }
-  out.porosity = measure_porosity(scan, out.segmentation.peaks, container,
+  out.porosity = measure_porosity(scan, out.segmentation.peaks, out.container,
                                   parameters.segmentation.porosity_window_mm * 1e-3,
                                   progress.sub_range(segmented + 0.005, segmented + 0.01));
   out.contacts =

@@ -30,7 +30,8 @@ struct MarkerWatershed {
 /// flood of the inverted distance from them, restricted to the solid (fully connected, no
 /// watershed lines). Labels are numbered by their markers in memory order. With fewer than
 /// `min_markers` markers it stops before the flood. Intermediate images are released as soon
-/// as the next step has what it needs, which keeps the working set near 17 bytes a voxel.
+/// as the next step has what it needs; the working set, ITK's filters' own buffers
+/// included, is about 29 bytes a voxel (docs/performance.md).
 /// Cancelling through `progress` throws Cancelled.
 [[nodiscard]] MarkerWatershed marker_watershed(const MaskImage::Pointer& solid, double h_voxels,
                                                Progress progress = {}, std::size_t min_markers = 0);

@@ -145,7 +145,7 @@ struct Block {
 // distance, the h-maxima reconstruction and markers, then the flood (detail::marker_watershed;
 // measured in docs/performance.md).
 double block_memory_slices(Index3 dims, double memory_gb) {
-  constexpr double bytes_per_voxel = 17;
+  constexpr double bytes_per_voxel = 29;
   return memory_gb * 1e9 / (bytes_per_voxel * double(dims[0] * dims[1]));
 }
 

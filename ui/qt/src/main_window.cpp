@@ -47,7 +47,6 @@
 #include "burrow/scene/grain_meshes.h"
 #include "burrow/scene/movie_writer.h"
 #include "burrow/scene/movies.h"
-#include "burrow/segment/container_detection.h"
 #include "burrow/segment/grain_stage.h"
 #include "burrow/track/track_stage.h"
 #include "burrow/tunnel/knot_edit.h"
@@ -605,12 +604,10 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm,
         if (voxel_size_mm > 0)
           read.voxel_size_mm = voxel_size_mm;
         const Volume scan = io::read_volume(file, read, progress.sub_range(0, 0.1));
-        const Container container =
-            detect_container
-                ? segment::detect_container(scan, file, progress.sub_range(0.1, 0.12)).container
-                : Container{};
-        segment::GrainStageResult stage = segment::run_grain_stage(scan, parameters, container, {},
-                                                                   progress.sub_range(0.12, 1.0));
+        segment::GrainStageResult stage =
+            segment::run_grain_stage(scan, parameters, {}, {.detect_container = detect_container},
+                                     progress.sub_range(0.1, 1.0));
+        const Container container = stage.container;
         *result =
             segment::make_segmented_project(std::move(stage), scan, file, parameters, container);
         *meshes = std::make_shared<const scene::GrainMeshes>(

@@ -30,7 +30,7 @@ struct SegmentationParameters {
   /// Block-wise watershed (segment_scan): slabs of z slices, each grown by an overlap.
   std::int64_t block_slices = 0;           ///< slices a block owns; 0: as block_memory_gb allows
   std::int64_t block_overlap_voxels = 72;  ///< slices added below and above every block
-  double block_memory_gb = 6;              ///< working memory of one block's watershed
+  double block_memory_gb = 10;             ///< working memory of one block's watershed
   /// Non-local means before the segmentation (segment::non_local_means); off by default,
   /// see docs/performance.md for what it costs and buys.
   std::int64_t denoise_patch_radius_voxels = 0;
@@ -183,7 +183,7 @@ void visit_parameters(P& p, Visitor&& visit) {
                       0, inf},
         s.block_overlap_voxels);
   visit(ParameterSpec{"segmentation.block_memory_gb", "GB",
-                      "working memory one block of the watershed may use (about 17 bytes a "
+                      "working memory one block of the watershed may use (about 29 bytes a "
                       "voxel), beside the scan and the label volume",
                       0.01, 1e6},
         s.block_memory_gb);

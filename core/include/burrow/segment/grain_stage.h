@@ -9,6 +9,7 @@
 #include "burrow/model/avatar.h"
 #include "burrow/model/contact_list.h"
 #include "burrow/model/project.h"
+#include "burrow/segment/container_detection.h"
 #include "burrow/segment/label_repair.h"
 #include "burrow/segment/segmentation.h"
 
@@ -19,6 +20,9 @@ struct GrainStageOptions {
   /// Join grains cut in two and re-split labels holding two grains (repair_labels);
   /// false: only diagnose them (the report lists them, the labels stay).
   bool repair_labels = true;
+  /// Find the container in the scan (segment::detect_container, after the denoising)
+  /// instead of taking one; the container argument must then be undefined.
+  bool detect_container = false;
 };
 
 struct GrainStageResult {
@@ -29,11 +33,15 @@ struct GrainStageResult {
   avatar::ContractionResult contraction;
   PorosityField porosity;          ///< grey-level porosity of the sand (segment::measure_porosity)
   LabelRepairReport repair;        ///< cut and merged grains found (and mended unless told not to)
+  Container container;             ///< the container the stage used: given, or found in the scan
+  ContainerDetection detection;    ///< with detect_container: the fit (slices 0 otherwise)
   double denoise_noise_sigma = 0;  ///< σ of the noise non-local means removed; 0: not denoised
   double denoise_h = 0;            ///< the filter's h (grey values)
 };
 
-/// Non-local means (when `segmentation.denoise_patch_radius_voxels` > 0), segment_scan, then:
+/// Non-local means (when `segmentation.denoise_patch_radius_voxels` > 0), the container's
+/// detection (with `options.detect_container`; a noisy scan's histogram may show no valley
+/// before it is denoised), segment_scan, then:
 /// the repair of cut and merged grains (repair_labels), the porosity field
 /// (windows of `segmentation.porosity_window_mm`), flags (grains touching the container's wall or
 /// bottom, when a container is given; grains cut by the top or bottom of the scan are also flagged
