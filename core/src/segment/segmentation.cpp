@@ -307,15 +307,17 @@ std::vector<std::uint8_t> container_mask(const Volume& scan, const Container& c,
   return inside;
 }
 
-GreyPeaks find_grey_peaks(const Volume& scan, const std::vector<std::uint8_t>* inside) {
+GreyPeaks find_grey_peaks(const Volume& scan, const Container& container) {
   const auto [lo, hi] = grey_range(scan);
-  const auto n = static_cast<std::size_t>(scan.voxel_count());
+  const ContainerTest inside(scan, container, scan.spacing[0]);
+  const auto [nx, ny, nz] = scan.dims;
   std::vector<double> histogram(histogram_bins, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (inside != nullptr && (*inside)[i] == 0)
-      continue;
-    histogram[static_cast<std::size_t>(histogram_bin(scan.value(i), lo, hi))] += 1;
-  }
+  std::size_t index = 0;
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++index)
+        if (inside.inside(i, j, k))
+          histogram[static_cast<std::size_t>(histogram_bin(scan.value(index), lo, hi))] += 1;
   return peaks_of_histogram(std::move(histogram), lo, hi, scan.source_path);
 }
 
@@ -329,21 +331,9 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   }
   SegmentationResult result;
   progress.begin_step("normalising grey values");
-  // The histogram streams over the scan with the container test, so no mask of the whole
-  // scan is held.
+  result.peaks = find_grey_peaks(scan, container);
   const ContainerTest inside(scan, container, scan.spacing[0]);
-  const auto [lo, hi] = grey_range(scan);
   const auto [nx, ny, nz] = scan.dims;
-  {
-    std::vector<double> histogram(histogram_bins, 0);
-    std::size_t index = 0;
-    for (std::int64_t k = 0; k < nz; ++k)
-      for (std::int64_t j = 0; j < ny; ++j)
-        for (std::int64_t i = 0; i < nx; ++i, ++index)
-          if (inside.inside(i, j, k))
-            histogram[static_cast<std::size_t>(histogram_bin(scan.value(index), lo, hi))] += 1;
-    result.peaks = peaks_of_histogram(std::move(histogram), lo, hi, scan.source_path);
-  }
   const double scale = (p.normalisation.solid_grey - p.normalisation.pore_grey) /
                        (result.peaks.solid - result.peaks.pore);
   const double threshold = 0.5 * (p.normalisation.pore_grey + p.normalisation.solid_grey);

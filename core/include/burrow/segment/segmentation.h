@@ -26,9 +26,9 @@ struct GreyPeaks {
 /// taken, and the other is the highest peak at least a fifth of the grey range away with a
 /// valley between them below 70 % of the lower peak.
 /// Throws FileError when the scan is not in memory or has fewer than two distinct values.
-/// With `inside` (one byte per voxel), only voxels where it is non-zero count.
-[[nodiscard]] GreyPeaks find_grey_peaks(const Volume& scan,
-                                        const std::vector<std::uint8_t>* inside = nullptr);
+/// With a defined `container`, only voxels inside it shrunk by one voxel count (the mask
+/// segment_scan uses), tested voxel by voxel so that no mask of the scan is held.
+[[nodiscard]] GreyPeaks find_grey_peaks(const Volume& scan, const Container& container = {});
 
 /// One byte per voxel: 1 where the voxel centre lies inside `container` shrunk by
 /// `margin` (m), 0 elsewhere (the wall and the outside).
