@@ -1,6 +1,7 @@
 #include "burrow/segment/denoise.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -134,6 +135,8 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
   std::vector<float> num(static_cast<std::size_t>(nx * ny * slab));
   std::vector<float> den(num.size()), best(num.size());
   const NegativeExp negative_exp;
+  // One row of squared differences per thread, reused for every offset and slab.
+  tbb::enumerable_thread_specific<std::vector<float>> row_scratch;
   const auto patch_voxels = static_cast<float>((2 * r + 1) * (2 * r + 1) * (2 * r + 1));
   const auto noise_floor = static_cast<float>(2 * result.noise_sigma * result.noise_sigma);
   const auto inverse_h2 = static_cast<float>(1 / (result.h * result.h));
@@ -165,7 +168,8 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
           const std::int64_t shift = (dz * py + dy) * px + dx;
           // Squared differences along each row of the region the patches cover, summed in x.
           tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rz), [&](const auto& range) {
-            std::vector<float> squared(static_cast<std::size_t>(rx));
+            std::vector<float>& squared = row_scratch.local();
+            squared.resize(static_cast<std::size_t>(rx));
             for (std::int64_t c = range.begin(); c < range.end(); ++c)
               for (std::int64_t b = 0; b < ry; ++b) {
                 const float* centre = u.data() + ((c + s) * py + (b + s)) * px + s;
