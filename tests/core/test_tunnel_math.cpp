@@ -360,6 +360,40 @@ TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
       0.07);
 }
 
+TEST(TunnelDetection, ASecondTunnelFromANearbyMouthStartsAtItsOwnMouth) {
+  // Tunnel A: 40 mm at 35° along +x over frames 1–5. Tunnel B: from a mouth 8 mm to the
+  // side, 24 mm at 40° along +y over frames 3–5, close enough to A's first grains to join
+  // its track. The tree links B's first node to A's top; B must still start at its own
+  // first grains, not at A's mouth (which would bend its top over toward A, flat).
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(5);
+  const double angle_a = 35 * pi / 180, angle_b = 40 * pi / 180;
+  const Eigen::Vector3d start_a(0.030, 0.050, 0.060),
+      dir_a(std::cos(angle_a), 0, -std::sin(angle_a));
+  const Eigen::Vector3d start_b(0.030, 0.058, 0.060),
+      dir_b(0, std::cos(angle_b), -std::sin(angle_b));
+  add_tube(centroid, frame, start_a, dir_a, 0.040, 400, 0.0025, rng,
+           [](double s) { return 1 + static_cast<int>(s / 0.008); });
+  add_tube(centroid, frame, start_b, dir_b, 0.024, 240, 0.0025, rng,
+           [](double s) { return 3 + static_cast<int>(s / 0.008); });
+  const Dig d = dig_of(centroid, frame, 5);
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
+  ASSERT_EQ(tunnels.size(), 2u);
+  const Tunnel& b = tunnels[0].samples.back().position[1] > tunnels[1].samples.back().position[1]
+                        ? tunnels[0]
+                        : tunnels[1];
+  // B's first grains are centred 4 mm along it (y = 61 mm); A lies along y = 50 mm.
+  EXPECT_GT(b.samples.front().position[1], 0.058);
+  EXPECT_NEAR(b.samples.back().arc_length, 0.024, 0.006);
+  double angle_sum = 0;
+  for (std::size_t i = 0; i < 300; ++i)
+    angle_sum += b.samples[i].digging_angle;
+  EXPECT_NEAR(angle_sum / 300, angle_b, 4 * pi / 180);
+}
+
 TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
   // A flat bed of kept grains with its top at z = 60 mm, a shallow scrape removed from the
   // top 3 mm over a wide area, and a vertical tunnel below it: the scrape is clearing.

@@ -169,9 +169,9 @@ double distance_to(const std::vector<Vector3d>& line, const Vector3d& p) {
 // tree. The first is the longest path, from its higher end (one tunnel: its length).
 // Then, while a node lies at least `min_branch` (along the tree) from every centreline so
 // far, the path to the farthest such node is one more: from where it leaves the others
-// (a branch), or from the highest node when it leaves them within `min_branch` of it (two
-// tunnels dug side by side from nearby mouths share their upper part and are told apart
-// below). Shorter side branches are dropped. A centreline that climbs again by
+// (a branch), or from its own first node off them when it leaves them within `min_branch`
+// of the highest node (a second tunnel dug from a nearby mouth, which the tree joined to
+// the first near the surface). Shorter side branches are dropped. A centreline that climbs again by
 // `min_branch` after its lowest node is cut there into two, each from its top.
 std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch) {
   const std::size_t n = nodes.size();
@@ -258,17 +258,19 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
     if (away[leaf] < min_branch)
       break;
     // The branch leaves the centrelines at `junction`. Near the top it is a tunnel of its
-    // own from the top down (nearby mouths); deeper down, a branch from the junction.
+    // own, dug from a nearby mouth: it starts at its own first node, since the junction's
+    // grains are the other tunnel's (a path from the shared top pulls its upper part over
+    // to the other mouth). Deeper down it is a branch, from the junction.
     std::size_t junction = leaf;
     while (back[junction] != n)
       junction = back[junction];
-    const std::vector<std::size_t>& way = depth[junction] <= min_branch ? from_top : back;
+    const bool own_mouth = depth[junction] <= min_branch;
     std::vector<Vector3d> path;
-    for (std::size_t v = leaf; v != n; v = way[v]) {
+    for (std::size_t v = leaf; v != n && !(own_mouth && v == junction); v = back[v]) {
       path.push_back(nodes[v]);
       on_paths.push_back(v);
     }
-    std::reverse(path.begin(), path.end());  // from the top (or the junction) to the leaf
+    std::reverse(path.begin(), path.end());  // from its first node (or the junction) to the leaf
     out.push_back(std::move(path));
   }
   // A centreline that goes down and then climbs again by `min_branch` is two tunnels dug
