@@ -168,47 +168,43 @@ std::vector<TunnelSample> sample_by_arc_length(std::span<const Vec3> knots, std:
     const Vec3 d = evaluate_spline(knots, t).derivative;
     return std::hypot(d[0], d[1], d[2]);
   };
-  // Composite over four pieces: a knot dragged far off the tunnel makes the speed vary
-  // sharply within a span, and one 16-point rule per span was then off by 6·10⁻⁶ of the
-  // length against SciPy (tests/crosscheck/scipy_tunnels.py).
+  // The 16-point rule on one interval of the parameter.
   auto length_between = [&](double a, double b) {
-    constexpr int pieces = 4;
+    const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
     double sum = 0;
-    for (int k = 0; k < pieces; ++k) {
-      const double lo = a + (b - a) * k / pieces, hi = a + (b - a) * (k + 1) / pieces;
-      const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
-      double piece = 0;
-      for (int i = 0; i < 8; ++i)
-        piece += w[i] * (speed(mid - half * x[i]) + speed(mid + half * x[i]));
-      sum += piece * half;
-    }
-    return sum;
+    for (int i = 0; i < 8; ++i)
+      sum += w[i] * (speed(mid - half * x[i]) + speed(mid + half * x[i]));
+    return sum * half;
   };
-  std::vector<double> cumulative(spans + 1, 0.0);
-  for (std::size_t s = 0; s < spans; ++s)
-    cumulative[s + 1] =
-        cumulative[s] + length_between(double(s) / double(spans), double(s + 1) / double(spans));
+  // A table of the arc length at eight points per span, each interval by its own rule: a
+  // knot dragged far off the tunnel makes the speed vary sharply within a span, and one
+  // 16-point rule per span was then off by 6·10⁻⁶ of the length against SciPy
+  // (tests/crosscheck/scipy_tunnels.py). Each sample then needs only a few Newton steps
+  // inside one interval — a knot edit re-derives its tunnel while the app drags it.
+  constexpr std::size_t per_span = 8;
+  const std::size_t intervals = spans * per_span;
+  const double step = 1.0 / double(intervals);
+  std::vector<double> cumulative(intervals + 1, 0.0);
+  for (std::size_t j = 0; j < intervals; ++j)
+    cumulative[j + 1] = cumulative[j] + length_between(double(j) * step, double(j + 1) * step);
   const double total = cumulative.back();
   std::vector<TunnelSample> out(count);
   for (std::size_t i = 0; i < count; ++i) {
     const double target = total * double(i) / double(count - 1);
     const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
-    const std::size_t s = std::min<std::size_t>(
-        spans - 1,
+    const std::size_t j = std::min<std::size_t>(
+        intervals - 1,
         static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - cumulative.begin()) - 1)));
-    const double a = double(s) / double(spans), b = double(s + 1) / double(spans);
-    // Bisection to a good bracket, then Newton on L(t) − target.
-    double lo = a, hi = b;
-    for (int iteration = 0; iteration < 10; ++iteration) {
-      const double mid = 0.5 * (lo + hi);
-      (cumulative[s] + length_between(a, mid) < target ? lo : hi) = mid;
-    }
-    double t = 0.5 * (lo + hi);
-    for (int iteration = 0; iteration < 4; ++iteration) {
+    const double a = double(j) * step, b = double(j + 1) * step;
+    const double width = cumulative[j + 1] - cumulative[j];
+    // Newton on L(t) − target from the linear guess; L is monotone within the interval.
+    double t = width > 0 ? a + (b - a) * std::clamp((target - cumulative[j]) / width, 0.0, 1.0) : a;
+    for (int iteration = 0; iteration < 6; ++iteration) {
       const double v = speed(t);
-      if (!(v > 0))
+      const double residual = cumulative[j] + length_between(a, t) - target;
+      if (!(v > 0) || std::abs(residual) <= 1e-13 * total)
         break;
-      t = std::clamp(t - (cumulative[s] + length_between(a, t) - target) / v, a, b);
+      t = std::clamp(t - residual / v, a, b);
     }
     const CurvePoint p = evaluate_spline(knots, t);
     const double v = std::hypot(p.derivative[0], p.derivative[1], p.derivative[2]);
