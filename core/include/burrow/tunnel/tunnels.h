@@ -38,14 +38,17 @@ struct DetectionReport {
 /// `p.front_frames` active frames — holds a grain within `p.track_link_mm` of the cluster's
 /// centroid (the nearest such tunnel), or starts a new one; tunnels of fewer than
 /// `p.min_grains` grains are dropped. A tunnel's backbone is the longest path through the
-/// minimum spanning tree of its clusters' centroids, from its higher end; a branch of that
-/// tree reaching at least `p.min_branch_mm` from it becomes a tunnel of its own, from the
-/// tree's highest node down (its grains: those nearest its backbone; a shared upper part
-/// goes with both) (its principal
-/// axis when that is shorter than a knot spacing); its grains are ordered by their projection onto
-/// the backbone, averaged in bins of that parameter (three per knot span, at least two per knot),
-/// and a smoothed spline with about one knot per `p.knot_spacing_mm` (at least 4) is fitted to the
-/// bin centres. Deterministic, and independent of the order of the grain rows.
+/// minimum spanning tree of its clusters' centroids, from its higher end (its principal
+/// axis when that is shorter than a knot spacing). A branch of that tree reaching at least
+/// `p.min_branch_mm` from the backbones so far becomes a tunnel of its own: from the
+/// junction when it leaves them deeper than `p.min_branch_mm` below the tree's highest
+/// node, otherwise from its own first node (a second tunnel dug from a nearby mouth). Each
+/// grain goes with the backbones nearest it (all of them where equally near). A tunnel's
+/// grains are ordered by their projection onto its backbone, averaged in bins of that
+/// parameter (three per knot span, at least two per knot), and a smoothed spline with about
+/// one knot per `p.knot_spacing_mm` (at least 4) is fitted to the bin centres; branches of
+/// one tree are then refitted twice, each grain going to the nearest fitted curve.
+/// Deterministic, and independent of the order of the grain rows.
 [[nodiscard]] std::vector<Tunnel> detect_tunnels(const GrainTable& grains,
                                                  const Excavation& excavation,
                                                  const TunnelParameters& p,
