@@ -64,6 +64,7 @@ add_library(burrow_core SHARED
   src/track/registration.cpp
   src/track/rigid_math.cpp
   src/track/removal_detection.cpp
+  src/track/local_shifts.cpp
   src/track/moved_grains.cpp
   src/track/track_stage.cpp
   src/dem/model.cpp

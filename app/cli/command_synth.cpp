@@ -16,7 +16,7 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
     std::uint64_t seed = 1;
     std::int64_t grains = 0;
     int frames = 0;
-    double noise = -1;
+    double noise = -1, misalign_deg = -1, misalign_voxels = -1;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -32,6 +32,12 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--noise", o->noise,
                   "noise σ as a fraction of the solid-pore contrast (default 0.1)")
       ->check(CLI::Range(0.0, 2.0));
+  cmd->add_option("--misalign-deg", o->misalign_deg,
+                  "largest rotation of a frame against the scan, degrees (default 0.5)")
+      ->check(CLI::Range(0.0, 45.0));
+  cmd->add_option("--misalign-voxels", o->misalign_voxels,
+                  "largest shift of a frame along each axis, frame voxels (default 1)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--json", o->json, "print what was generated as JSON");
   return {cmd, [o, &global] {
@@ -43,6 +49,10 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
               options.frames = o->frames;
             if (o->noise >= 0)
               options.noise_fraction = o->noise;
+            if (o->misalign_deg >= 0)
+              options.frame_misalignment_deg = o->misalign_deg;
+            if (o->misalign_voxels >= 0)
+              options.frame_misalignment_voxels = o->misalign_voxels;
             TerminalProgress sink(global.verbosity(), CancelToken{});
             const synth::ExperimentSummary s =
                 synth::write_experiment(options, o->out, sink.progress());

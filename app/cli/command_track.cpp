@@ -26,6 +26,11 @@ nlohmann::json frame_json(const track::TrackedFrame& f) {
   return {{"index", f.index},
           {"path", f.path.string()},
           {"correlation", f.correlation},
+          {"registration_retried", f.registration_retried},
+          {"residual_before_refinement_voxels",
+           std::isfinite(f.residual_before_refinement_voxels)
+               ? nlohmann::json(f.residual_before_refinement_voxels)
+               : nlohmann::json(nullptr)},
           {"residual_voxels", std::isfinite(f.residual_voxels) ? nlohmann::json(f.residual_voxels)
                                                                : nlohmann::json(nullptr)},
           {"rotation_deg", rotation_degrees(f.frame_to_reference.rotation)},

@@ -143,6 +143,32 @@ TEST(Track, RegistrationRecoversAKnownMisalignment) {
   EXPECT_EQ(again.frame_to_reference, r.frame_to_reference);
 }
 
+TEST(Track, LocalShiftsTakeAnOffRegistrationToTheTruth) {
+  // Through a transform 0.6° and 0.4 voxel off the true one, the grains' local matches
+  // call for the rigid motion that undoes it: fitted to them, the transform lands within
+  // a tenth of a voxel of the truth at the grains, and the residual falls with it.
+  const GrainTable g = spheres();
+  const ReferenceModel m = model_of(g);
+  const std::vector<std::uint8_t> all(48, 1);
+  const RigidTransform truth = misalignment();
+  const FrameImage frame = render(g, all, truth, 1.0, 5);
+  const Eigen::Quaterniond q_truth(truth.rotation[0], truth.rotation[1], truth.rotation[2],
+                                   truth.rotation[3]);
+  const Eigen::Quaterniond q_off =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * M_PI / 180, Eigen::Vector3d::UnitZ())) * q_truth;
+  RigidTransform off{{q_off.w(), q_off.x(), q_off.y(), q_off.z()}, truth.translation};
+  off.translation[1] += 0.4 * voxel;
+  ASSERT_GT(rms_error_voxels(g, off, truth), 0.4);
+  const std::vector<GrainShift> shifts = local_shifts(m, FrameSampler(frame, off), g, all);
+  EXPECT_GT(shifts.size(), 40u);
+  const RigidTransform fitted = fit_to_local_shifts(frame, off, g, shifts);
+  EXPECT_LT(rms_error_voxels(g, fitted, truth), 0.1);
+  EXPECT_LT(residual_misalignment_voxels(m, FrameSampler(frame, fitted), g, all),
+            0.5 * rms_shift_voxels(shifts));
+  // Too few matches to fix a motion: the registration is returned as it was.
+  EXPECT_EQ(fit_to_local_shifts(frame, off, g, std::span(shifts).first(5)), off);
+}
+
 TEST(Track, NormalisationAndCoreMeansTellRemovedFromKept) {
   const GrainTable g = spheres();
   const ReferenceModel m = model_of(g);

@@ -571,6 +571,8 @@ nlohmann::json options_json(const ExperimentOptions& o) {
           {"frame_interval_minutes", o.frame_interval_minutes},
           {"blur_sigma_voxels", o.blur_sigma_voxels},
           {"noise_fraction", o.noise_fraction},
+          {"frame_misalignment_deg", o.frame_misalignment_deg},
+          {"frame_misalignment_voxels", o.frame_misalignment_voxels},
           {"inflation", o.shapes.inflation},
           {"elongation", {o.shapes.elongation_min, o.shapes.elongation_max}},
           {"flatness", {o.shapes.flatness_min, o.shapes.flatness_max}},
@@ -729,13 +731,13 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
     ScanGeometry scan = scan_grid(lr, extent, top);
     const Eigen::Vector3d axis =
         Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5).normalized();
-    const double angle = 0.5 * std::numbers::pi / 180.0 * unit(rng);
-    // Rotate about the sample's centre, then shift by up to one voxel.
+    const double angle = o.frame_misalignment_deg * std::numbers::pi / 180.0 * unit(rng);
+    // Rotate about the sample's centre, then shift.
     const Eigen::Vector3d centre(extent, extent, top / 2);
     scan.rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
-    scan.translation =
-        centre - scan.rotation * centre +
-        lr * Eigen::Vector3d(2 * unit(rng) - 1, 2 * unit(rng) - 1, 2 * unit(rng) - 1);
+    scan.translation = centre - scan.rotation * centre +
+                       o.frame_misalignment_voxels * lr *
+                           Eigen::Vector3d(2 * unit(rng) - 1, 2 * unit(rng) - 1, 2 * unit(rng) - 1);
     scan.gain = 0.92 + 0.16 * unit(rng);
     scan.offset = (unit(rng) - 0.5) * 0.1 * (solid_grey - pore_grey);
     scan.blur_sigma_voxels = o.blur_sigma_voxels;

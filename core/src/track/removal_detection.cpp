@@ -3,7 +3,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,95 +79,6 @@ GreyLevels measure_grey_levels(const ReferenceModel& model, const FrameSampler& 
                     " where the reference has pores and grains; expected the grains brighter "
                     "than the pores (is it a frame of this sample?)");
   return levels;
-}
-
-double residual_misalignment_voxels(const ReferenceModel& model, const FrameSampler& frame,
-                                    const GrainTable& grains, std::span<const std::uint8_t> present,
-                                    std::size_t max_grains) {
-  std::vector<std::size_t> candidates;
-  for (std::size_t r = 0; r < grains.size(); ++r)
-    if (present[r])
-      candidates.push_back(r);
-  if (candidates.empty())
-    return std::numeric_limits<double>::quiet_NaN();
-  const std::size_t stride =
-      std::max<std::size_t>(1, candidates.size() / std::max<std::size_t>(1, max_grains));
-  std::vector<std::size_t> chosen;
-  for (std::size_t c = 0; c < candidates.size(); c += stride)
-    chosen.push_back(candidates[c]);
-  std::vector<double> shift2(chosen.size(), std::numeric_limits<double>::quiet_NaN());
-  const Lattice& l = model.lattice;
-  tbb::parallel_for(std::size_t{0}, chosen.size(), [&](std::size_t c) {
-    const std::size_t r = chosen[c];
-    const Vec3& centre = grains.centroid[r];
-    const double reach = grains.radius[r] + 1.5 * l.spacing;
-    std::vector<VoxelPoint> voxel;
-    std::vector<double> solid;
-    Index3 lo{}, hi{};
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max<std::int64_t>(
-          0, static_cast<std::int64_t>(std::floor((centre[a] - reach - l.origin[a]) / l.spacing)));
-      hi[a] = std::min<std::int64_t>(
-          l.dims[a] - 1,
-          static_cast<std::int64_t>(std::ceil((centre[a] + reach - l.origin[a]) / l.spacing)));
-    }
-    for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (std::int64_t i = lo[0]; i <= hi[0]; ++i) {
-          const auto p = static_cast<std::size_t>(i + l.dims[0] * (j + l.dims[1] * k));
-          voxel.push_back(frame.voxel_of(l.point(i, j, k)));
-          solid.push_back(model.solid(p));
-        }
-    // Unknowns: shift d (frame voxels), gain a, offset b of f(g + d) ≈ a s + b.
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
-    for (int iteration = 0; iteration < 6; ++iteration) {
-      Eigen::Matrix<double, 5, 5> normal = Eigen::Matrix<double, 5, 5>::Zero();
-      Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
-      std::size_t used = 0;
-      for (std::size_t p = 0; p < voxel.size(); ++p) {
-        const VoxelPoint g{voxel[p][0] + d[0], voxel[p][1] + d[1], voxel[p][2] + d[2]};
-        const float f = frame.at_voxel(g);
-        Eigen::Vector3d grad;
-        bool ok = !std::isnan(f);
-        for (int a = 0; a < 3 && ok; ++a) {
-          VoxelPoint plus = g, minus = g;
-          plus[a] += 0.5;
-          minus[a] -= 0.5;
-          const float fp = frame.at_voxel(plus), fm = frame.at_voxel(minus);
-          ok = !std::isnan(fp) && !std::isnan(fm);
-          grad[a] = double(fp) - double(fm);
-        }
-        if (!ok)
-          continue;
-        // Linearised in d around the current estimate; a and b enter linearly.
-        Eigen::Matrix<double, 5, 1> row;
-        row << grad, -solid[p], -1.0;
-        normal += row * row.transpose();
-        rhs -= row * double(f);
-        ++used;
-      }
-      if (used < 64)
-        return;
-      // Solve for the update of d and the current a, b (with d fixed they are a linear fit).
-      const Eigen::Matrix<double, 5, 1> x = normal.ldlt().solve(rhs);
-      if (!x.allFinite())
-        return;
-      d += x.head<3>();
-      if (d.norm() > 3)
-        return;  // not converging to a small residual: leave this grain out
-      if (x.head<3>().norm() < 1e-3)
-        break;
-    }
-    shift2[c] = d.squaredNorm();
-  });
-  double sum = 0;
-  std::size_t count = 0;
-  for (const double s : shift2)
-    if (!std::isnan(s)) {
-      sum += s;
-      ++count;
-    }
-  return count > 0 ? std::sqrt(sum / double(count)) : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::vector<std::int32_t> removal_frames(std::span<const std::int32_t> frame_indices,

@@ -157,9 +157,21 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
                       std::to_string(image.spacing * 1e3) + " mm; expected " +
                       std::to_string(voxel * 1e3) + " mm like the first frame");
     p.update(0.2);
-    const RegistrationResult registration =
+    RegistrationResult registration =
         register_frame(pyramid, image, initial, options.registration, file.path.string(),
                        frame_pyramid, p.sub_range(0.2, 0.8));
+    // A doubtful result from the previous frame's alignment is tried again from the scan's
+    // own (no misalignment): a frame that moved back, or a previous frame that was itself
+    // off, sends the optimiser into a local optimum a grain spacing away.
+    bool retried = false;
+    if (registration.correlation < 0.5 && !(initial == RigidTransform{})) {
+      const RegistrationResult again =
+          register_frame(pyramid, image, RigidTransform{}, options.registration, file.path.string(),
+                         frame_pyramid, p.sub_range(0.2, 0.8));
+      retried = true;
+      if (again.correlation > registration.correlation)
+        registration = again;
+    }
     // A frame that correlates this poorly with the grains at its best alignment is not a
     // frame of this sample at this voxel size; measuring it would only invent removals.
     if (!(registration.correlation >= 0.3))
@@ -171,6 +183,33 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     // Frames drift slowly: the next registration starts where this one ended, unless it
     // looks doubtful.
     initial = registration.correlation > 0.5 ? registration.frame_to_reference : RigidTransform{};
+    // The pyramid's optimum can sit a fraction of a voxel off (a shallow metric along a
+    // rotation the sample's near-symmetry leaves loose); matching grains one by one and
+    // fitting a rigid motion to the matches takes it the rest of the way. Grains known to
+    // be gone before this frame are left out.
+    std::vector<std::uint8_t> known(project.grains.size(), 0);
+    for (std::size_t r = 0; r < known.size(); ++r)
+      known[r] = dark_before[r] ? 0 : 1;
+    // 64 grains fix a rigid motion to a few hundredths of a voxel; each match costs about
+    // 10⁵ frame samples.
+    constexpr std::size_t refinement_grains = 64;
+    std::vector<GrainShift> shifts =
+        local_shifts(model, FrameSampler(image, registration.frame_to_reference), project.grains,
+                     known, refinement_grains);
+    const double residual_before = rms_shift_voxels(shifts);
+    double residual = residual_before;
+    for (int round = 0; round < options.registration.refinement_rounds; ++round) {
+      const RigidTransform refined =
+          fit_to_local_shifts(image, registration.frame_to_reference, project.grains, shifts);
+      std::vector<GrainShift> after = local_shifts(model, FrameSampler(image, refined),
+                                                   project.grains, known, refinement_grains);
+      const double refined_residual = rms_shift_voxels(after);
+      if (!(refined_residual < residual))
+        break;
+      registration.frame_to_reference = refined;
+      shifts = std::move(after);
+      residual = refined_residual;
+    }
     const FrameSampler sampler(image, registration.frame_to_reference);
     std::vector<float> means = core_means(model, sampler);
     const GreyLevels levels = measure_grey_levels(model, sampler, means, file.path.string());
@@ -184,6 +223,8 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     tracked.geometry.source_path = fs::absolute(file.path).string();
     tracked.frame_to_reference = registration.frame_to_reference;
     tracked.correlation = registration.correlation;
+    tracked.registration_retried = retried;
+    tracked.residual_before_refinement_voxels = residual_before;
     tracked.levels = levels;
     std::vector<std::uint8_t> present(means.size(), 0);
     for (std::size_t r = 0; r < means.size(); ++r) {

@@ -30,6 +30,10 @@ struct ExperimentOptions {
   double frame_interval_minutes = 10;
   double blur_sigma_voxels = 0.7;  ///< Gaussian point-spread function
   double noise_fraction = 0.10;    ///< noise σ / (solid − pore grey)
+  /// Each frame is rotated about the sample's centre by up to this angle (uniform, random
+  /// axis) and shifted by up to this many frame voxels along each axis.
+  double frame_misalignment_deg = 0.5;
+  double frame_misalignment_voxels = 1;
   GrainShapeOptions shapes;
 };
 

@@ -22,6 +22,9 @@ struct RegistrationOptions {
   int finest_block = 1;  ///< the finest level averages blocks of this many voxels a side
   std::size_t points_per_level = 20'000;  ///< fixed sample points per level
   int iterations_per_level = 40;
+  /// Rounds of refinement after the pyramid (track::fit_to_local_shifts): the rigid fit to
+  /// where the frame shows a sample of grains, kept while it lowers their residual.
+  int refinement_rounds = 2;
 };
 
 struct RegistrationResult {

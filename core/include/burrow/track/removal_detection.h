@@ -10,6 +10,7 @@
 #include "burrow/model/grain_table.h"
 #include "burrow/params/parameters.h"
 #include "burrow/track/frame_image.h"
+#include "burrow/track/local_shifts.h"
 #include "burrow/track/reference_model.h"
 
 namespace burrow::track {
@@ -40,16 +41,6 @@ struct GreyLevels {
   return targets.pore_grey + (grey - levels.pore) * (targets.solid_grey - targets.pore_grey) /
                                  (levels.solid - levels.pore);
 }
-
-/// Residual misalignment after registration: for up to `max_grains` present grains spread
-/// over the sample, the translation (frame voxels) that best aligns the frame around the
-/// grain with the reference model there (Gauss–Newton on translation, gain and offset),
-/// and the root mean square of their lengths.
-[[nodiscard]] double residual_misalignment_voxels(const ReferenceModel& model,
-                                                  const FrameSampler& frame,
-                                                  const GrainTable& grains,
-                                                  std::span<const std::uint8_t> present,
-                                                  std::size_t max_grains = 256);
 
 /// Removal frames from per-frame normalised core means (`normalised[f][r]`, frames in time
 /// order with indices `frame_indices`): a grain is removed at the first frame where its

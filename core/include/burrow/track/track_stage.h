@@ -43,7 +43,13 @@ struct TrackedFrame {
   Volume geometry;                    ///< dims, spacing, origin, type; no voxels
   RigidTransform frame_to_reference;  ///< from registration
   double correlation = 0;             ///< of the registration, 0..1
-  double residual_voxels = 0;         ///< RMS local misalignment left after registration
+  /// Registered a second time from no misalignment, because starting from the previous
+  /// frame's alignment ended below a correlation of 0.5; the better of the two is kept.
+  bool registration_retried = false;
+  double residual_voxels = 0;  ///< RMS local misalignment left after registration
+  /// The same over 64 grains before the refinement by local shifts
+  /// (RegistrationOptions::refinement_rounds).
+  double residual_before_refinement_voxels = 0;
   GreyLevels levels;                  ///< raw pore and solid grey before normalisation
   std::size_t grains_not_imaged = 0;  ///< grains with most of their core outside the frame
   std::size_t newly_removed = 0;      ///< grains whose removal frame is this one
