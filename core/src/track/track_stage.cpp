@@ -161,8 +161,9 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
         register_frame(pyramid, image, initial, options.registration, file.path.string(),
                        frame_pyramid, p.sub_range(0.2, 0.8));
     // A doubtful result from the previous frame's alignment is tried again from the scan's
-    // own (no misalignment): a frame that moved back, or a previous frame that was itself
-    // off, sends the optimiser into a local optimum a grain spacing away.
+    // own (no misalignment): starting from a frame misaligned the other way can leave the
+    // optimiser in a local optimum (tiny at 5° and 5 voxels: 0.27, refused; 0.87 from no
+    // misalignment).
     bool retried = false;
     if (registration.correlation < 0.5 && !(initial == RigidTransform{})) {
       const RegistrationResult again =
@@ -180,13 +181,10 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
           " with the project's grains after registration; expected at least 0.3 "
           "(is the voxel size right, " +
           std::to_string(image.spacing * 1e3) + " mm, and is it a frame of this sample?)");
-    // Frames drift slowly: the next registration starts where this one ended, unless it
-    // looks doubtful.
-    initial = registration.correlation > 0.5 ? registration.frame_to_reference : RigidTransform{};
-    // The pyramid's optimum can sit a fraction of a voxel off (a shallow metric along a
-    // rotation the sample's near-symmetry leaves loose); matching grains one by one and
-    // fitting a rigid motion to the matches takes it the rest of the way. Grains known to
-    // be gone before this frame are left out.
+    // The pyramid's optimum can sit 0.4–0.6 voxel off at a high correlation (twice the
+    // iterations find the same optimum: it is the metric's); matching grains one by one
+    // and fitting a rigid motion to the matches takes it the rest of the way. Grains known
+    // to be gone before this frame are left out.
     std::vector<std::uint8_t> known(project.grains.size(), 0);
     for (std::size_t r = 0; r < known.size(); ++r)
       known[r] = dark_before[r] ? 0 : 1;
@@ -210,6 +208,9 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
       shifts = std::move(after);
       residual = refined_residual;
     }
+    // Frames drift slowly: the next registration starts where this one ended, unless it
+    // looks doubtful.
+    initial = registration.correlation > 0.5 ? registration.frame_to_reference : RigidTransform{};
     const FrameSampler sampler(image, registration.frame_to_reference);
     std::vector<float> means = core_means(model, sampler);
     const GreyLevels levels = measure_grey_levels(model, sampler, means, file.path.string());
