@@ -43,8 +43,9 @@ struct CurvePoint {
 
 /// `count` (≥ 2) samples uniform in arc length from the curve's start to its end:
 /// arc length, position, unit tangent and digging angle (radius and aspect ratio left for
-/// the cross sections). Arc length by 16-point Gauss–Legendre quadrature on every span, the
-/// inverse by bisection on the span then Newton steps; accurate to ~1e-9 of the length.
+/// the cross sections). Arc length tabulated at eight parameter intervals per span, each by
+/// 16-point Gauss–Legendre quadrature; the inverse by Newton steps inside one interval,
+/// solved to 1e-13 of the length.
 [[nodiscard]] std::vector<TunnelSample> sample_by_arc_length(std::span<const Vec3> knots,
                                                              std::size_t count);
 
