@@ -51,9 +51,12 @@ void TerminalProgress::on_progress(const ProgressEvent& event) {
     bar_open_ = true;
     return;
   }
-  // Logs: a line per step and per 10 %, not a line per update.
+  // Logs: a line per step, per 10 % and per half minute (a frame of a simulation can take
+  // longer than that without moving the percentage), not a line per update.
+  const auto now = std::chrono::steady_clock::now();
   if (event.step != last_step_ || percent / 10 != last_logged_percent_ / 10 ||
-      verbosity_ == Verbosity::verbose) {
+      now - last_logged_ >= std::chrono::seconds(30) || verbosity_ == Verbosity::verbose) {
+    last_logged_ = now;
     std::fprintf(stderr, "progress: %3d%% %s%s%s\n", percent, event.step.c_str(),
                  event.detail.empty() ? "" : ": ", event.detail.c_str());
     last_step_ = event.step;

@@ -30,6 +30,7 @@ class TerminalProgress : public ProgressSink {
   bool terminal_;
   bool bar_open_{false};
   int last_logged_percent_{-1};
+  std::chrono::steady_clock::time_point last_logged_{};
   std::string last_step_;
 };
 

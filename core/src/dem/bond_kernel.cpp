@@ -69,9 +69,11 @@ void Simulation::Impl::create_bonds() {
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
-      if (mark[p] == has_bond)
-        continue;
       const Pair& pair = pairs[p];
+      // Two sleeping grains have not moved since a pass looked at them (to within the
+      // sleep speed over the few steps before they slept).
+      if (mark[p] == has_bond || resting(pair.a, pair.b))
+        continue;
       const bool master_is_a = model.bounding_radius[pair.a] <= model.bounding_radius[pair.b];
       const std::uint32_t m = master_is_a ? pair.a : pair.b, s = master_is_a ? pair.b : pair.a;
       const double reach = model.bounding_radius[s] + law.gap;

@@ -15,19 +15,27 @@ using namespace detail;
 
 namespace {
 
-/// Moves the springs of pairs that are still candidates from `old_pairs` into `pairs`
-/// (both sorted by key), so contact history survives a rebuild.
-template <typename P, typename Key>
-void carry_history(std::vector<P>& old_pairs, std::vector<P>& pairs, Key key) {
+/// Moves the springs and last results of pairs that are still candidates from `old_pairs`
+/// into `pairs` (both sorted by key), so contact history survives a rebuild, and so do the
+/// results that pairs of sleeping bodies keep; `results` comes out sized to `pairs`.
+template <typename P, typename R, typename Key>
+void carry_history(std::vector<P>& old_pairs, const std::vector<R>& old_results,
+                   std::vector<P>& pairs, std::vector<R>& results, Key key) {
+  std::vector<R> next(pairs.size());
   std::size_t o = 0;
-  for (P& p : pairs) {
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    P& p = pairs[k];
     while (o < old_pairs.size() && key(old_pairs[o]) < key(p))
       ++o;
     if (o < old_pairs.size() && key(old_pairs[o]) == key(p)) {
       p.springs = std::move(old_pairs[o].springs);
       p.scratch = std::move(old_pairs[o].scratch);
+      p.computed = old_pairs[o].computed && o < old_results.size();
+      if (p.computed)
+        next[k] = old_results[o];
     }
   }
+  results = std::move(next);
 }
 
 template <typename GetBodies>
@@ -166,9 +174,8 @@ void Simulation::Impl::rebuild_candidates() {
       next[k].b = partners[k];
     }
   const auto pair_key = [](const Pair& p) { return (std::uint64_t{p.a} << 32) | p.b; };
-  carry_history(pairs, next, pair_key);
+  carry_history(pairs, pair_results, next, pair_results, pair_key);
   pairs = std::move(next);
-  pair_results.assign(pairs.size(), PairResult{});
 
   std::vector<WallPair> next_walls;
   for (std::size_t i = 0; i < n; ++i) {
@@ -186,9 +193,8 @@ void Simulation::Impl::rebuild_candidates() {
     }
   }
   const auto wall_key = [](const WallPair& p) { return (std::uint64_t{p.body} << 32) | p.wall; };
-  carry_history(wall_pairs, next_walls, wall_key);
+  carry_history(wall_pairs, wall_results, next_walls, wall_results, wall_key);
   wall_pairs = std::move(next_walls);
-  wall_results.assign(wall_pairs.size(), WallResult{});
 
   rebuild_pair_lists();
   reference_position = state.position;
@@ -204,8 +210,6 @@ void Simulation::Impl::rebuild_pair_lists() {
   build_body_lists(body_walls, n, wall_pairs.size(), [&](std::size_t i) {
     return std::pair{wall_pairs[i].body, std::uint32_t{UINT32_MAX}};
   });
-  pair_results.assign(pairs.size(), PairResult{});
-  wall_results.assign(wall_pairs.size(), WallResult{});
 }
 
 void Simulation::Impl::rebuild_bond_lists() {

@@ -20,7 +20,8 @@ using namespace detail;
 namespace {
 
 constexpr char magic[] = "BURROWDEM";
-constexpr std::uint32_t version = 1;
+// 2: sleeping (per-body sleep state and calm counts, the pairs' kept results).
+constexpr std::uint32_t version = 2;
 
 constexpr std::uint64_t max_entries = std::uint64_t{1} << 34;
 
@@ -38,6 +39,9 @@ void Simulation::save(std::ostream& out) const {
   w.vector(s.state.angular_velocity);
   w.vector(s.state.alive);
   w.vector(s.state.external_force);
+  w.vector(s.state.sleep);
+  w.vector(s.state.calm_steps);
+  w.value(s.mean_contact_force);
   w.value(static_cast<std::uint8_t>(s.state.synchronised));
   w.value(s.state.step);
   w.value(s.state.time);
@@ -45,14 +49,18 @@ void Simulation::save(std::ostream& out) const {
   for (const Pair& p : s.pairs) {
     w.value(p.a);
     w.value(p.b);
+    w.value(static_cast<std::uint8_t>(p.computed));
     w.vector(p.springs);
   }
+  w.vector(s.pair_results);
   w.value(static_cast<std::uint64_t>(s.wall_pairs.size()));
   for (const WallPair& p : s.wall_pairs) {
     w.value(p.body);
     w.value(p.wall);
+    w.value(static_cast<std::uint8_t>(p.computed));
     w.vector(p.springs);
   }
+  w.vector(s.wall_results);
   w.vector(s.bonds);
   w.vector(s.reference_position);
   w.value(static_cast<std::uint8_t>(s.rebuild_needed));
@@ -82,15 +90,20 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   state.angular_velocity = r.vector<Vec3>(bodies);
   state.alive = r.vector<std::uint8_t>(bodies);
   state.external_force = r.vector<Vec3>(bodies);
+  state.sleep = r.vector<std::uint8_t>(bodies);
+  state.calm_steps = r.vector<std::uint32_t>(bodies);
+  const auto mean_contact_force = r.value<double>();
   state.synchronised = r.value<std::uint8_t>() != 0;
   state.step = r.value<std::int64_t>();
   state.time = r.value<double>();
   if (state.position.size() != bodies || state.orientation.size() != bodies ||
       state.velocity.size() != bodies || state.angular_velocity.size() != bodies ||
-      state.alive.size() != bodies || state.external_force.size() != bodies)
+      state.alive.size() != bodies || state.external_force.size() != bodies ||
+      state.sleep.size() != bodies || state.calm_steps.size() != bodies)
     throw FileError("simulation checkpoint: per-body arrays of the wrong length");
   Simulation sim(std::move(model), std::move(state));
   Impl& s = *sim.impl_;
+  s.mean_contact_force = mean_contact_force;
   const auto pair_count = r.value<std::uint64_t>();
   if (pair_count > max_entries)
     throw FileError("simulation checkpoint: corrupt pair count");
@@ -98,10 +111,14 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   for (Pair& p : s.pairs) {
     p.a = r.value<std::uint32_t>();
     p.b = r.value<std::uint32_t>();
+    p.computed = r.value<std::uint8_t>() != 0;
     p.springs = r.vector<NodeSpring>(max_entries);
     if (p.a >= bodies || p.b >= bodies)
       throw FileError("simulation checkpoint: corrupt pair");
   }
+  s.pair_results = r.vector<PairResult>(pair_count);
+  if (s.pair_results.size() != pair_count)
+    throw FileError("simulation checkpoint: corrupt pair results");
   const auto wall_count = r.value<std::uint64_t>();
   if (wall_count > max_entries)
     throw FileError("simulation checkpoint: corrupt wall count");
@@ -109,10 +126,14 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   for (WallPair& p : s.wall_pairs) {
     p.body = r.value<std::uint32_t>();
     p.wall = r.value<std::uint32_t>();
+    p.computed = r.value<std::uint8_t>() != 0;
     p.springs = r.vector<NodeSpring>(max_entries);
     if (p.body >= bodies || p.wall >= s.model.walls.size())
       throw FileError("simulation checkpoint: corrupt wall pair");
   }
+  s.wall_results = r.vector<WallResult>(wall_count);
+  if (s.wall_results.size() != wall_count)
+    throw FileError("simulation checkpoint: corrupt wall results");
   s.bonds = r.vector<Bond>(max_entries);
   for (const Bond& b : s.bonds)
     if (b.a >= bodies || b.b >= bodies)

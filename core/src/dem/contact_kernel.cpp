@@ -101,6 +101,9 @@ void Simulation::Impl::compute_pair_contacts() {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
       Pair& pair = pairs[p];
       PairResult& out = pair_results[p];
+      if (pair.computed && resting(pair.a, pair.b))
+        continue;
+      pair.computed = true;
       out = PairResult{};
       // The smaller grain is the master: with equal node counts its nodes are the denser
       // sampling of the contact region (LAMMPS and YADE choose the same); ties → lower index.
@@ -206,8 +209,11 @@ void Simulation::Impl::compute_wall_contacts() {
         for (std::size_t p = range.begin(); p < range.end(); ++p) {
           WallPair& pair = wall_pairs[p];
           WallResult& out = wall_results[p];
-          out = WallResult{};
           const std::uint32_t i = pair.body;
+          if (pair.computed && state.sleep[i] == 2)
+            continue;
+          pair.computed = true;
+          out = WallResult{};
           const Wall& wall = model.walls[pair.wall];
           const Vec3& xc = state.position[i];
           Vec3 center_normal;

@@ -38,6 +38,9 @@ struct Pair {
   std::uint32_t a = 0, b = 0;       ///< bodies, a < b
   std::vector<NodeSpring> springs;  ///< sorted by node
   std::vector<NodeSpring> scratch;  ///< reused: the next step's springs are built here
+  /// The pair's result slot holds its last computed result (false for a pair new to the
+  /// list): only then may two sleeping bodies skip computing it.
+  bool computed = false;
 };
 
 struct PairResult {
@@ -53,6 +56,7 @@ struct PairResult {
 struct WallPair {
   std::uint32_t body = 0, wall = 0;
   std::vector<NodeSpring> springs, scratch;
+  bool computed = false;  ///< as Pair::computed
 };
 
 struct WallResult {
@@ -115,6 +119,9 @@ struct Simulation::Impl {
   detail::BodyLists body_pairs, body_walls, body_bonds;
   std::vector<Vec3> reference_position;  ///< at the last broad phase
   bool rebuild_needed = true;
+  /// Mean contact force magnitude of the last step (N): what sleeping compares a body's
+  /// unbalanced force with. Checkpointed, so a resumed run sleeps the same bodies.
+  double mean_contact_force = 0;
 
   Energies energies;
   StepStatistics statistics;
@@ -131,8 +138,13 @@ struct Simulation::Impl {
   void compute_wall_contacts();  // contact_kernel.cpp
   void create_bonds();           // bond_kernel.cpp
   void update_bonds();           // bond_kernel.cpp
-  void integrate();              // simulation.cpp
-  void sum_step_statistics();    // simulation.cpp
+  /// Both bodies asleep since before the last step, and the result computed then is kept:
+  /// it is what computing it again would give (nothing moved, both velocities zero).
+  [[nodiscard]] bool resting(std::uint32_t a, std::uint32_t b) const {
+    return state.sleep[a] == 2 && state.sleep[b] == 2;
+  }
+  void integrate();            // simulation.cpp
+  void sum_step_statistics();  // simulation.cpp
   void one_step();
 };
 

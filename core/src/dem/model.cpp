@@ -115,6 +115,15 @@ void DemModel::validate() const {
     require(bonds.creation_interval_steps >= 1, "bonds.creation_interval_steps",
             static_cast<double>(bonds.creation_interval_steps), "at least 1");
   }
+  require(sleep.velocity >= 0 && std::isfinite(sleep.velocity), "dem.sleep_velocity",
+          sleep.velocity, "a speed >= 0 in m/s (0: never sleep)");
+  if (sleep.velocity > 0) {
+    require(sleep.calm_steps >= 1, "dem.sleep_steps", static_cast<double>(sleep.calm_steps),
+            "at least 1");
+    require(sleep.sleep_ratio >= 0 && sleep.sleep_ratio <= sleep.wake_ratio &&
+                std::isfinite(sleep.wake_ratio),
+            "sleep ratio", sleep.sleep_ratio, "a ratio >= 0, no larger than the wake ratio");
+  }
   require(!shape.empty(), "bodies", 0, "at least one body");
   require(shapes != nullptr, "shapes", 0, "a shape set");
   for (std::size_t i = 0; i < size(); ++i) {
@@ -143,6 +152,8 @@ void DemState::resize(std::size_t bodies) {
   angular_velocity.resize(bodies, {0, 0, 0});
   alive.resize(bodies, 1);
   external_force.resize(bodies, {0, 0, 0});
+  sleep.resize(bodies, 0);
+  calm_steps.resize(bodies, 0);
 }
 
 }  // namespace burrow::dem

@@ -85,6 +85,12 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
   model.contact.max_contact_nodes = d.max_contact_nodes;
   model.gravity = {0, 0, -d.gravity};
   model.global_damping = d.global_damping;
+  // Sleeping thresholds below the equilibrium tolerance, so that a sleeping grain never
+  // holds a frame back from equilibrium; the gap between them keeps grains from flickering.
+  model.sleep.velocity = d.sleep_velocity;
+  model.sleep.calm_steps = d.sleep_steps;
+  model.sleep.sleep_ratio = 0.25 * d.unbalanced_force_tolerance;
+  model.sleep.wake_ratio = 0.5 * d.unbalanced_force_tolerance;
 
   const double strength = capillary_bond_strength(b);
   model.bonds.enabled = b.enabled;
@@ -389,9 +395,11 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
           (static_cast<double>(run.frame_cursor) +
            std::min(0.99, static_cast<double>(run.frame_steps) / static_cast<double>(max_steps))) /
           static_cast<double>(frames.size());
-      char detail[160];
-      std::snprintf(detail, sizeof detail, "frame %d, step %lld, KE %.3g J, unbalanced %.3g", frame,
-                    static_cast<long long>(run.frame_steps), ke, ratio);
+      char detail[192];
+      std::snprintf(detail, sizeof detail,
+                    "frame %d, step %lld, KE %.3g J, unbalanced %.3g, %zu asleep", frame,
+                    static_cast<long long>(run.frame_steps), ke, ratio,
+                    sim.statistics().sleeping_bodies);
       progress.update(fraction, detail);
       if (options.on_snapshot &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >=

@@ -53,6 +53,11 @@ void Simulation::Impl::integrate() {
   const double dt = model.time_step;
   const double a = 0.5 * model.global_damping * dt;
   const bool first = state.synchronised;
+  const SleepLaw& sleep = model.sleep;
+  const bool sleeping = sleep.velocity > 0;
+  const double sleep_speed2 = sleep.velocity * sleep.velocity;
+  const double calm_force = sleep.sleep_ratio * mean_contact_force;
+  const double wake_force = sleep.wake_ratio * mean_contact_force;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       body_translational[i] = body_rotational[i] = body_gravitational[i] = 0;
@@ -101,6 +106,19 @@ void Simulation::Impl::integrate() {
         continue;
       }
       const Vec3 total = force + m * model.gravity + state.external_force[i];
+      if (sleeping) {
+        // Asleep: not integrated, until what its contacts carry no longer balances it.
+        const double unbalanced2 = norm2(total);
+        if (state.sleep[i] != 0) {
+          if (unbalanced2 <= wake_force * wake_force) {
+            state.sleep[i] = 2;  // its contacts were computed at rest this step
+            continue;
+          }
+          state.sleep[i] = 0;
+          state.calm_steps[i] = 0;
+        }
+        state.calm_steps[i] = unbalanced2 < calm_force * calm_force ? state.calm_steps[i] + 1 : 0;
+      }
       // Translation, the Caltech leapfrog: v ← [(1 − α dt/2) v + dt F/m] / (1 + α dt/2).
       const Vec3 u_old = state.velocity[i];
       Vec3 u_new;
@@ -141,6 +159,16 @@ void Simulation::Impl::integrate() {
       state.angular_velocity[i] = w_new;
       state.orientation[i] =
           normalised(quat_multiply(state.orientation[i], rotation_quaternion(dt * w_new)));
+      if (sleeping && state.calm_steps[i] > 0) {
+        const double radius = model.bounding_radius[i];
+        if (norm2(u_new) > sleep_speed2 || norm2(w_new) * radius * radius > sleep_speed2) {
+          state.calm_steps[i] = 0;
+        } else if (state.calm_steps[i] >= sleep.calm_steps) {
+          state.sleep[i] = 1;
+          state.calm_steps[i] = 0;
+          state.velocity[i] = state.angular_velocity[i] = Vec3{0, 0, 0};
+        }
+      }
     }
   });
 }
@@ -185,9 +213,11 @@ void Simulation::Impl::sum_step_statistics() {
   }
   double worst = 0, weight_sum = 0;
   std::size_t moving = 0;
+  s.sleeping_bodies = 0;
   for (std::size_t i = 0; i < model.size(); ++i) {
     if (!state.alive[i] || model.fixed[i])
       continue;
+    s.sleeping_bodies += state.sleep[i] != 0 ? 1 : 0;
     const Vec3 weight = model.mass[i] * model.gravity;
     worst = std::max(worst, norm(net_force[i] + weight + state.external_force[i]));
     weight_sum += norm(weight);
@@ -198,6 +228,7 @@ void Simulation::Impl::sum_step_statistics() {
                            : moving > 0   ? weight_sum / static_cast<double>(moving)
                                           : 1;
   s.unbalanced_force_ratio = reference > 0 ? worst / reference : 0;
+  mean_contact_force = s.contacts > 0 ? contact_force_sum / static_cast<double>(s.contacts) : 0;
   energies = e;
 }
 
@@ -236,6 +267,11 @@ Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_uniqu
   s.body_translational.assign(n, 0);
   s.body_rotational.assign(n, 0);
   s.body_gravitational.assign(n, 0);
+  s.state.sleep.resize(n, 0);  // a state built by hand may leave these out
+  s.state.calm_steps.resize(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.model.fixed[i] || s.model.sleep.velocity <= 0)
+      s.state.sleep[i] = 0;
   s.reference_position = s.state.position;
   s.rebuild_bond_lists();
 }
@@ -255,6 +291,7 @@ void Simulation::remove_bodies(std::span<const std::uint32_t> bodies) {
   for (std::uint32_t b : bodies) {
     assert(b < s.model.size());
     s.state.alive[b] = 0;
+    s.state.sleep[b] = 0;
     s.state.velocity[b] = s.state.angular_velocity[b] = Vec3{0, 0, 0};
   }
   std::erase_if(s.bonds,

@@ -37,6 +37,16 @@ struct BondLaw {
   std::int64_t creation_interval_steps = 10;
 };
 
+/// Sleeping grains (docs/algorithms.md "Sleeping grains"). Ratios are of a body's
+/// unbalanced force |contacts + bonds + gravity + external| to the mean contact force of the
+/// step before.
+struct SleepLaw {
+  double velocity = 0;  ///< m/s, centre and |ω| × bounding radius; 0: never sleep (default)
+  std::int64_t calm_steps = 100;  ///< consecutive calm steps before sleeping
+  double sleep_ratio = 0.0025;    ///< calm only below this unbalanced ratio
+  double wake_ratio = 0.005;      ///< a sleeping body wakes above this
+};
+
 /// An analytic wall. Signed distance d(x) is positive on the sand's side.
 struct Wall {
   enum class Kind : std::uint8_t {
@@ -83,6 +93,7 @@ struct DemModel {
   double global_damping = 100;  ///< α, 1/s: v̇ = … − α v
   double time_step = 0;         ///< s
   double verlet_skin = 0;       ///< m: pairs are listed within r_a + r_b + skin
+  SleepLaw sleep;
 
   [[nodiscard]] std::size_t size() const { return shape.size(); }
   /// Appends a body using shape `shape_index` with the shape's mass and inertia.

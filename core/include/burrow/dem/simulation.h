@@ -49,6 +49,7 @@ struct StepStatistics {
   std::size_t broad_phase_rebuilds = 0;  ///< since construction
   /// max |contact + bond + gravity + external force| / mean contact force magnitude
   double unbalanced_force_ratio = 0;
+  std::size_t sleeping_bodies = 0;  ///< alive bodies asleep after the step (SleepLaw)
 };
 
 class Simulation {

@@ -19,6 +19,10 @@ struct DemState {
   std::vector<Vec3> angular_velocity;  ///< rad/s, in the body's principal frame
   std::vector<std::uint8_t> alive;     ///< 0: deleted (excavated); kept so indices stay stable
   std::vector<Vec3> external_force;    ///< N, world; applied every step (tests, loading)
+  /// 0 awake; 1 asleep since the last step (its contacts are computed once more, at rest);
+  /// 2 asleep (contacts with other sleeping bodies keep their last result). See SleepLaw.
+  std::vector<std::uint8_t> sleep;
+  std::vector<std::uint32_t> calm_steps;  ///< consecutive calm steps while awake
   bool synchronised = true;
   std::int64_t step = 0;
   double time = 0;  ///< s

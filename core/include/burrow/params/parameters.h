@@ -92,6 +92,13 @@ struct DemParameters {
   double unbalanced_force_tolerance = 0.01;
   std::int64_t max_contact_nodes = 0;  ///< Caltech's cap of nodes per pair; 0 = off
   std::int64_t max_steps_per_frame = 2'000'000;
+  /// Sleeping (docs/algorithms.md "Sleeping grains"): a grain whose centre and rim move
+  /// slower than this and whose unbalanced force stays below a quarter of
+  /// `unbalanced_force_tolerance` for `sleep_steps` steps is no longer integrated, and its
+  /// contacts with other sleeping grains keep their last force; it wakes when its
+  /// unbalanced force passes half the tolerance. 0 turns sleeping off.
+  double sleep_velocity = 1e-4;    ///< m/s
+  std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -313,6 +320,13 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"dem.max_steps_per_frame", "1",
                       "give up on equilibrium after this many steps", 1, inf},
         d.max_steps_per_frame);
+  visit(ParameterSpec{"dem.sleep_velocity", "m/s",
+                      "grains slower than this, nearly balanced for dem.sleep_steps steps, "
+                      "sleep until their forces change (0 = never)",
+                      0, inf},
+        d.sleep_velocity);
+  visit(ParameterSpec{"dem.sleep_steps", "1", "calm steps before a grain sleeps", 1, inf},
+        d.sleep_steps);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
   visit(ParameterSpec{"bonds.surface_tension", "N/m", "surface tension of the pore water", 0, inf},

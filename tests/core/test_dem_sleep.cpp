@@ -1,0 +1,191 @@
+// Sleeping grains (SleepLaw): a settled packing sleeps, reaches the equilibrium it reaches
+// awake, wakes where grains are removed, and stays deterministic and exactly resumable.
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "burrow/dem/shapes.h"
+#include "burrow/dem/simulation.h"
+#include "burrow/error.h"
+
+namespace burrow::dem {
+namespace {
+
+constexpr double tolerance = 0.01;  // the simulate stage's default unbalanced tolerance
+
+/// Forty ellipsoids dropped into a frustum, with friction, damping and bonds.
+struct Drop {
+  DemModel model;
+  DemState state;
+  explicit Drop(bool sleeping) {
+    auto shapes = std::make_shared<AvatarSet>();
+    append_ellipsoid(*shapes, {1.1e-3, 1e-3, 0.85e-3}, 2650, 200);
+    append_ellipsoid(*shapes, {1e-3, 0.9e-3, 0.8e-3}, 2650, 200);
+    model.shapes = shapes;
+    for (int i = 0; i < 40; ++i)
+      model.add_body(i % 2, i);
+    state.resize(40);
+    for (int i = 0; i < 40; ++i) {
+      const int x = i % 4, y = (i / 4) % 4, z = i / 16;
+      state.position[i] = {(x - 1.5) * 2.3e-3, (y - 1.5) * 2.3e-3, 1.2e-3 + z * 2.3e-3};
+      const double a = 0.3 * i;
+      state.orientation[i] = {std::cos(a), std::sin(a) * 0.6, std::sin(a) * 0.8, 0};
+    }
+    model.walls = {plane_wall({0, 0, 0}, {0, 0, 1}),
+                   frustum_side_wall({0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3)};
+    model.bonds.enabled = true;
+    model.bonds.normal_stiffness = 1e2;
+    model.bonds.shear_stiffness = 80;
+    model.bonds.normal_strength = 7.6e-4;
+    model.bonds.shear_strength = 6e-4;
+    model.bonds.area = 1e-6;
+    model.bonds.gap = 0.28e-3;
+    model.verlet_skin = 0.3e-3;
+    model.time_step = 0.15 * model.stability_time_step();
+    if (sleeping) {
+      model.sleep.velocity = 1e-4;
+      model.sleep.calm_steps = 100;
+      model.sleep.sleep_ratio = 0.25 * tolerance;
+      model.sleep.wake_ratio = 0.5 * tolerance;
+    }
+  }
+};
+
+/// Steps in chunks of 100 until the simulate stage's criterion holds (KE below 10⁻¹² J,
+/// largest unbalanced force below 1 % of the mean contact force); the steps taken, or -1.
+std::int64_t run_to_rest(Simulation& sim, std::int64_t max_steps) {
+  for (std::int64_t steps = 0; steps < max_steps; steps += 100) {
+    sim.step(100);
+    if (sim.energies().kinetic() < 1e-12 && sim.statistics().unbalanced_force_ratio < tolerance)
+      return steps + 100;
+  }
+  return -1;
+}
+
+/// The drop run awake to rest (about 130,000 steps), as a checkpoint: the tests continue
+/// from it with or without sleeping.
+const std::string& settled_drop() {
+  static const std::string saved = [] {
+    Drop d(false);
+    Simulation sim(d.model, d.state);
+    EXPECT_GT(run_to_rest(sim, 300'000), 0);
+    EXPECT_GT(sim.statistics().contacts, 40u);  // a packing, not grains in flight
+    std::stringstream out;
+    sim.save(out);
+    return out.str();
+  }();
+  return saved;
+}
+
+Simulation from_settled(bool sleeping) {
+  std::stringstream in(settled_drop());
+  return Simulation::load(Drop(sleeping).model, in);
+}
+
+/// The same engine state on a model that never sleeps: every contact computed afresh.
+Simulation woken(const Simulation& sim) {
+  std::stringstream saved;
+  sim.save(saved);
+  return Simulation::load(Drop(false).model, saved);
+}
+
+double distance(const Vec3& a, const Vec3& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+double largest_distance(const DemState& a, const DemState& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a.alive[i] && b.alive[i])
+      worst = std::max(worst, distance(a.position[i], b.position[i]));
+  return worst;
+}
+
+TEST(DemSleep, AtRestGrainsSleepAndTheForcesTheyKeepAreTheForcesRecomputed) {
+  Simulation awake = from_settled(false), sleeping = from_settled(true);
+  awake.step(20'000);
+  sleeping.step(20'000);
+  EXPECT_EQ(awake.statistics().sleeping_bodies, 0u);
+  EXPECT_GE(sleeping.statistics().sleeping_bodies, 30u);
+  EXPECT_LT(sleeping.statistics().unbalanced_force_ratio, tolerance);
+  // Every kept contact result, computed again from the state, still balances the grains.
+  Simulation recomputed = woken(sleeping);
+  recomputed.step(1);
+  EXPECT_LT(recomputed.statistics().unbalanced_force_ratio, tolerance);
+  EXPECT_EQ(recomputed.statistics().contacts, sleeping.statistics().contacts);
+  // And sleeping did not move the packing away from where it rests awake: 1 % of a
+  // semi-axis.
+  EXPECT_LT(largest_distance(awake.state(), sleeping.state()), 10e-6);
+}
+
+TEST(DemSleep, RemovingAGrainWakesItsNeighboursAndTheyFindANewRest) {
+  Simulation sim = from_settled(true);
+  sim.step(20'000);
+  const DemState before = sim.state();
+  ASSERT_GE(sim.statistics().sleeping_bodies, 30u);
+  // Take out the bottom-layer grain nearest the axis: the grains on it lose their support.
+  const auto depth = [&](std::uint32_t i) {
+    return before.position[i][2] + 0.3 * std::hypot(before.position[i][0], before.position[i][1]);
+  };
+  std::uint32_t victim = 0;
+  for (std::uint32_t i = 1; i < before.size(); ++i)
+    if (depth(i) < depth(victim))
+      victim = i;
+  const std::uint32_t gone[] = {victim};
+  Simulation awake = woken(sim);
+  sim.remove_bodies(gone);
+  awake.remove_bodies(gone);
+  sim.step(1);
+  const std::size_t still_asleep = sim.statistics().sleeping_bodies;
+  EXPECT_LT(still_asleep, before.size() - 2) << "its neighbours woke";
+  ASSERT_GT(run_to_rest(sim, 200'000), 0);
+  ASSERT_GT(run_to_rest(awake, 200'000), 0);
+  double moved = 0;
+  for (std::size_t i = 0; i < before.size(); ++i)
+    if (sim.state().alive[i])
+      moved = std::max(moved, distance(sim.state().position[i], before.position[i]));
+  EXPECT_GT(moved, 50e-6) << "the grains above fell into the hole";
+  EXPECT_LT(largest_distance(sim.state(), awake.state()), 0.2 * moved);
+}
+
+DemState run_sleeping(int threads, std::int64_t steps) {
+  tbb::task_arena arena(threads);
+  return arena.execute([&] {
+    Simulation sim = from_settled(true);
+    sim.step(steps);
+    EXPECT_GT(sim.statistics().sleeping_bodies, 0u);  // the test means something
+    return sim.state();
+  });
+}
+
+TEST(DemSleep, SleepingRunsAreBitIdenticalForAnyThreadCount) {
+  EXPECT_TRUE(run_sleeping(1, 10'000) == run_sleeping(2, 10'000));
+}
+
+TEST(DemSleep, ResumingACheckpointWithSleepingGrainsContinuesExactly) {
+  Simulation straight = from_settled(true);
+  straight.step(10'000);
+  Simulation first = from_settled(true);
+  first.step(5'000);
+  ASSERT_GT(first.statistics().sleeping_bodies, 0u);
+  std::stringstream saved;
+  first.save(saved);
+  Simulation resumed = Simulation::load(Drop(true).model, saved);
+  resumed.step(5'000);
+  EXPECT_TRUE(resumed.state() == straight.state());
+  EXPECT_TRUE(resumed.frame(1) == straight.frame(1));
+}
+
+TEST(DemSleep, ANegativeSleepSpeedIsRefused) {
+  Drop d(true);
+  d.model.sleep.velocity = -1;
+  EXPECT_THROW(Simulation(d.model, d.state), ParameterError);
+}
+
+}  // namespace
+}  // namespace burrow::dem
