@@ -26,6 +26,15 @@ namespace burrow::dem {
 
 using namespace detail;
 
+SleepLaw sleep_law(const DemParameters& dem) {
+  SleepLaw law;
+  law.velocity = dem.sleep_velocity;
+  law.calm_steps = dem.sleep_steps;
+  law.sleep_ratio = 0.25 * dem.unbalanced_force_tolerance;
+  law.wake_ratio = 0.5 * dem.unbalanced_force_tolerance;
+  return law;
+}
+
 ProjectModel make_project_model(const Project& project, const Parameters& parameters) {
   if (project.avatars.size() == 0)
     throw ParameterError("simulate: project '" + project.name +
@@ -85,12 +94,7 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
   model.contact.max_contact_nodes = d.max_contact_nodes;
   model.gravity = {0, 0, -d.gravity};
   model.global_damping = d.global_damping;
-  // Sleeping thresholds below the equilibrium tolerance, so that a sleeping grain never
-  // holds a frame back from equilibrium; the gap between them keeps grains from flickering.
-  model.sleep.velocity = d.sleep_velocity;
-  model.sleep.calm_steps = d.sleep_steps;
-  model.sleep.sleep_ratio = 0.25 * d.unbalanced_force_tolerance;
-  model.sleep.wake_ratio = 0.5 * d.unbalanced_force_tolerance;
+  model.sleep = sleep_law(d);
 
   const double strength = capillary_bond_strength(b);
   model.bonds.enabled = b.enabled;

@@ -36,6 +36,12 @@ struct ProjectModel {
 /// has no avatars, no reference scan voxel size, or a law or step is not physical.
 [[nodiscard]] ProjectModel make_project_model(const Project& project, const Parameters& parameters);
 
+/// The sleeping law of `dem.sleep_velocity` and `dem.sleep_steps`, its force thresholds a
+/// quarter (sleep) and a half (wake) of `dem.unbalanced_force_tolerance`: below the
+/// equilibrium tolerance, so that a sleeping grain never holds a frame back from
+/// equilibrium, and apart, so that grains do not flicker.
+[[nodiscard]] SleepLaw sleep_law(const DemParameters& dem);
+
 struct SimulateOptions {
   /// Frames to run, as indices into [0] + the excavation's frame indices: frame 0 is the
   /// reference packing. last < 0: through the last frame.

@@ -1,0 +1,45 @@
+#pragma once
+// A test scene shared by the engine's tests: forty ellipsoids dropped into a frustum, with
+// friction, damping and bonds.
+
+#include <cmath>
+#include <memory>
+
+#include "burrow/dem/model.h"
+#include "burrow/dem/shapes.h"
+#include "burrow/dem/state.h"
+
+namespace burrow::dem::test_scenes {
+
+struct Drop {
+  DemModel model;
+  DemState state;
+  Drop() {
+    auto shapes = std::make_shared<AvatarSet>();
+    append_ellipsoid(*shapes, {1.1e-3, 1e-3, 0.85e-3}, 2650, 200);
+    append_ellipsoid(*shapes, {1e-3, 0.9e-3, 0.8e-3}, 2650, 200);
+    model.shapes = shapes;
+    for (int i = 0; i < 40; ++i)
+      model.add_body(i % 2, i);
+    state.resize(40);
+    for (int i = 0; i < 40; ++i) {
+      const int x = i % 4, y = (i / 4) % 4, z = i / 16;
+      state.position[i] = {(x - 1.5) * 2.3e-3, (y - 1.5) * 2.3e-3, 1.2e-3 + z * 2.3e-3};
+      const double a = 0.3 * i;
+      state.orientation[i] = {std::cos(a), std::sin(a) * 0.6, std::sin(a) * 0.8, 0};
+    }
+    model.walls = {plane_wall({0, 0, 0}, {0, 0, 1}),
+                   frustum_side_wall({0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3)};
+    model.bonds.enabled = true;
+    model.bonds.normal_stiffness = 1e2;
+    model.bonds.shear_stiffness = 80;
+    model.bonds.normal_strength = 7.6e-4;
+    model.bonds.shear_strength = 6e-4;
+    model.bonds.area = 1e-6;
+    model.bonds.gap = 0.28e-3;
+    model.verlet_skin = 0.3e-3;
+    model.time_step = 0.15 * model.stability_time_step();
+  }
+};
+
+}  // namespace burrow::dem::test_scenes
