@@ -8,6 +8,7 @@ add_library(burrow_core SHARED
   src/progress.cpp
   src/model/volume.cpp
   src/model/grain_table.cpp
+  src/model/porosity_queries.cpp
   src/model/avatar.cpp
   src/model/project.cpp
   src/model/large_array.cpp

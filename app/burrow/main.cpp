@@ -209,7 +209,8 @@ int main(int argc, char** argv) {
   // What the 3D view shows: the Display panel's choices, for batch pictures.
   const QCommandLineOption scan_option("scan", "The scan shown (0: the reference scan).", "N");
   const QCommandLineOption colour_option(
-      "colour-by", "grain, removal-frame, volume, contact-force or coordination.", "WHAT");
+      "colour-by", "grain, removal-frame, volume, contact-force, coordination or porosity.",
+      "WHAT");
   const QCommandLineOption removed_option("removed", "Removed grains: hide, ghost or highlight.",
                                           "HOW");
   const QCommandLineOption chains_option("force-chains", "Draw the force chains.");

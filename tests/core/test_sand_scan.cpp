@@ -7,6 +7,7 @@
 #include <random>
 
 #include "burrow/error.h"
+#include "burrow/model/porosity_queries.h"
 #include "burrow/segment/container_detection.h"
 #include "burrow/segment/denoise.h"
 #include "burrow/segment/porosity.h"
@@ -153,6 +154,54 @@ TEST(Porosity, GreyLevelPorosityOfTheSandMatchesTheVoxelCount) {
   EXPECT_TRUE(std::isnan(window(3, 3, 5)));  // above the sand
   EXPECT_THROW((void)measure_porosity(scan, {70, 200}, truth, 0), ParameterError);
   EXPECT_THROW((void)measure_porosity(scan, {200, 70}, truth, 2e-3), ParameterError);
+}
+
+TEST(Porosity, EveryVoxelLooksUpTheWindowThatHoldsIt) {
+  const Container truth = cup();
+  const Volume scan = scan_of(truth, 7e-3, 6, 3);
+  const PorosityField f = measure_porosity(scan, {70, 200}, truth, 2e-3);
+  ASSERT_EQ(f.dims, (Index3{7, 7, 6}));
+  // Voxel (x, y, z) lies in window (x, y, z) / 20: its centre must look that window up,
+  // including the last, partial windows (136 and 110 are not multiples of 20).
+  for (std::int64_t z = 0; z < scan.dims[2]; z += 3)
+    for (std::int64_t y = 0; y < scan.dims[1]; y += 5)
+      for (std::int64_t x = 0; x < scan.dims[0]; x += 7) {
+        const Vec3 centre{scan.origin[0] + double(x) * voxel, scan.origin[1] + double(y) * voxel,
+                          scan.origin[2] + double(z) * voxel};
+        const float expected =
+            f.porosity[static_cast<std::size_t>(x / 20 + 7 * (y / 20 + 7 * (z / 20)))];
+        const double got = porosity_at(f, centre);
+        if (std::isnan(expected))
+          EXPECT_TRUE(std::isnan(got)) << x << " " << y << " " << z;
+        else
+          EXPECT_EQ(got, double(expected)) << x << " " << y << " " << z;
+      }
+  // Outside the scan, and in a field never measured: no value.
+  EXPECT_TRUE(std::isnan(porosity_at(f, {scan.origin[0] - 2e-3, 0.007, 0.005})));
+  EXPECT_TRUE(std::isnan(porosity_at(PorosityField{}, {0, 0, 0})));
+
+  // The profile: per layer, the mean of the windows that have a value.
+  const std::vector<PorosityLayer> layers = porosity_by_height(f);
+  ASSERT_FALSE(layers.empty());
+  double previous_z = -1;
+  for (const PorosityLayer& layer : layers) {
+    const auto k = static_cast<std::int64_t>(std::lround((layer.z - f.origin[2]) / f.step[2]));
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::int64_t i = 0; i < 49; ++i) {
+      const float value = f.porosity[static_cast<std::size_t>(i + 49 * k)];
+      if (!std::isnan(value)) {
+        sum += value;
+        ++count;
+      }
+    }
+    EXPECT_EQ(layer.windows, count);
+    EXPECT_NEAR(layer.porosity, sum / double(count), 1e-12);
+    EXPECT_GT(layer.z, previous_z);
+    previous_z = layer.z;
+  }
+  // Layer 5 is above the sand: left out.
+  EXPECT_LT(layers.back().z, f.origin[2] + 4.5 * f.step[2]);
 }
 
 TEST(ContainerDetection, AScanWithoutSandIsRefusedNamingIt) {

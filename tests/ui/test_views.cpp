@@ -28,6 +28,7 @@
 #include <cmath>
 
 #include "burrow/io/project_file.h"
+#include "burrow/model/porosity_queries.h"
 #include "burrow/params/parameters.h"
 #include "burrow/scene/cross_section_panel.h"
 #include "burrow/scene/explorer_scene.h"
@@ -128,6 +129,16 @@ class ViewsTest : public QObject {
     colouring->setCurrentIndex(
         colouring->findData(static_cast<int>(burrow::scene::GrainColouring::contact_force)));
     QVERIFY(scene->value_range().second > 0);
+    // Coloured by local porosity: the segmented demo has a porosity field, and its windows'
+    // values are porosities, strictly between 0 and 1, and not all the same.
+    QVERIFY(p.porosity.measured());
+    colouring->setCurrentIndex(
+        colouring->findData(static_cast<int>(burrow::scene::GrainColouring::porosity)));
+    QVERIFY(scene->value_range().first > 0);
+    QVERIFY(scene->value_range().second < 1);
+    QVERIFY(scene->value_range().first < scene->value_range().second);
+    colouring->setCurrentIndex(
+        colouring->findData(static_cast<int>(burrow::scene::GrainColouring::contact_force)));
     // Force chains: drawn at a simulated scan, fewer with a higher threshold, none at 100%.
     window.display_panel()->findChild<QCheckBox*>("forceChains")->setChecked(true);
     auto* threshold = window.display_panel()->findChild<QSlider*>("forceThreshold");
@@ -213,6 +224,13 @@ class ViewsTest : public QObject {
     QCOMPARE(along.series[0].points.size(), p.tunnels.front().samples.size());
     const auto& simulation = window.plots()->data(burrow::ui::PlotsPanel::simulation);
     QCOMPARE(simulation.series.front().points.size(), p.simulation_frames.size());
+    // Porosity: one point per layer of windows with a value, and the bulk as a vertical line.
+    const auto& porosity = window.plots()->data(burrow::ui::PlotsPanel::porosity);
+    QCOMPARE(porosity.series.size(), std::size_t{2});
+    QCOMPARE(porosity.series[0].points.size(), burrow::porosity_by_height(p.porosity).size());
+    QVERIFY(!porosity.series[0].points.empty());
+    QCOMPARE(porosity.series[1].points.front().first, p.porosity.bulk);
+    QVERIFY(porosity.title.contains(QString::number(p.porosity.bulk, 'f', 3)));
     QTemporaryDir out;
     window.plots()->export_plot(burrow::ui::PlotsPanel::along_tunnel, out.filePath("along.csv"));
     window.plots()->export_plot(burrow::ui::PlotsPanel::along_tunnel, out.filePath("along.svg"));

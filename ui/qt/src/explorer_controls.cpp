@@ -101,13 +101,15 @@ DisplayPanel::DisplayPanel(QWidget* parent) : QWidget(parent) {
       {scene::GrainColouring::removal_frame, "Removal scan"},
       {scene::GrainColouring::volume, "Volume (mm³)"},
       {scene::GrainColouring::contact_force, "Contact force Σ|F| (N)"},
-      {scene::GrainColouring::coordination, "Coordination"}};
+      {scene::GrainColouring::coordination, "Coordination"},
+      {scene::GrainColouring::porosity, "Local porosity"}};
   for (const auto& [c, label] : colourings) {
     colouring_->addItem(tr(label), static_cast<int>(c));
   }
   colouring_->setToolTip(
       tr("What the grains' colour shows. Forces and the simulated "
-         "coordination exist at simulated scans only (grey elsewhere)."));
+         "coordination exist at simulated scans only, the local porosity where "
+         "segmentation measured it (grey elsewhere)."));
   form->addRow(tr("Colour by"), colouring_);
   colour_map_ = new QComboBox(this);
   colour_map_->setObjectName("colourMap");

@@ -42,6 +42,7 @@
 #include "burrow/io/tunnel_export.h"
 #include "burrow/io/vdb_export.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/model/porosity_queries.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/scene/explorer_scene.h"
 #include "burrow/scene/grain_meshes.h"
@@ -1147,6 +1148,11 @@ void MainWindow::select_grain(std::size_t row) {
   add(tr("Sphericity"), QString::number(g.sphericity[row], 'f', 3));
   add(tr("Centroid"), tr("%1 mm").arg(mm(g.centroid[row])));
   add(tr("Coordination (scan)"), QString::number(g.coordination[row]));
+  const double porosity = porosity_at(p.porosity, g.centroid[row]);
+  add(tr("Local porosity"),
+      std::isnan(porosity)
+          ? tr("—")
+          : tr("%1 (bulk %2)").arg(porosity, 0, 'f', 3).arg(p.porosity.bulk, 0, 'f', 3));
   const auto& removal = p.excavation.removal_frame;
   add(tr("Removed in scan"),
       row < removal.size() && removal[row] >= 0 ? QString::number(removal[row]) : tr("never"));
@@ -1274,6 +1280,16 @@ void MainWindow::refresh_views() {
             .arg(p.container.bottom_radius * 1e3)
             .arg(p.container.top_radius * 1e3)
             .arg(p.container.height * 1e3));
+  }
+  if (p.porosity.measured()) {
+    auto* porosity = add(root, tr("Porosity"),
+                         tr("bulk %1, %2 windows of %3 mm")
+                             .arg(p.porosity.bulk, 0, 'f', 3)
+                             .arg(p.porosity.porosity.size())
+                             .arg(p.porosity.window * 1e3, 0, 'g', 3));
+    porosity->setToolTip(1, tr("Grey-level porosity of the sand below %1 mm; by height in "
+                               "Plots ▸ Porosity, per grain with Colour by ▸ Local porosity")
+                                .arg(p.porosity.sand_top_z * 1e3, 0, 'f', 1));
   }
   const std::vector<std::string> stale = p.stale_stages();
   auto* stages =

@@ -23,6 +23,7 @@
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/model/porosity_queries.h"
 #include "burrow/tunnel/statistics.h"
 
 namespace burrow::ui {
@@ -215,7 +216,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   column->setContentsMargins(2, 2, 2, 2);
   tabs_ = new QTabWidget(this);
   tabs_->setObjectName("plotTabs");
-  const char* const names[] = {"Along tunnel", "Volumes", "Simulation", "Forces", "Live run"};
+  const char* const names[] = {"Along tunnel", "Volumes",  "Simulation",
+                               "Forces",       "Live run", "Porosity"};
   for (const char* name : names) {
     auto* view = new QChartView(new QChart, this);
     view->setRenderHint(QPainter::Antialiasing);
@@ -270,7 +272,7 @@ void PlotsPanel::add_live_point(const SimulationFrame& f) {
 }
 
 void PlotsPanel::show_project(const Project& p, int tunnel_id) {
-  for (std::size_t k = 0; k < 4; ++k) {
+  for (const Plot k : {along_tunnel, volumes, simulation, forces, porosity}) {
     data_[k] = {};
   }
   // Along the tunnel.
@@ -362,8 +364,28 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   } else {
     force.title = tr("Not simulated");
   }
-  for (int k = 0; k < 4; ++k) {
-    draw(static_cast<Plot>(k));
+  // The sand's porosity: the windows' mean per layer against height, and the bulk value.
+  PlotData& pore = data_[porosity];
+  pore.x_label = tr("porosity");
+  pore.y_label = tr("height (mm)");
+  const std::vector<PorosityLayer> layers = porosity_by_height(p.porosity);
+  if (!layers.empty()) {
+    PlotSeries profile{tr("mean of the windows at this height"), {}, false};
+    for (const PorosityLayer& layer : layers) {
+      profile.points.emplace_back(layer.porosity, layer.z * 1e3);
+    }
+    PlotSeries bulk{tr("bulk"), {}, false};
+    bulk.points = {{p.porosity.bulk, layers.front().z * 1e3},
+                   {p.porosity.bulk, layers.back().z * 1e3}};
+    pore.series = {profile, bulk};
+    pore.title = tr("Porosity: bulk %1, windows of %2 mm")
+                     .arg(p.porosity.bulk, 0, 'f', 3)
+                     .arg(p.porosity.window * 1e3, 0, 'g', 3);
+  } else {
+    pore.title = tr("No porosity measured (segment the scan first)");
+  }
+  for (const Plot k : {along_tunnel, volumes, simulation, forces, porosity}) {
+    draw(k);
   }
   if (data_[live].series.empty()) {
     data_[live].title = tr("No simulation running");

@@ -41,6 +41,7 @@ SliceViews::SliceViews(QWidget* parent) : QWidget(parent) {
   overlay_->addItem(tr("Grain labels"), static_cast<int>(scene::GrainColouring::grain));
   overlay_->addItem(tr("Removal scan"), static_cast<int>(scene::GrainColouring::removal_frame));
   overlay_->addItem(tr("Volume"), static_cast<int>(scene::GrainColouring::volume));
+  overlay_->addItem(tr("Local porosity"), static_cast<int>(scene::GrainColouring::porosity));
   overlay_->setCurrentIndex(1);
   overlay_->setToolTip(tr("Colour the grains present at this scan by their avatars"));
   opacity_ = new QSlider(Qt::Horizontal, this);

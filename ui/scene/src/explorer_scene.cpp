@@ -25,10 +25,12 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "burrow/analysis/exposed_grains.h"
 #include "burrow/error.h"
+#include "burrow/model/porosity_queries.h"
 #include "burrow/scene/colour_map.h"
 #include "movie_scene.h"
 
@@ -56,11 +58,11 @@ double magnitude(const Vec3& v) {
   return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-const char* const colouring_names[] = {"grain", "removal-frame", "volume", "contact-force",
-                                       "coordination"};
+const char* const colouring_names[] = {"grain",         "removal-frame", "volume",
+                                       "contact-force", "coordination",  "porosity"};
 // VTK's bundled fonts have no Σ.
-const char* const colouring_titles[] = {"", "removed in scan", "volume (mm³)", "total |F| (N)",
-                                        "contacts"};
+const char* const colouring_titles[] = {
+    "", "removed in scan", "volume (mm³)", "total |F| (N)", "contacts", "porosity"};
 
 }  // namespace
 
@@ -69,13 +71,14 @@ std::string_view colouring_name(GrainColouring colouring) {
 }
 
 GrainColouring parse_colouring(std::string_view name) {
-  for (int k = 0; k < 5; ++k) {
+  for (int k = 0; k < static_cast<int>(std::size(colouring_names)); ++k) {
     if (name == colouring_names[k]) {
       return static_cast<GrainColouring>(k);
     }
   }
-  throw ParameterError("unknown grain colouring '" + std::string(name) +
-                       "'; expected grain, removal-frame, volume, contact-force or coordination");
+  throw ParameterError(
+      "unknown grain colouring '" + std::string(name) +
+      "'; expected grain, removal-frame, volume, contact-force, coordination or porosity");
 }
 
 std::vector<int> time_line(const Project& project) {
@@ -138,6 +141,12 @@ std::vector<float> grain_values(const Project& project, GrainColouring colouring
         for (std::size_t r = 0; r < n; ++r) {
           value[r] = static_cast<float>(g.coordination[r]);
         }
+      }
+      break;
+    case GrainColouring::porosity:
+      // NaN (grey) where the scan had no porosity measured or the window is mostly not sand.
+      for (std::size_t r = 0; r < n; ++r) {
+        value[r] = static_cast<float>(porosity_at(project.porosity, g.centroid[r]));
       }
       break;
   }

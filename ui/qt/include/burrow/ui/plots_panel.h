@@ -3,7 +3,8 @@
 // against kept grain volumes with the Kolmogorov–Smirnov result; kinetic energy and
 // unbalanced force of each simulated scan; and the mean contact force on the grains lining
 // the tunnels against far grains per scan; and, while a simulation runs, its kinetic energy
-// against steps. Each plot exports as PNG, SVG or CSV.
+// against steps; and the sand's porosity by height with its bulk value. Each plot exports as
+// PNG, SVG or CSV.
 
 #include <QString>
 #include <QWidget>
@@ -38,7 +39,7 @@ struct PlotData {
 class PlotsPanel : public QWidget {
   Q_OBJECT
  public:
-  enum Plot { along_tunnel = 0, volumes = 1, simulation = 2, forces = 3, live = 4 };
+  enum Plot { along_tunnel = 0, volumes = 1, simulation = 2, forces = 3, live = 4, porosity = 5 };
   explicit PlotsPanel(QWidget* parent = nullptr);
   /// Redraws every plot from `project`, the tunnel plots for `tunnel_id` (−1: the longest).
   void show_project(const Project& project, int tunnel_id);
@@ -59,7 +60,7 @@ class PlotsPanel : public QWidget {
 
   QTabWidget* tabs_{nullptr};
   std::vector<QChartView*> views_;
-  std::vector<PlotData> data_{5};
+  std::vector<PlotData> data_{6};
   std::int64_t live_steps_before_ = 0, live_last_steps_ = 0;
   std::int32_t live_frame_ = -1;
 };

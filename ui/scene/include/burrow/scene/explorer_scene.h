@@ -33,6 +33,7 @@ enum class GrainColouring : std::uint8_t {
   volume,         ///< mm³
   contact_force,  ///< N, Σ|F| over the grain's contacts in the simulated frame
   coordination,   ///< contacts per grain (simulated frame, else the reference scan's)
+  porosity,       ///< the grey-level porosity of the window around the grain's centroid
 };
 [[nodiscard]] std::string_view colouring_name(GrainColouring colouring);
 /// Parses colouring_name's words; throws ParameterError naming the choices.
