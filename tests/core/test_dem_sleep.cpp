@@ -8,7 +8,6 @@
 #include <cmath>
 #include <sstream>
 #include <string>
-#include <vector>
 
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/dem/simulation.h"
@@ -95,78 +94,34 @@ TEST(DemSleep, AtRestGrainsSleepAndTheForcesTheyKeepAreTheForcesRecomputed) {
   EXPECT_LT(largest_distance(awake.state(), sleeping.state()), 10e-6);
 }
 
-/// The bottom-layer grain nearest the axis: the grains on it lose their support with it.
-std::uint32_t bottom_centre_grain(const DemState& state) {
-  const auto depth = [&](std::uint32_t i) {
-    return state.position[i][2] + 0.3 * std::hypot(state.position[i][0], state.position[i][1]);
-  };
-  std::uint32_t victim = 0;
-  for (std::uint32_t i = 1; i < state.size(); ++i)
-    if (depth(i) < depth(victim))
-      victim = i;
-  return victim;
-}
-
-/// How far the grains alive in `after` moved from `before`, at most.
-double largest_move(const DemState& before, const DemState& after) {
-  double moved = 0;
-  for (std::size_t i = 0; i < before.size(); ++i)
-    if (after.alive[i])
-      moved = std::max(moved, distance(after.position[i], before.position[i]));
-  return moved;
-}
-
 TEST(DemSleep, RemovingAGrainWakesItsNeighboursAndTheyFindANewRest) {
   Simulation sim = from_settled(true);
   sim.step(20'000);
   const DemState before = sim.state();
   ASSERT_GE(sim.statistics().sleeping_bodies, 30u);
-  const std::uint32_t gone[] = {bottom_centre_grain(before)};
+  // Take out the bottom-layer grain nearest the axis: the grains on it lose their support.
+  const auto depth = [&](std::uint32_t i) {
+    return before.position[i][2] + 0.3 * std::hypot(before.position[i][0], before.position[i][1]);
+  };
+  std::uint32_t victim = 0;
+  for (std::uint32_t i = 1; i < before.size(); ++i)
+    if (depth(i) < depth(victim))
+      victim = i;
+  const std::uint32_t gone[] = {victim};
   Simulation awake = woken(sim);
   sim.remove_bodies(gone);
   awake.remove_bodies(gone);
-  // They wake once their lost support has left them unbalanced for sleep_steps steps.
-  sim.step(DemParameters{}.sleep_steps + 1);
+  sim.step(1);
   const std::size_t still_asleep = sim.statistics().sleeping_bodies;
   EXPECT_LT(still_asleep, before.size() - 2) << "its neighbours woke";
   ASSERT_GT(run_to_rest(sim, 200'000), 0);
   ASSERT_GT(run_to_rest(awake, 200'000), 0);
-  const double moved = largest_move(before, sim.state());
+  double moved = 0;
+  for (std::size_t i = 0; i < before.size(); ++i)
+    if (sim.state().alive[i])
+      moved = std::max(moved, distance(sim.state().position[i], before.position[i]));
   EXPECT_GT(moved, 50e-6) << "the grains above fell into the hole";
   EXPECT_LT(largest_distance(sim.state(), awake.state()), 0.2 * moved);
-}
-
-// What the simulate stage does when an excavation frame starts (dem.excavation_awake_radius_mm):
-// the packing is at rest, and only the grains near the removed one start awake.
-TEST(DemSleep, AFrameStartedAsleepAwayFromTheHoleFindsTheRestTheAwakeRunFinds) {
-  Simulation sim = from_settled(true);
-  ASSERT_EQ(sim.statistics().sleeping_bodies, 0u);
-  const DemState before = sim.state();
-  const std::uint32_t victim = bottom_centre_grain(before);
-  std::vector<std::uint32_t> far;
-  for (std::uint32_t i = 0; i < before.size(); ++i)
-    if (distance(before.position[i], before.position[victim]) > 3e-3)
-      far.push_back(i);
-  ASSERT_GE(far.size(), 15u);
-  const std::uint32_t gone[] = {victim};
-  Simulation awake = woken(sim);
-  sim.put_to_sleep(far);
-  sim.remove_bodies(gone);
-  awake.remove_bodies(gone);
-  sim.step(1);
-  // The packing was at rest: most of the far grains stay asleep through the first step.
-  EXPECT_GE(sim.statistics().sleeping_bodies, far.size() / 2);
-  ASSERT_GT(run_to_rest(sim, 200'000), 0);
-  ASSERT_GT(run_to_rest(awake, 200'000), 0);
-  const double moved = largest_move(before, sim.state());
-  EXPECT_GT(moved, 50e-6) << "the grains above fell into the hole";
-  EXPECT_LT(largest_distance(sim.state(), awake.state()), 0.2 * moved);
-
-  // Without a sleeping law there is no sleep to be put in.
-  Simulation never = from_settled(false);
-  never.put_to_sleep(far);
-  never.step(1);
-  EXPECT_EQ(never.statistics().sleeping_bodies, 0u);
 }
 
 DemState run_sleeping(int threads, std::int64_t steps) {

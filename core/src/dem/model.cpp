@@ -118,8 +118,6 @@ void DemModel::validate() const {
   require(sleep.velocity >= 0 && std::isfinite(sleep.velocity), "dem.sleep_velocity",
           sleep.velocity, "a speed >= 0 in m/s (0: never sleep)");
   if (sleep.velocity > 0) {
-    require(sleep.wake_steps >= 1, "wake steps", static_cast<double>(sleep.wake_steps),
-            "at least 1");
     require(sleep.calm_steps >= 1, "dem.sleep_steps", static_cast<double>(sleep.calm_steps),
             "at least 1");
     require(sleep.sleep_ratio >= 0 && sleep.sleep_ratio <= sleep.wake_ratio &&

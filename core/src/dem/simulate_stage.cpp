@@ -9,7 +9,6 @@
 #include <functional>
 #include <limits>
 #include <optional>
-#include <span>
 #include <sstream>
 #include <unordered_map>
 
@@ -22,7 +21,6 @@
 #include "burrow/io/atomic_file.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
-#include "vec_math.h"
 
 namespace burrow::dem {
 
@@ -34,7 +32,6 @@ SleepLaw sleep_law(const DemParameters& dem) {
   law.calm_steps = dem.sleep_steps;
   law.sleep_ratio = 0.25 * dem.unbalanced_force_tolerance;
   law.wake_ratio = 0.5 * dem.unbalanced_force_tolerance;
-  law.wake_steps = dem.sleep_steps;
   return law;
 }
 
@@ -132,23 +129,6 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
 }
 
 namespace {
-
-// The live bodies whose centre is farther than `radius` from every body of `near`.
-std::vector<std::uint32_t> far_from(const Simulation& sim, std::span<const std::uint32_t> near,
-                                    double radius) {
-  const DemState& state = sim.state();
-  std::vector<std::uint32_t> far;
-  for (std::uint32_t i = 0; i < state.position.size(); ++i) {
-    if (!state.alive[i])
-      continue;
-    const bool close = std::any_of(near.begin(), near.end(), [&](std::uint32_t b) {
-      return norm2(state.position[i] - state.position[b]) <= radius * radius;
-    });
-    if (!close)
-      far.push_back(i);
-  }
-  return far;
-}
 
 // A checkpoint is a small file with where the run stands and the engine's state, rewritten
 // as the run goes, and one file per finished frame beside it, written once: a checkpoint
@@ -400,14 +380,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
           gone.push_back(pm.body_of_row[row]);
       }
       run.frame_removed = gone.size();
-      if (!gone.empty()) {
-        // The rest of the packing is at the previous frame's equilibrium: only the grains
-        // near the new void start awake, and the others wake as the disturbance reaches them.
-        const double awake_radius = parameters.dem.excavation_awake_radius_mm * 1e-3;
-        if (run.frame_cursor > 0 && awake_radius > 0)
-          sim.put_to_sleep(far_from(sim, gone, awake_radius));
+      if (!gone.empty())
         sim.remove_bodies(gone);
-      }
       run.removal_done = true;
       run.frame_steps = 0;
     }

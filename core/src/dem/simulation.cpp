@@ -110,10 +110,7 @@ void Simulation::Impl::integrate() {
         // Asleep: not integrated, until what its contacts carry no longer balances it.
         const double unbalanced2 = norm2(total);
         if (state.sleep[i] != 0) {
-          // Asleep, calm_steps counts the restless steps in a row.
-          const bool restless = unbalanced2 > wake_force * wake_force;
-          state.calm_steps[i] = restless ? state.calm_steps[i] + 1 : 0;
-          if (state.calm_steps[i] < sleep.wake_steps) {
+          if (unbalanced2 <= wake_force * wake_force) {
             state.sleep[i] = 2;  // its contacts were computed at rest this step
             continue;
           }
@@ -301,20 +298,6 @@ void Simulation::remove_bodies(std::span<const std::uint32_t> bodies) {
                 [&](const Bond& bond) { return !s.state.alive[bond.a] || !s.state.alive[bond.b]; });
   s.rebuild_bond_lists();
   s.rebuild_needed = true;
-}
-
-void Simulation::put_to_sleep(std::span<const std::uint32_t> bodies) {
-  Impl& s = *impl_;
-  if (s.model.sleep.velocity <= 0)
-    return;
-  for (std::uint32_t b : bodies) {
-    assert(b < s.model.size());
-    if (!s.state.alive[b] || s.model.fixed[b])
-      continue;
-    s.state.sleep[b] = 1;
-    s.state.calm_steps[b] = 0;
-    s.state.velocity[b] = s.state.angular_velocity[b] = Vec3{0, 0, 0};
-  }
 }
 
 const DemModel& Simulation::model() const {

@@ -44,11 +44,7 @@ struct SleepLaw {
   double velocity = 0;  ///< m/s, centre and |ω| × bounding radius; 0: never sleep (default)
   std::int64_t calm_steps = 100;  ///< consecutive calm steps before sleeping
   double sleep_ratio = 0.0025;    ///< calm only below this unbalanced ratio
-  double wake_ratio = 0.005;      ///< a sleeping body wakes above this…
-  /// …for this many steps in a row: a passing stress wave (a removed neighbour's contacts
-  /// vanish at once, and the packing rings) does not wake the whole packing, a lasting
-  /// imbalance (a lost support) does.
-  std::int64_t wake_steps = 1;
+  double wake_ratio = 0.005;      ///< a sleeping body wakes above this
 };
 
 /// An analytic wall. Signed distance d(x) is positive on the sand's side.

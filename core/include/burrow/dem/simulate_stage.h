@@ -39,9 +39,7 @@ struct ProjectModel {
 /// The sleeping law of `dem.sleep_velocity` and `dem.sleep_steps`, its force thresholds a
 /// quarter (sleep) and a half (wake) of `dem.unbalanced_force_tolerance`: below the
 /// equilibrium tolerance, so that a sleeping grain never holds a frame back from
-/// equilibrium, and apart, so that grains do not flicker. A grain wakes when it stays above
-/// the wake threshold for `dem.sleep_steps` steps in a row, so that the stress wave of an
-/// excavation passes the sleeping packing without waking it.
+/// equilibrium, and apart, so that grains do not flicker.
 [[nodiscard]] SleepLaw sleep_law(const DemParameters& dem);
 
 struct SimulateOptions {

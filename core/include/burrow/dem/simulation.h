@@ -66,11 +66,6 @@ class Simulation {
 
   /// Deletes bodies (an excavation): they stop interacting at once; their bonds go too.
   void remove_bodies(std::span<const std::uint32_t> bodies);
-  /// Puts bodies to sleep now, at rest (velocities zero), as if they had met the SleepLaw:
-  /// their contacts are computed once more in the next step, and each wakes there or later
-  /// when its unbalanced force passes the law's wake threshold. Does nothing when the
-  /// model's SleepLaw is off. Fixed and removed bodies are left as they are.
-  void put_to_sleep(std::span<const std::uint32_t> bodies);
 
   [[nodiscard]] const DemModel& model() const;
   [[nodiscard]] const DemState& state() const;

@@ -99,11 +99,6 @@ struct DemParameters {
   /// unbalanced force passes half the tolerance. 0 turns sleeping off.
   double sleep_velocity = 1e-4;    ///< m/s
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
-  /// With sleeping on, an excavation frame (after frame 0) starts with every grain asleep
-  /// except those whose centre lies within this distance of a grain just removed; the rest
-  /// wake as the disturbance reaches them (their unbalanced force passes the wake
-  /// threshold). 0: every grain starts the frame awake (docs/algorithms.md "Sleeping grains").
-  double excavation_awake_radius_mm = 6;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -332,11 +327,6 @@ void visit_parameters(P& p, Visitor&& visit) {
         d.sleep_velocity);
   visit(ParameterSpec{"dem.sleep_steps", "1", "calm steps before a grain sleeps", 1, inf},
         d.sleep_steps);
-  visit(ParameterSpec{"dem.excavation_awake_radius_mm", "mm",
-                      "an excavation frame starts with only the grains this close to a removed "
-                      "grain awake, the rest asleep until disturbed (0 = all awake)",
-                      0, inf},
-        d.excavation_awake_radius_mm);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
   visit(ParameterSpec{"bonds.surface_tension", "N/m", "surface tension of the pore water", 0, inf},
