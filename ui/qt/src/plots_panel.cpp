@@ -272,7 +272,9 @@ void PlotsPanel::add_live_point(const SimulationFrame& f) {
 }
 
 void PlotsPanel::show_project(const Project& p, int tunnel_id) {
-  for (const Plot k : {along_tunnel, volumes, simulation, forces, porosity}) {
+  // Every plot but the live one comes from the project.
+  constexpr Plot from_project[] = {along_tunnel, volumes, simulation, forces, porosity};
+  for (const Plot k : from_project) {
     data_[k] = {};
   }
   // Along the tunnel.
@@ -384,7 +386,7 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   } else {
     pore.title = tr("No porosity measured (segment the scan first)");
   }
-  for (const Plot k : {along_tunnel, volumes, simulation, forces, porosity}) {
+  for (const Plot k : from_project) {
     draw(k);
   }
   if (data_[live].series.empty()) {
