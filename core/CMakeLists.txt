@@ -84,14 +84,6 @@ add_library(burrow_core SHARED
   src/dem/silo.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
-if(BURROW_SANITIZE)
-  # ITK 5.2's ScanlineFilterCommon (inside SignedMaurerDistanceMap) builds a neighbourhood
-  # iterator on an empty image and offsets a null pointer: undefined behaviour in ITK's
-  # headers, harmless in practice, and not ours to fix. Only that check, only the files
-  # that use it.
-  set_source_files_properties(src/segment/marker_watershed.cpp PROPERTIES
-    COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
-endif()
 # The narrow phase is the hot loop; its figures in docs/performance.md were measured at
 # -O3. No fast-math: results stay bit-identical across builds of the same compiler.
 set_source_files_properties(src/dem/contact_kernel.cpp PROPERTIES

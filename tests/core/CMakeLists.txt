@@ -1,4 +1,19 @@
+# ITK's own distance map, h-maxima and watershed filters: the independent implementation
+# the core's watershed is checked against (test_marker_watershed.cpp). A library of its own
+# because ITK bundles an Eigen that must not meet the system's in one translation unit.
+add_library(burrow_itk_reference STATIC itk_marker_watershed.cpp)
+target_include_directories(burrow_itk_reference PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(burrow_itk_reference PRIVATE burrow_core burrow_warnings ${ITK_LIBRARIES})
+if(BURROW_SANITIZE)
+  # ITK 5.2's ScanlineFilterCommon (inside SignedMaurerDistanceMap) builds a neighbourhood
+  # iterator on an empty image and offsets a null pointer: undefined behaviour in ITK's
+  # headers, harmless in practice, and not ours to fix. Only that check, only this file.
+  set_source_files_properties(itk_marker_watershed.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-sanitize=pointer-overflow)
+endif()
+
 add_executable(burrow_core_tests
+  test_marker_watershed.cpp
   test_parameters.cpp
   test_progress.cpp
   test_project_file.cpp
@@ -19,10 +34,12 @@ add_executable(burrow_core_tests
   test_label_repair.cpp
   test_denoise.cpp
 )
-target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_warnings GTest::gtest_main
+target_link_libraries(burrow_core_tests PRIVATE burrow_core burrow_itk_reference burrow_warnings GTest::gtest_main
                                                 HDF5::HDF5 Eigen3::Eigen TIFF::TIFF
                                                 OpenVDB::openvdb TBB::tbb)
 target_compile_definitions(burrow_core_tests PRIVATE BURROW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The core's private headers (segment/marker_watershed.h) for the white-box tests.
+target_include_directories(burrow_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 gtest_discover_tests(burrow_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
 
 # DESIGN.md: core knows nothing of Qt or VTK. Prove it on the built shared object.

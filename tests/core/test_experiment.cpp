@@ -250,7 +250,7 @@ TEST_F(TinyExperiment, SegmentationDoesNotDependOnTheBlockSize) {
   Parameters by_slices;
   by_slices.segmentation.block_slices = 57;
   Parameters by_memory;  // 244 slices of working memory: 100 owned + 2 × 72 of overlap
-  by_memory.segmentation.block_memory_gb = 29 * slab_voxels * 244.5 / 1e9;
+  by_memory.segmentation.block_memory_gb = 10 * slab_voxels * 244.5 / 1e9;
   for (const Parameters& p : {by_slices, by_memory}) {
     const segment::SegmentationResult blocks = segment::segment_scan(scan, p);
     EXPECT_EQ(blocks.blocks,
@@ -289,7 +289,7 @@ TEST(Segmentation, ALabelTooTallForTheBlockMemoryIsRefused) {
             i >= 16 && i < 24 && j >= 16 && j < 24 ? 36000 : 12000;
   Parameters p;
   p.segmentation.block_overlap_voxels = 8;
-  p.segmentation.block_memory_gb = 29 * 1600 * 60.5 / 1e9;  // 60 slices: 44 owned
+  p.segmentation.block_memory_gb = 10 * 1600 * 60.5 / 1e9;  // 60 slices: 44 owned
   try {
     (void)segment::segment_scan(scan, p);
     ADD_FAILURE() << "a 200-slice label was segmented in 60-slice blocks";

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <span>
+#include <utility>
 
 #include "burrow/error.h"
 #include "burrow/segment/label_contacts.h"
@@ -71,24 +73,22 @@ std::uint32_t resplit(const Volume& labels, std::uint32_t label, const LabelMome
     origin[a] = std::max<std::int64_t>(0, box.lo[a] - 1);
     dims[a] = std::min<std::int64_t>(labels.dims[a] - 1, box.hi[a] + 1) - origin[a] + 1;
   }
-  const detail::MaskImage::Pointer mask = detail::make_mask_image(dims);
+  detail::Watershed split;
+  const std::span<std::uint16_t> m = split.solid_mask(dims);
   const auto v = labels.as<std::uint32_t>();
-  const auto count = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  std::uint8_t* m = mask->GetBufferPointer();
   for (std::int64_t k = 0, q = 0; k < dims[2]; ++k)
     for (std::int64_t j = 0; j < dims[1]; ++j)
       for (std::int64_t i = 0; i < dims[0]; ++i, ++q) {
         const auto g = static_cast<std::size_t>(
             (origin[0] + i) +
             labels.dims[0] * ((origin[1] + j) + labels.dims[1] * (origin[2] + k)));
-        m[q] = v[g] == label ? 1 : 0;
+        m[static_cast<std::size_t>(q)] = v[g] == label ? 1 : 0;
       }
-  const detail::MarkerWatershed split = detail::marker_watershed(mask, h, {}, 2);
+  detail::marker_watershed(split, h, {}, 2);
   const auto markers = static_cast<std::uint32_t>(split.markers);
   if (markers < 2)
     return markers;
-  const std::uint32_t* w = split.labels->GetBufferPointer();
-  parts.assign(w, w + count);
+  parts = std::move(split.labels);
   return markers;
 }
 

@@ -1,11 +1,14 @@
 #include "marker_watershed.h"
 
-#include <itkCommand.h>
-#include <itkConnectedComponentImageFilter.h>
-#include <itkHMaximaImageFilter.h>
-#include <itkMorphologicalWatershedFromMarkersImageFilter.h>
-#include <itkRegionalMaximaImageFilter.h>
-#include <itkSignedMaurerDistanceMapImageFilter.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <limits>
 
 #include "burrow/error.h"
 
@@ -13,127 +16,340 @@ namespace burrow::segment::detail {
 
 namespace {
 
-// Reports an ITK filter's progress into ours and stops it when cancelled.
-class ProgressBridge : public itk::Command {
+constexpr std::uint32_t distance_cap = 65535;  // largest squared distance a uint16 holds
+constexpr std::uint32_t unvisited = 0;
+constexpr std::uint32_t visited = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint64_t report_every = std::uint64_t{1} << 20;  // voxels between progress reports
+
+// The volume's 26 neighbour offsets, the 13 that come before a voxel in memory order first.
+class Grid {
  public:
-  using Self = ProgressBridge;
-  using Pointer = itk::SmartPointer<Self>;
-  itkNewMacro(Self) void bind(Progress* progress) { progress_ = progress; }
-  void Execute(itk::Object* caller, const itk::EventObject& event) override {
-    Execute(static_cast<const itk::Object*>(caller), event);
+  explicit Grid(Index3 dims) : nx_(dims[0]), ny_(dims[1]), nz_(dims[2]) {
+    int n = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0)
+            continue;
+          step_[static_cast<std::size_t>(n)] = {dx, dy, dz};
+          offset_[static_cast<std::size_t>(n)] = (std::int64_t{dz} * ny_ + dy) * nx_ + dx;
+          ++n;
+        }
   }
-  void Execute(const itk::Object* caller, const itk::EventObject&) override {
-    const auto* process = dynamic_cast<const itk::ProcessObject*>(caller);
-    if (process == nullptr || progress_ == nullptr)
-      return;
-    progress_->update(process->GetProgress());
-    if (progress_->cancelled())
-      const_cast<itk::ProcessObject*>(process)->AbortGenerateDataOn();
+
+  [[nodiscard]] std::uint64_t voxels() const { return std::uint64_t(nx_ * ny_ * nz_); }
+
+  // Calls visit(q) for the neighbours [first, last) of voxel `p` at (i, j, k) that lie in
+  // the volume: 0..13 precede it in memory order, 13..26 follow it.
+  template <typename Visit>
+  void neighbours(std::uint64_t p, std::int64_t i, std::int64_t j, std::int64_t k, int first,
+                  int last, Visit&& visit) const {
+    const bool interior = i > 0 && i + 1 < nx_ && j > 0 && j + 1 < ny_ && k > 0 && k + 1 < nz_;
+    for (int n = first; n < last; ++n) {
+      const auto& s = step_[static_cast<std::size_t>(n)];
+      if (!interior && (!inside(i + s[0], nx_) || !inside(j + s[1], ny_) || !inside(k + s[2], nz_)))
+        continue;
+      visit(static_cast<std::uint64_t>(static_cast<std::int64_t>(p) +
+                                       offset_[static_cast<std::size_t>(n)]));
+    }
+  }
+  // The same for all 26 neighbours of `p`, its coordinates recovered from the index.
+  template <typename Visit>
+  void all_neighbours(std::uint64_t p, Visit&& visit) const {
+    const auto index = static_cast<std::int64_t>(p);
+    const std::int64_t row = index / nx_;
+    neighbours(p, index - row * nx_, row % ny_, row / ny_, 0, 26, visit);
   }
 
  private:
-  Progress* progress_ = nullptr;
+  static bool inside(std::int64_t x, std::int64_t n) { return x >= 0 && x < n; }
+  std::int64_t nx_, ny_, nz_;
+  std::array<std::array<int, 3>, 26> step_{};
+  std::array<std::int64_t, 26> offset_{};
 };
 
-template <typename Filter>
-void run(Filter* filter, Progress progress, const char* step) {
-  progress.begin_step(step);
-  auto bridge = ProgressBridge::New();
-  bridge->bind(&progress);
-  filter->AddObserver(itk::ProgressEvent(), bridge);
-  try {
-    filter->Update();
-  } catch (const itk::ProcessAborted&) {
-    throw Cancelled();
+// d[q] = min over p of f[p] + (q − p)², capped: the lower envelope of parabolas rooted at
+// (p, f[p]) (Felzenszwalb and Huttenlocher 2012). Capped inputs stay exact after the cap:
+// min(f_p, C) + b_p lies between min(f_p + b_p, C) and f_p + b_p.
+struct LowerEnvelope {
+  std::vector<std::int64_t> root;  // parabolas of the envelope
+  std::vector<double> start;       // where each begins to be the lowest
+  void run(std::uint32_t* f, std::int64_t n) {
+    root.resize(static_cast<std::size_t>(n));
+    start.resize(static_cast<std::size_t>(n) + 1);
+    const auto value = [&](std::int64_t p) { return double(f[p]) + double(p) * double(p); };
+    std::int64_t k = 0;
+    root[0] = 0;
+    start[0] = -std::numeric_limits<double>::infinity();
+    start[1] = std::numeric_limits<double>::infinity();
+    for (std::int64_t q = 1; q < n; ++q) {
+      // start[0] is −∞, so this stops at k = 0 at the latest.
+      double s = 0;
+      for (;;) {
+        const std::int64_t v = root[static_cast<std::size_t>(k)];
+        s = (value(q) - value(v)) / double(2 * (q - v));
+        if (s > start[static_cast<std::size_t>(k)])
+          break;
+        --k;
+      }
+      ++k;
+      root[static_cast<std::size_t>(k)] = q;
+      start[static_cast<std::size_t>(k)] = s;
+      start[static_cast<std::size_t>(k) + 1] = std::numeric_limits<double>::infinity();
+    }
+    // Written back in place: every f[p] the envelope needs was read above.
+    std::vector<std::uint32_t>& out = scratch;
+    out.resize(static_cast<std::size_t>(n));
+    k = 0;
+    for (std::int64_t q = 0; q < n; ++q) {
+      while (start[static_cast<std::size_t>(k) + 1] < double(q))
+        ++k;
+      const std::int64_t v = root[static_cast<std::size_t>(k)];
+      const std::int64_t d = (q - v) * (q - v) + std::int64_t{f[v]};
+      out[static_cast<std::size_t>(q)] =
+          static_cast<std::uint32_t>(std::min<std::int64_t>(d, distance_cap));
+    }
+    std::copy(out.begin(), out.end(), f);
   }
+  std::vector<std::uint32_t> scratch;
+};
+
+constexpr std::int64_t tile_width = 32;  // columns gathered at once: 64 bytes of uint16 a row
+
+struct Tile {
+  LowerEnvelope envelope;
+  std::vector<std::uint32_t> column;
+};
+
+// The squared distance along x (two passes per row), then the envelopes along y and z over
+// tiles of 32 neighbouring columns, so that every strided read takes a whole cache line.
+void squared_distance_map(std::uint16_t* d2, Index3 dims, const Progress& progress) {
+  const auto [nx, ny, nz] = dims;
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
+    for (std::int64_t r = rows.begin(); r < rows.end(); ++r) {
+      std::uint16_t* row = d2 + r * nx;
+      constexpr std::int64_t far = 256;  // 256² exceeds the cap
+      std::int64_t run = far;
+      for (std::int64_t i = 0; i < nx; ++i) {
+        run = row[i] == 0 ? 0 : std::min(run + 1, far);
+        row[i] = static_cast<std::uint16_t>(run);
+      }
+      run = far;
+      for (std::int64_t i = nx - 1; i >= 0; --i) {
+        run = row[i] == 0 ? 0 : std::min<std::int64_t>(run + 1, row[i]);
+        row[i] = static_cast<std::uint16_t>(std::min<std::int64_t>(run * run, distance_cap));
+      }
+    }
+  });
   progress.check_cancelled();
+  tbb::enumerable_thread_specific<Tile> tiles;
+  const std::int64_t chunks = (nx + tile_width - 1) / tile_width;
+  // Along y (stride nx) for every slice, then along z (stride nx·ny) for every row.
+  for (const bool along_z : {false, true}) {
+    const std::int64_t n = along_z ? nz : ny, stride = along_z ? nx * ny : nx;
+    const std::int64_t lines = along_z ? ny : nz, line_stride = along_z ? nx : nx * ny;
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, lines * chunks), [&](const auto& range) {
+      Tile& tile = tiles.local();
+      tile.column.resize(static_cast<std::size_t>(n * tile_width));
+      for (std::int64_t t = range.begin(); t < range.end(); ++t) {
+        const std::int64_t i0 = (t % chunks) * tile_width, width = std::min(tile_width, nx - i0);
+        std::uint16_t* base = d2 + (t / chunks) * line_stride + i0;
+        for (std::int64_t c = 0; c < width; ++c) {
+          std::uint32_t* f = tile.column.data() + c * n;
+          for (std::int64_t q = 0; q < n; ++q)
+            f[q] = base[q * stride + c];
+        }
+        for (std::int64_t c = 0; c < width; ++c) {
+          std::uint32_t* f = tile.column.data() + c * n;
+          // A constant column (all solid, or all pore) is its own envelope.
+          if (std::any_of(f, f + n, [&](std::uint32_t v) { return v != f[0]; }))
+            tile.envelope.run(f, n);
+        }
+        for (std::int64_t c = 0; c < width; ++c) {
+          const std::uint32_t* f = tile.column.data() + c * n;
+          for (std::int64_t q = 0; q < n; ++q)
+            base[q * stride + c] = static_cast<std::uint16_t>(f[q]);
+        }
+      }
+    });
+    progress.check_cancelled();
+  }
+}
+
+// The reconstruction by dilation of (distance − h) under the distance, on the solid only
+// (Vincent 1993: a raster and an anti-raster scan, then a queue for what they missed).
+void reconstruct(Watershed& w, const Grid& grid, const std::vector<float>& distance_of, float h,
+                 const Progress& progress) {
+  const auto [nx, ny, nz] = w.dims;
+  const std::uint16_t* d2 = w.squared_distance.data();
+  float* r = w.reconstruction.data();
+  const std::uint64_t n = grid.voxels();
+  constexpr float pore = -std::numeric_limits<float>::infinity();
+  for (std::uint64_t p = 0; p < n; ++p)
+    r[p] = d2[p] != 0 ? distance_of[d2[p]] - h : pore;
+  std::uint64_t p = 0;
+  for (std::int64_t k = 0; k < nz; ++k) {
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++p) {
+        if (d2[p] == 0)
+          continue;
+        float top = r[p];
+        grid.neighbours(p, i, j, k, 0, 13, [&](std::uint64_t q) { top = std::max(top, r[q]); });
+        r[p] = std::min(top, distance_of[d2[p]]);
+      }
+    progress.check_cancelled();
+  }
+  w.queue.clear();
+  for (std::int64_t k = nz - 1; k >= 0; --k) {
+    for (std::int64_t j = ny - 1; j >= 0; --j)
+      for (std::int64_t i = nx - 1; i >= 0; --i) {
+        --p;
+        if (d2[p] == 0)
+          continue;
+        float top = r[p];
+        grid.neighbours(p, i, j, k, 13, 26, [&](std::uint64_t q) { top = std::max(top, r[q]); });
+        r[p] = std::min(top, distance_of[d2[p]]);
+        bool raises = false;
+        grid.neighbours(p, i, j, k, 13, 26, [&](std::uint64_t q) {
+          raises = raises || (d2[q] != 0 && r[q] < r[p] && r[q] < distance_of[d2[q]]);
+        });
+        if (raises)
+          w.queue.push_back(p);
+      }
+    progress.check_cancelled();
+  }
+  for (std::size_t head = 0; head < w.queue.size(); ++head) {
+    const std::uint64_t from = w.queue[head];
+    grid.all_neighbours(from, [&](std::uint64_t q) {
+      const float limit = distance_of[d2[q]];
+      if (d2[q] != 0 && r[q] < r[from] && r[q] != limit) {
+        r[q] = std::min(r[from], limit);
+        w.queue.push_back(q);
+      }
+    });
+    if (head % report_every == 0)
+      progress.check_cancelled();
+  }
+}
+
+// Labels the regional maxima of the reconstruction on the solid (fully connected plateaus
+// with no higher neighbour) 1, 2, … in the order of their first voxel; every other voxel 0.
+std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progress) {
+  const std::uint16_t* d2 = w.squared_distance.data();
+  const float* r = w.reconstruction.data();
+  std::uint32_t* labels = w.labels.data();
+  const std::uint64_t n = grid.voxels();
+  std::fill(labels, labels + n, unvisited);
+  std::vector<std::uint64_t>& plateau = w.queue;
+  std::uint32_t markers = 0;
+  for (std::uint64_t p = 0; p < n; ++p) {
+    if (d2[p] == 0 || labels[p] != unvisited)
+      continue;
+    const float top = r[p];
+    bool highest = true;
+    plateau.clear();
+    plateau.push_back(p);
+    labels[p] = visited;
+    for (std::size_t head = 0; head < plateau.size(); ++head) {
+      grid.all_neighbours(plateau[head], [&](std::uint64_t q) {
+        if (d2[q] == 0)
+          return;
+        if (r[q] > top) {
+          highest = false;
+        } else if (r[q] == top && labels[q] == unvisited) {
+          labels[q] = visited;
+          plateau.push_back(q);
+        }
+      });
+    }
+    if (highest) {
+      if (markers + 1 == visited)
+        throw Error("more than 2^32 - 2 watershed markers in one block");
+      ++markers;
+      for (std::uint64_t q : plateau)
+        labels[q] = markers;
+    }
+    if (p % report_every == 0)
+      progress.check_cancelled();
+  }
+  for (std::uint64_t p = 0; p < n; ++p)
+    labels[p] = labels[p] == visited ? unvisited : labels[p];
+  return markers;
+}
+
+// Floods the solid from the labelled markers, deepest level (largest squared distance)
+// first; a voxel reached from a deeper level than its own joins that level's queue.
+void flood(Watershed& w, const Grid& grid, Progress& progress) {
+  const std::uint16_t* d2 = w.squared_distance.data();
+  std::uint32_t* labels = w.labels.data();
+  const std::uint64_t n = grid.voxels();
+  const std::uint16_t deepest = *std::max_element(d2, d2 + n);
+  auto& levels = w.levels;
+  levels.resize(std::size_t{deepest} + 1);
+  for (auto& level : levels)
+    level.clear();
+  const auto reach = [&](std::uint64_t q, std::uint32_t label, std::uint16_t level) {
+    if (d2[q] == 0 || labels[q] != unvisited)
+      return;
+    labels[q] = label;
+    levels[std::min(d2[q], level)].push_back(q);
+  };
+  // The markers' voxels start the flood at their own levels (not their neighbours: labelling
+  // those here would spread each label along the scan order).
+  for (std::uint64_t p = 0; p < n; ++p)
+    if (labels[p] != unvisited)
+      levels[d2[p]].push_back(p);
+  std::uint64_t flooded = 0;
+  for (std::int64_t level = deepest; level >= 1; --level) {
+    auto& queue = levels[static_cast<std::size_t>(level)];
+    // The queue grows while it is read: voxels reached at this level join its end.
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::uint64_t p = queue[head];
+      const std::uint32_t label = labels[p];
+      grid.all_neighbours(
+          p, [&](std::uint64_t q) { reach(q, label, static_cast<std::uint16_t>(level)); });
+      if (++flooded % report_every == 0) {
+        progress.update(0.5 + 0.5 * double(deepest - level) / double(deepest));
+        progress.check_cancelled();
+      }
+    }
+    std::vector<std::uint64_t>().swap(queue);  // a level's voxels are not needed again
+  }
 }
 
 }  // namespace
 
-MaskImage::Pointer make_mask_image(Index3 dims) {
-  auto image = MaskImage::New();
-  MaskImage::SizeType size;
-  for (unsigned a = 0; a < 3; ++a)
-    size[a] = static_cast<itk::SizeValueType>(dims[a]);
-  image->SetRegions(MaskImage::RegionType(size));
-  image->Allocate();
-  return image;
+std::span<std::uint16_t> Watershed::solid_mask(Index3 size) {
+  assert(size[0] > 0 && size[1] > 0 && size[2] > 0);
+  dims = size;
+  squared_distance.resize(static_cast<std::size_t>(size[0] * size[1] * size[2]));
+  return squared_distance;
 }
 
-MarkerWatershed marker_watershed(const MaskImage::Pointer& solid, double h_voxels,
-                                 Progress progress, std::size_t min_markers) {
-  const std::uint8_t* mask = solid->GetBufferPointer();
-  const std::size_t n = solid->GetLargestPossibleRegion().GetNumberOfPixels();
-  FloatImage::Pointer depth;
-  {
-    using Distance = itk::SignedMaurerDistanceMapImageFilter<MaskImage, FloatImage>;
-    auto distance = Distance::New();
-    distance->SetInput(solid);
-    distance->SetBackgroundValue(0);
-    distance->SetInsideIsPositive(true);
-    distance->SetUseImageSpacing(false);
-    distance->SetSquaredDistance(false);
-    run(distance.GetPointer(), progress.sub_range(0, 0.3), "distance map");
-    depth = distance->GetOutput();
-    depth->DisconnectPipeline();
-  }
-  // Outside the solid the distance is negative; clamp so that the watershed floods pores last.
-  float* d = depth->GetBufferPointer();
-  for (std::size_t i = 0; i < n; ++i)
-    d[i] = mask[i] != 0 ? d[i] : 0.0f;
+void marker_watershed(Watershed& w, double h_voxels, Progress progress, std::size_t min_markers) {
+  const Grid grid(w.dims);
+  assert(w.squared_distance.size() == grid.voxels());
+  progress.begin_step("distance map");
+  squared_distance_map(w.squared_distance.data(), w.dims, progress);
+  progress.update(0.2);
 
-  MarkerWatershed result;
-  LabelImage::Pointer marker_labels;
-  {
-    MaskImage::Pointer peaks;
-    {
-      auto hmax = itk::HMaximaImageFilter<FloatImage, FloatImage>::New();
-      hmax->SetInput(depth);
-      hmax->SetHeight(static_cast<float>(h_voxels));
-      run(hmax.GetPointer(), progress.sub_range(0.3, 0.55), "h-maxima markers");
-      FloatImage::Pointer reconstruction = hmax->GetOutput();
-      reconstruction->DisconnectPipeline();
-      hmax = nullptr;
-      auto regional = itk::RegionalMaximaImageFilter<FloatImage, MaskImage>::New();
-      regional->SetInput(reconstruction);
-      regional->SetFullyConnected(true);
-      regional->SetForegroundValue(1);
-      regional->SetBackgroundValue(0);
-      run(regional.GetPointer(), progress.sub_range(0.55, 0.65), "h-maxima markers");
-      peaks = regional->GetOutput();
-      peaks->DisconnectPipeline();
-    }
-    // Plateaus of the pore (distance 0) are regional maxima too when no grain is near.
-    std::uint8_t* peak = peaks->GetBufferPointer();
-    for (std::size_t i = 0; i < n; ++i)
-      peak[i] = mask[i] != 0 ? peak[i] : 0;
-    auto components = itk::ConnectedComponentImageFilter<MaskImage, LabelImage>::New();
-    components->SetInput(peaks);
-    components->SetFullyConnected(true);
-    run(components.GetPointer(), progress.sub_range(0.65, 0.7), "h-maxima markers");
-    result.markers = components->GetObjectCount();
-    marker_labels = components->GetOutput();
-    marker_labels->DisconnectPipeline();
+  progress.begin_step("h-maxima markers");
+  std::vector<float> distance_of(std::size_t{distance_cap} + 1);
+  for (std::size_t s = 0; s < distance_of.size(); ++s)
+    distance_of[s] = std::sqrt(static_cast<float>(s));
+  w.reconstruction.resize(w.squared_distance.size());
+  reconstruct(w, grid, distance_of, static_cast<float>(h_voxels), progress);
+  progress.update(0.4);
+  w.labels.resize(w.squared_distance.size());
+  w.markers = label_maxima(w, grid, progress);
+  progress.update(0.5);
+  if (w.markers < min_markers) {
+    w.labels.clear();
+    return;
   }
-  if (result.markers < min_markers)
-    return result;
-
-  // Flood the inverted distance from the markers.
-  for (std::size_t i = 0; i < n; ++i)
-    d[i] = -d[i];
-  auto watershed = itk::MorphologicalWatershedFromMarkersImageFilter<FloatImage, LabelImage>::New();
-  watershed->SetInput(depth);
-  watershed->SetMarkerImage(marker_labels);
-  watershed->SetMarkWatershedLine(false);
-  watershed->SetFullyConnected(true);
-  run(watershed.GetPointer(), progress.sub_range(0.7, 1.0), "watershed");
-  result.labels = watershed->GetOutput();
-  result.labels->DisconnectPipeline();
-  std::uint32_t* flooded = result.labels->GetBufferPointer();
-  for (std::size_t i = 0; i < n; ++i)
-    flooded[i] = mask[i] != 0 ? flooded[i] : 0;
-  return result;
+  progress.begin_step("watershed");
+  flood(w, grid, progress);
+  progress.update(1.0);
 }
 
 }  // namespace burrow::segment::detail

@@ -1,39 +1,59 @@
 #pragma once
 // The marker-controlled watershed of a solid mask, shared by segment_scan (slab by slab) and
-// repair_labels (one suspected merge at a time). ITK inside: include it only from the
-// translation units that already use ITK (see core/CMakeLists.txt on ITK's Eigen).
-
-#include <itkImage.h>
+// repair_labels (one suspected merge at a time): an exact Euclidean distance map, h-maxima
+// markers and a flood from them, on flat arrays that the caller keeps from one run to the
+// next. No ITK: ITK's filters held about 29 bytes a voxel and allocated them afresh for every
+// slab; this holds 10 (docs/performance.md, "Block-wise segmentation").
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include "burrow/model/types.h"
 #include "burrow/progress.h"
 
 namespace burrow::segment::detail {
 
-using FloatImage = itk::Image<float, 3>;
-using MaskImage = itk::Image<std::uint8_t, 3>;
-using LabelImage = itk::Image<std::uint32_t, 3>;
+/// The buffers of one watershed. Keep one from slab to slab: the buffers only grow, so the
+/// memory is allocated (and its pages faulted in) once.
+struct Watershed {
+  /// Bytes a voxel the buffers hold: the squared distance (2), the h-maxima reconstruction (4)
+  /// and the labels (4). The flood's queue holds only the front of the flood.
+  static constexpr double bytes_per_voxel = 10;
 
-/// An allocated (not zeroed) image of `dims` voxels, in voxel units (spacing 1, origin 0).
-[[nodiscard]] MaskImage::Pointer make_mask_image(Index3 dims);
+  Index3 dims{};
+  /// In: 1 on the solid, 0 elsewhere (see `solid_mask`). Out: the squared Euclidean distance,
+  /// in voxels², from each solid voxel's centre to the nearest non-solid voxel's centre
+  /// (outside the volume counts as solid), capped at 65,535 (a distance of 255.998 voxels).
+  std::vector<std::uint16_t> squared_distance;
+  /// Out: 1..markers on the solid, numbered by their markers' first voxel in memory order;
+  /// 0 elsewhere. Empty when the flood did not run (fewer markers than asked for).
+  std::vector<std::uint32_t> labels;
+  std::size_t markers = 0;  ///< h-maxima markers found
 
-struct MarkerWatershed {
-  LabelImage::Pointer labels;  ///< 1..markers on the solid, 0 elsewhere; null when not flooded
-  std::size_t markers = 0;     ///< h-maxima markers found
+  /// Sizes the buffers for `dims` voxels (x fastest) and returns the mask to fill with 1 on
+  /// the solid and 0 elsewhere.
+  [[nodiscard]] std::span<std::uint16_t> solid_mask(Index3 dims);
+
+  // Scratch, kept for the next run.
+  std::vector<float> reconstruction;
+  std::vector<std::uint64_t> queue;
+  std::vector<std::vector<std::uint64_t>> levels;
 };
 
-/// The Euclidean distance map of `solid` (1 = solid, voxel units), its h-maxima of depth
-/// `h_voxels` as markers (regional maxima of the reconstruction, fully connected) and the
-/// flood of the inverted distance from them, restricted to the solid (fully connected, no
-/// watershed lines). Labels are numbered by their markers in memory order. With fewer than
-/// `min_markers` markers it stops before the flood. Intermediate images are released as soon
-/// as the next step has what it needs; the working set, ITK's filters' own buffers
-/// included, is about 29 bytes a voxel (docs/performance.md).
-/// Cancelling through `progress` throws Cancelled.
-[[nodiscard]] MarkerWatershed marker_watershed(const MaskImage::Pointer& solid, double h_voxels,
-                                               Progress progress = {}, std::size_t min_markers = 0);
+/// On the mask that `w.solid_mask` returned: the exact Euclidean distance map of the solid
+/// (Felzenszwalb and Huttenlocher's lower envelopes along x, y and z, in parallel), its
+/// h-maxima of depth `h_voxels` as markers (the regional maxima, fully connected, of the
+/// distance's reconstruction by dilation from the distance less h; Vincent's hybrid
+/// algorithm), and the flood of the inverted distance from them, restricted to the solid
+/// (fully connected, no watershed lines; each level is flooded in the order voxels reach
+/// it, a voxel taking the label of the first flooded neighbour to reach it). The distance's
+/// levels are its integer squared values, so the flood's queue is a bucket per level. With
+/// fewer than `min_markers` markers it stops before the flood and leaves `w.labels` empty.
+/// The result does not depend on the number of threads. Cancelling through `progress`
+/// throws Cancelled.
+void marker_watershed(Watershed& w, double h_voxels, Progress progress = {},
+                      std::size_t min_markers = 0);
 
 }  // namespace burrow::segment::detail

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,9 +17,6 @@
 namespace burrow::segment {
 
 namespace {
-
-using detail::LabelImage;
-using detail::MaskImage;
 
 // Which voxel centres lie inside a container shrunk by a margin: per slice, per row and
 // per column squared offsets from the axis, so the test is two additions per voxel.
@@ -141,12 +139,11 @@ struct Block {
   std::int64_t read_begin = 0, read_end = 0;
 };
 
-// How many slices of `dims` the watershed's working set of `memory_gb` holds: the mask, the
-// distance, the h-maxima reconstruction and markers, then the flood (detail::marker_watershed;
-// measured in docs/performance.md).
+// How many slices of `dims` the watershed's working set of `memory_gb` holds: the squared
+// distance, the h-maxima reconstruction and the labels (detail::Watershed; measured in
+// docs/performance.md).
 double block_memory_slices(Index3 dims, double memory_gb) {
-  constexpr double bytes_per_voxel = 29;
-  return memory_gb * 1e9 / (bytes_per_voxel * double(dims[0] * dims[1]));
+  return memory_gb * 1e9 / (detail::Watershed::bytes_per_voxel * double(dims[0] * dims[1]));
 }
 
 std::vector<Block> plan_blocks(const Volume& scan, const SegmentationParameters& s) {
@@ -197,11 +194,10 @@ struct Claim {
 // neighbour on the far side then keeps its middle, where its marker is. When they do not,
 // nothing is copied and the claim says how many slices more to read on each side.
 // Counts voxels another block had already claimed in `conflicts`.
-Claim claim_owned_grains(const LabelImage::Pointer& block_labels, std::size_t markers,
-                         const Block& block, Index3 dims, std::uint32_t next_label,
-                         std::uint32_t* labels, std::size_t& conflicts) {
+Claim claim_owned_grains(const std::uint32_t* local, std::size_t markers, const Block& block,
+                         Index3 dims, std::uint32_t next_label, std::uint32_t* labels,
+                         std::size_t& conflicts) {
   const auto slice = static_cast<std::size_t>(dims[0] * dims[1]);
-  const std::uint32_t* local = block_labels->GetBufferPointer();
   const std::int64_t slices = block.read_end - block.read_begin;
   constexpr std::int64_t unseen = std::numeric_limits<std::int64_t>::max();
   std::vector<std::int64_t> lowest(markers + 1, unseen), highest(markers + 1, -1);
@@ -351,6 +347,7 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   const auto slice = static_cast<std::size_t>(nx * ny);
   std::size_t solid_voxels = 0, bright_voxels = 0, claimed = 0;
   const double watershed_share = 0.88;
+  detail::Watershed watershed;  // its buffers serve every block
   for (std::size_t b = 0; b < blocks.size(); ++b) {
     Block block = blocks[b];
     Progress block_progress =
@@ -361,9 +358,8 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
         block_progress.begin_step("block " + std::to_string(b + 1) + " of " +
                                   std::to_string(blocks.size()));
       }
-      MaskImage::Pointer solid =
-          detail::make_mask_image({nx, ny, block.read_end - block.read_begin});
-      std::uint8_t* mask = solid->GetBufferPointer();
+      const std::span<std::uint16_t> mask =
+          watershed.solid_mask({nx, ny, block.read_end - block.read_begin});
       std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
       std::size_t block_solid = 0, block_bright = 0;
       for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
@@ -384,14 +380,12 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
                         "': no solid voxels after normalisation; no grains to segment");
       }
       block_progress.check_cancelled();
-      detail::MarkerWatershed flood =
-          detail::marker_watershed(solid, p.segmentation.h_maxima_voxels, block_progress);
-      solid = nullptr;
-      if (claimed + flood.markers >= std::numeric_limits<std::uint32_t>::max())
+      detail::marker_watershed(watershed, p.segmentation.h_maxima_voxels, block_progress);
+      if (claimed + watershed.markers >= std::numeric_limits<std::uint32_t>::max())
         throw FileError("'" + scan.source_path + "': more than 2^32 grains");
-      const Claim claim = claim_owned_grains(flood.labels, flood.markers, block, scan.dims,
-                                             static_cast<std::uint32_t>(claimed + 1), labels,
-                                             result.block_conflict_voxels);
+      const Claim claim = claim_owned_grains(watershed.labels.data(), watershed.markers, block,
+                                             scan.dims, static_cast<std::uint32_t>(claimed + 1),
+                                             labels, result.block_conflict_voxels);
       if (claim.grow_below == 0 && claim.grow_above == 0) {
         claimed += claim.grains;
         solid_voxels += block_solid, bright_voxels += block_bright;
