@@ -84,9 +84,12 @@ TEST(LabelRepair, JoinsTheCutGrainSplitsTheMergedPairAndLeavesTouchingGrains) {
     for (std::int64_t k = 0; k < 40; ++k)
       for (std::int64_t j = 0; j < 40; ++j)
         for (std::int64_t i = 0; i < 90; ++i) {
-          // The lens where C and D overlap goes to one or the other; elsewhere one label.
+          // The lens where C and D overlap goes to one or the other, and so does the plane
+          // of voxels next to it: the distance map is symmetric about that plane (squared
+          // distances 9, 8, 9 across it on the axis), so no watershed of it can tell.
+          const Ball c_grown{c.x, c.y, c.z, c.r + 1}, d_grown{d.x, d.y, d.z, d.r + 1};
           const bool lens =
-              (ball == &c && inside(d, i, j, k)) || (ball == &d && inside(c, i, j, k));
+              (ball == &c && inside(d_grown, i, j, k)) || (ball == &d && inside(c_grown, i, j, k));
           const bool in_a = ball != &a && inside(a, i, j, k);  // A was drawn first
           if (inside(*ball, i, j, k) && !lens && !in_a)
             labels.insert(at(v, i, j, k));

@@ -88,7 +88,7 @@ std::uint32_t resplit(const Volume& labels, std::uint32_t label, const LabelMome
   const auto markers = static_cast<std::uint32_t>(split.markers);
   if (markers < 2)
     return markers;
-  parts = std::move(split.labels);
+  parts.assign(split.labels.begin(), split.labels.end());
   return markers;
 }
 

@@ -19,6 +19,10 @@ namespace {
 constexpr std::uint32_t distance_cap = 65535;  // largest squared distance a uint16 holds
 constexpr std::uint32_t unvisited = 0;
 constexpr std::uint32_t visited = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t walking = visited - 1;  // on the plateau being walked
+// A flood's label with this bit is a claim of the current wave: the rest indexes the claims.
+constexpr std::uint32_t claimed = std::uint32_t{1} << 31;
+constexpr std::size_t prefetch_distance = 8;  // queued voxels between a prefetch and its use
 constexpr std::uint64_t report_every = std::uint64_t{1} << 20;  // voxels between progress reports
 
 // The volume's 26 neighbour offsets, the 13 that come before a voxel in memory order first.
@@ -52,6 +56,18 @@ class Grid {
       visit(static_cast<std::uint64_t>(static_cast<std::int64_t>(p) +
                                        offset_[static_cast<std::size_t>(n)]));
     }
+  }
+  // Asks the cache for the rows of `p`'s neighbourhood in `a` and `b`.
+  template <typename A, typename B>
+  void prefetch_neighbourhood(std::uint64_t p, const A* a, const B* b) const {
+    const std::int64_t last = nx_ * ny_ * nz_ - 1;
+    for (const std::int64_t dz : {-nx_ * ny_, std::int64_t{0}, nx_ * ny_})
+      for (const std::int64_t dy : {-nx_, std::int64_t{0}, nx_}) {
+        const std::int64_t q =
+            std::clamp<std::int64_t>(static_cast<std::int64_t>(p) + dz + dy - 1, 0, last);
+        __builtin_prefetch(a + q);
+        __builtin_prefetch(b + q);
+      }
   }
   // The same for all 26 neighbours of `p`, its coordinates recovered from the index.
   template <typename Visit>
@@ -234,12 +250,29 @@ void reconstruct(Watershed& w, const Grid& grid, const std::vector<float>& dista
 
 // Labels the regional maxima of the reconstruction on the solid (fully connected plateaus
 // with no higher neighbour) 1, 2, … in the order of their first voxel; every other voxel 0.
-std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progress) {
+// A voxel with a higher neighbour is in no maximum: marked first, in parallel, so that only
+// the few plateaus without one are walked. A walk from an unmarked voxel meets the rest of
+// its plateau, or an equal marked voxel, which rules it out.
+std::size_t label_maxima(Watershed& w, const Grid& grid, Index3 dims, const Progress& progress) {
   const std::uint16_t* d2 = w.squared_distance.data();
   const float* r = w.reconstruction.data();
   std::uint32_t* labels = w.labels.data();
   const std::uint64_t n = grid.voxels();
-  std::fill(labels, labels + n, unvisited);
+  const auto [nx, ny, nz] = dims;
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
+    for (std::int64_t row = rows.begin(); row < rows.end(); ++row) {
+      const std::int64_t j = row % ny, k = row / ny;
+      for (std::int64_t i = 0; i < nx; ++i) {
+        const auto p = static_cast<std::uint64_t>(row * nx + i);
+        bool higher = false;
+        if (d2[p] != 0)
+          grid.neighbours(p, i, j, k, 0, 26,
+                          [&](std::uint64_t q) { higher = higher || r[q] > r[p]; });
+        labels[p] = higher ? visited : unvisited;
+      }
+    }
+  });
+  progress.check_cancelled();
   std::vector<std::uint64_t>& plateau = w.queue;
   std::uint32_t markers = 0;
   for (std::uint64_t p = 0; p < n; ++p) {
@@ -249,36 +282,45 @@ std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progres
     bool highest = true;
     plateau.clear();
     plateau.push_back(p);
-    labels[p] = visited;
+    labels[p] = walking;
     for (std::size_t head = 0; head < plateau.size(); ++head) {
       grid.all_neighbours(plateau[head], [&](std::uint64_t q) {
-        if (d2[q] == 0)
+        if (d2[q] == 0 || r[q] != top)
           return;
-        if (r[q] > top) {
-          highest = false;
-        } else if (r[q] == top && labels[q] == unvisited) {
-          labels[q] = visited;
+        if (labels[q] == unvisited) {
+          labels[q] = walking;
           plateau.push_back(q);
+        } else if (labels[q] == visited) {
+          highest = false;  // marked for a higher neighbour
         }
       });
     }
-    if (highest) {
-      if (markers + 1 == visited)
-        throw Error("more than 2^32 - 2 watershed markers in one block");
+    if (highest && markers + 1 == claimed)
+      throw Error("more than 2^31 - 1 watershed markers in one block");
+    if (highest)
       ++markers;
-      for (std::uint64_t q : plateau)
-        labels[q] = markers;
-    }
+    for (std::uint64_t q : plateau)
+      labels[q] = highest ? markers : visited;
     if (p % report_every == 0)
       progress.check_cancelled();
   }
-  for (std::uint64_t p = 0; p < n; ++p)
-    labels[p] = labels[p] == visited ? unvisited : labels[p];
+  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n), [&](const auto& range) {
+    for (std::uint64_t p = range.begin(); p < range.end(); ++p)
+      labels[p] = labels[p] == visited ? unvisited : labels[p];
+  });
   return markers;
 }
 
 // Floods the solid from the labelled markers, deepest level (largest squared distance)
 // first; a voxel reached from a deeper level than its own joins that level's queue.
+//
+// Each level floods in waves: the voxels it holds when its turn comes, then those they reach
+// at this level, then those these reach, … so that every grain's front advances one voxel a
+// wave. A voxel reached in one wave by two grains joins the one whose reaching voxel lies
+// deeper (then the lower label): which grain's voxel comes first in the wave does not matter.
+// So each wave can run in memory order — a level's voxels were queued from every grain of
+// the block in turn, and flooding them in that order missed the cache on nearly every
+// neighbour (twice the time on the demo scan).
 void flood(Watershed& w, const Grid& grid, Progress& progress) {
   const std::uint16_t* d2 = w.squared_distance.data();
   std::uint32_t* labels = w.labels.data();
@@ -288,29 +330,49 @@ void flood(Watershed& w, const Grid& grid, Progress& progress) {
   levels.resize(std::size_t{deepest} + 1);
   for (auto& level : levels)
     level.clear();
-  const auto reach = [&](std::uint64_t q, std::uint32_t label, std::uint16_t level) {
-    if (d2[q] == 0 || labels[q] != unvisited)
-      return;
-    labels[q] = label;
-    levels[std::min(d2[q], level)].push_back(q);
-  };
-  // The markers' voxels start the flood at their own levels (not their neighbours: labelling
-  // those here would spread each label along the scan order).
+  // The markers' voxels start the flood at their own levels.
   for (std::uint64_t p = 0; p < n; ++p)
     if (labels[p] != unvisited)
       levels[d2[p]].push_back(p);
+  using Claim = Watershed::FloodClaim;
+  std::vector<Claim>& claims = w.claims;
   std::uint64_t flooded = 0;
   for (std::int64_t level = deepest; level >= 1; --level) {
     auto& queue = levels[static_cast<std::size_t>(level)];
-    // The queue grows while it is read: voxels reached at this level join its end.
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const std::uint64_t p = queue[head];
-      const std::uint32_t label = labels[p];
-      grid.all_neighbours(
-          p, [&](std::uint64_t q) { reach(q, label, static_cast<std::uint16_t>(level)); });
-      if (++flooded % report_every == 0) {
-        progress.update(0.5 + 0.5 * double(deepest - level) / double(deepest));
-        progress.check_cancelled();
+    for (std::size_t head = 0; head < queue.size();) {
+      const std::size_t wave_end = queue.size();
+      std::sort(queue.begin() + static_cast<std::ptrdiff_t>(head),
+                queue.begin() + static_cast<std::ptrdiff_t>(wave_end));
+      claims.clear();
+      for (; head < wave_end; ++head) {
+        // The neighbourhood of a voxel a few places ahead is fetched while this one floods.
+        if (head + prefetch_distance < wave_end)
+          grid.prefetch_neighbourhood(queue[head + prefetch_distance], d2, labels);
+        const std::uint64_t p = queue[head];
+        const Claim from{0, labels[p], d2[p]};
+        grid.all_neighbours(p, [&](std::uint64_t q) {
+          if (d2[q] == 0)
+            return;
+          const std::uint32_t held = labels[q];
+          if (held == unvisited) {
+            labels[q] = claimed | static_cast<std::uint32_t>(claims.size());
+            claims.push_back({q, from.label, from.depth});
+          } else if ((held & claimed) != 0) {
+            Claim& c = claims[held & ~claimed];
+            if (from.depth > c.depth || (from.depth == c.depth && from.label < c.label))
+              c.label = from.label, c.depth = from.depth;
+          }
+        });
+        if (++flooded % report_every == 0) {
+          progress.update(0.5 + 0.5 * double(deepest - level) / double(deepest));
+          progress.check_cancelled();
+        }
+      }
+      if (claims.size() >= claimed)
+        throw Error("more than 2^31 voxels reached in one wave of the watershed");
+      for (const Claim& c : claims) {
+        labels[c.voxel] = c.label;
+        levels[std::min(d2[c.voxel], static_cast<std::uint16_t>(level))].push_back(c.voxel);
       }
     }
     std::vector<std::uint64_t>().swap(queue);  // a level's voxels are not needed again
@@ -341,7 +403,7 @@ void marker_watershed(Watershed& w, double h_voxels, Progress progress, std::siz
   reconstruct(w, grid, distance_of, static_cast<float>(h_voxels), progress);
   progress.update(0.4);
   w.labels.resize(w.squared_distance.size());
-  w.markers = label_maxima(w, grid, progress);
+  w.markers = label_maxima(w, grid, w.dims, progress);
   progress.update(0.5);
   if (w.markers < min_markers) {
     w.labels.clear();

@@ -10,13 +10,15 @@
 #include <span>
 #include <vector>
 
+#include "burrow/model/large_array.h"
 #include "burrow/model/types.h"
 #include "burrow/progress.h"
 
 namespace burrow::segment::detail {
 
 /// The buffers of one watershed. Keep one from slab to slab: the buffers only grow, so the
-/// memory is allocated (and its pages faulted in) once.
+/// memory is allocated (and its pages faulted in) once. Huge pages (LargeVector): the flood
+/// reads a level's voxels all over the block, and with 4 KiB pages most reads missed the TLB.
 struct Watershed {
   /// Bytes a voxel the buffers hold: the squared distance (2), the h-maxima reconstruction (4)
   /// and the labels (4). The flood's queue holds only the front of the flood.
@@ -26,10 +28,10 @@ struct Watershed {
   /// In: 1 on the solid, 0 elsewhere (see `solid_mask`). Out: the squared Euclidean distance,
   /// in voxels², from each solid voxel's centre to the nearest non-solid voxel's centre
   /// (outside the volume counts as solid), capped at 65,535 (a distance of 255.998 voxels).
-  std::vector<std::uint16_t> squared_distance;
+  LargeVector<std::uint16_t> squared_distance;
   /// Out: 1..markers on the solid, numbered by their markers' first voxel in memory order;
   /// 0 elsewhere. Empty when the flood did not run (fewer markers than asked for).
-  std::vector<std::uint32_t> labels;
+  LargeVector<std::uint32_t> labels;
   std::size_t markers = 0;  ///< h-maxima markers found
 
   /// Sizes the buffers for `dims` voxels (x fastest) and returns the mask to fill with 1 on
@@ -37,9 +39,15 @@ struct Watershed {
   [[nodiscard]] std::span<std::uint16_t> solid_mask(Index3 dims);
 
   // Scratch, kept for the next run.
-  std::vector<float> reconstruction;
+  LargeVector<float> reconstruction;
   std::vector<std::uint64_t> queue;
   std::vector<std::vector<std::uint64_t>> levels;
+  struct FloodClaim {
+    std::uint64_t voxel;
+    std::uint32_t label;
+    std::uint16_t depth;  ///< squared distance of the voxel that reached it
+  };
+  std::vector<FloodClaim> claims;
 };
 
 /// On the mask that `w.solid_mask` returned: the exact Euclidean distance map of the solid
@@ -47,8 +55,9 @@ struct Watershed {
 /// h-maxima of depth `h_voxels` as markers (the regional maxima, fully connected, of the
 /// distance's reconstruction by dilation from the distance less h; Vincent's hybrid
 /// algorithm), and the flood of the inverted distance from them, restricted to the solid
-/// (fully connected, no watershed lines; each level is flooded in the order voxels reach
-/// it, a voxel taking the label of the first flooded neighbour to reach it). The distance's
+/// (fully connected, no watershed lines). Each level floods in waves, every grain's front
+/// advancing a voxel a wave; a voxel two grains reach in one wave joins the one whose
+/// reaching voxel lies deeper, then the lower label. The distance's
 /// levels are its integer squared values, so the flood's queue is a bucket per level. With
 /// fewer than `min_markers` markers it stops before the flood and leaves `w.labels` empty.
 /// The result does not depend on the number of threads. Cancelling through `progress`
