@@ -425,7 +425,10 @@ removed = 0
 for x, y in zip(f["frames"][1:], s["frames"][1:]):
     removed += y["removed"]
     assert x["removed_so_far"] >= removed and x["surface_grains"] > 0, (x, y)
-    assert x["surface_mean_force_N"] > 0 and x["far_mean_force_N"] > 0, x
+    # 300 steps a frame are far from equilibrium (about 100 contacts among 300 grains),
+    # so the tunnel's few surface grains may touch nothing: a ratio of 0, not of nothing.
+    assert x["surface_mean_force_N"] >= 0 and x["far_mean_force_N"] > 0, x
+    assert abs(x["ratio"] - x["surface_mean_force_N"] / x["far_mean_force_N"]) <= 1e-9 * x["ratio"] + 1e-15, x
 PY
     expect_error 1 "no simulation frames" "$cli" forces --project tracked.burrow -q
     expect_error 1 "expected 0 < surface < far" "$cli" forces --project sim.burrow --surface-mm 5 --far-mm 3 -q
