@@ -290,6 +290,7 @@ TEST(Segmentation, ALabelTooTallForTheBlockMemoryIsRefused) {
   Parameters p;
   p.segmentation.block_overlap_voxels = 8;
   p.segmentation.block_memory_gb = 10 * 1600 * 60.5 / 1e9;  // 60 slices: 44 owned
+  p.segmentation.parallel_blocks = 1;
   try {
     (void)segment::segment_scan(scan, p);
     ADD_FAILURE() << "a 200-slice label was segmented in 60-slice blocks";

@@ -2,6 +2,8 @@
 
 #include "burrow/segment/segmentation.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -146,36 +148,56 @@ double block_memory_slices(Index3 dims, double memory_gb) {
   return memory_gb * 1e9 / (detail::Watershed::bytes_per_voxel * double(dims[0] * dims[1]));
 }
 
-std::vector<Block> plan_blocks(const Volume& scan, const SegmentationParameters& s) {
+struct BlockPlan {
+  std::vector<Block> blocks;
+  std::size_t parallel = 1;  ///< blocks whose watersheds run at once
+};
+
+// Blocks as `block_slices` says, or else as tall as the memory allows for `parallel_blocks`
+// of them at once (fewer at once when that leaves no room for the overlaps). A scan that fits
+// is still split for the cores when every part owns at least four overlaps of slices, so that
+// the slices read twice cost less than the second core gives.
+BlockPlan plan_blocks(const Volume& scan, const SegmentationParameters& s) {
   const auto [nx, ny, nz] = scan.dims;
   const std::int64_t overlap = s.block_overlap_voxels;
+  BlockPlan plan;
+  plan.parallel = static_cast<std::size_t>(std::max<std::int64_t>(1, s.parallel_blocks));
   std::int64_t own = s.block_slices;
   if (own == 0) {
     const double slices = block_memory_slices(scan.dims, s.block_memory_gb);
-    if (slices >= double(nz)) {
+    const auto parallel = static_cast<std::int64_t>(plan.parallel);
+    const std::int64_t part = (nz + parallel - 1) / parallel;
+    if (slices >= double(nz) && (parallel == 1 || part < 4 * overlap)) {
       own = nz;
+    } else if (slices >= double(parallel * (part + 2 * overlap))) {
+      own = part;
     } else {
-      own = static_cast<std::int64_t>(slices) - 2 * overlap;
-      if (own < std::max<std::int64_t>(1, overlap / 2)) {
+      const std::int64_t least = std::max<std::int64_t>(1, overlap / 2);
+      for (; plan.parallel >= 1; --plan.parallel) {
+        own = static_cast<std::int64_t>(slices / double(plan.parallel)) - 2 * overlap;
+        if (own >= least)
+          break;
+      }
+      if (plan.parallel == 0) {
         throw ParameterError(
             "segmentation.block_memory_gb = " + std::to_string(s.block_memory_gb) + " GB holds " +
             std::to_string(static_cast<std::int64_t>(slices)) + " slices of " + std::to_string(nx) +
             "x" + std::to_string(ny) + " voxels, too few for blocks with an overlap of " +
             std::to_string(overlap) + " slices on each side; expected room for at least " +
-            std::to_string(2 * overlap + std::max<std::int64_t>(1, overlap / 2)) + " slices");
+            std::to_string(2 * overlap + least) + " slices");
       }
     }
   }
-  std::vector<Block> blocks;
   for (std::int64_t k = 0; k < nz; k += own) {
     Block b;
     b.own_begin = k;
     b.own_end = std::min(nz, k + own);
     b.read_begin = std::max<std::int64_t>(0, k - overlap);
     b.read_end = std::min(nz, b.own_end + overlap);
-    blocks.push_back(b);
+    plan.blocks.push_back(b);
   }
-  return blocks;
+  plan.parallel = std::min(plan.parallel, plan.blocks.size());
+  return plan;
 }
 
 struct Claim {
@@ -339,7 +361,8 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   };
   progress.check_cancelled();
 
-  const std::vector<Block> blocks = plan_blocks(scan, p.segmentation);
+  const BlockPlan plan = plan_blocks(scan, p.segmentation);
+  const std::vector<Block>& blocks = plan.blocks;
   result.blocks = blocks.size();
   result.labels = Volume::allocate(scan.dims, scan.spacing, VoxelType::uint32);
   result.labels.origin = scan.origin;
@@ -347,72 +370,101 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   const auto slice = static_cast<std::size_t>(nx * ny);
   std::size_t solid_voxels = 0, bright_voxels = 0, claimed = 0;
   const double watershed_share = 0.88;
-  detail::Watershed watershed;  // its buffers serve every block
-  for (std::size_t b = 0; b < blocks.size(); ++b) {
-    Block block = blocks[b];
-    Progress block_progress =
-        progress.sub_range(watershed_share * double(b) / double(blocks.size()),
-                           watershed_share * double(b + 1) / double(blocks.size()));
-    for (;;) {
-      if (blocks.size() > 1) {
-        block_progress.begin_step("block " + std::to_string(b + 1) + " of " +
-                                  std::to_string(blocks.size()));
-      }
-      const std::span<std::uint16_t> mask =
-          watershed.solid_mask({nx, ny, block.read_end - block.read_begin});
-      std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
-      std::size_t block_solid = 0, block_bright = 0;
-      for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
-        const bool owned = k >= block.own_begin && k < block.own_end;
-        for (std::int64_t j = 0; j < ny; ++j) {
-          for (std::int64_t i = 0; i < nx; ++i, ++index, ++local) {
-            const double grey = normalised(index);
-            mask[local] = grey > threshold && inside.inside(i, j, k) ? 1 : 0;
-            if (owned) {
-              block_solid += mask[local];
-              block_bright += grey > half_pore ? 1 : 0;
-            }
+  // The solid mask of a block into its watershed's buffers; the solid and bright voxels of the
+  // slices it owns (for the solid fraction).
+  struct Counts {
+    std::size_t solid = 0, bright = 0;
+  };
+  const auto fill_mask = [&](detail::Watershed& w, const Block& block) {
+    const std::span<std::uint16_t> mask = w.solid_mask({nx, ny, block.read_end - block.read_begin});
+    Counts counts;
+    std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
+    for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
+      const bool owned = k >= block.own_begin && k < block.own_end;
+      for (std::int64_t j = 0; j < ny; ++j) {
+        for (std::int64_t i = 0; i < nx; ++i, ++index, ++local) {
+          const double grey = normalised(index);
+          mask[local] = grey > threshold && inside.inside(i, j, k) ? 1 : 0;
+          if (owned) {
+            counts.solid += mask[local];
+            counts.bright += grey > half_pore ? 1 : 0;
           }
         }
       }
-      if (b + 1 == blocks.size() && solid_voxels + block_solid == 0) {
-        throw FileError("'" + scan.source_path +
-                        "': no solid voxels after normalisation; no grains to segment");
-      }
-      block_progress.check_cancelled();
-      detail::marker_watershed(watershed, p.segmentation.h_maxima_voxels, block_progress);
-      if (claimed + watershed.markers >= std::numeric_limits<std::uint32_t>::max())
-        throw FileError("'" + scan.source_path + "': more than 2^32 grains");
-      const Claim claim = claim_owned_grains(watershed.labels.data(), watershed.markers, block,
-                                             scan.dims, static_cast<std::uint32_t>(claimed + 1),
-                                             labels, result.block_conflict_voxels);
-      if (claim.grow_below == 0 && claim.grow_above == 0) {
-        claimed += claim.grains;
-        solid_voxels += block_solid, bright_voxels += block_bright;
-        break;
-      }
-      // A grain taller than the overlap allows (or a long label, such as grains cut by the
-      // scan's sides): read further and run the block again, so that the labels stay those
-      // of the whole volume.
-      ++result.block_reruns;
-      block.read_begin = std::max<std::int64_t>(0, block.read_begin - claim.grow_below);
-      block.read_end = std::min(nz, block.read_end + claim.grow_above);
-      // With the memory to bound (block_slices = 0), a label so tall that its block would need
-      // more than twice that memory is not a grain: refuse it rather than exhaust the machine.
-      if (p.segmentation.block_slices == 0 &&
-          double(block.read_end - block.read_begin) >
-              2 * block_memory_slices(scan.dims, p.segmentation.block_memory_gb)) {
-        throw ParameterError(
-            "'" + scan.source_path + "': a label spanning slices " +
-            std::to_string(claim.tallest_lowest) + "-" + std::to_string(claim.tallest_highest) +
-            " needs blocks of " + std::to_string(block.read_end - block.read_begin) +
-            " slices, more than twice what segmentation.block_memory_gb = " +
-            std::to_string(p.segmentation.block_memory_gb) +
-            " GB holds; expected grains shorter than segmentation.block_overlap_voxels (is the "
-            "container wall in the scan? give --container or --detect-container), or raise "
-            "segmentation.block_memory_gb");
+    }
+    return counts;
+  };
+  // One watershed's buffers for each block that runs at once, kept for the blocks after.
+  std::vector<detail::Watershed> watersheds(plan.parallel);
+  std::vector<Counts> counts(plan.parallel);
+  for (std::size_t first = 0; first < blocks.size(); first += plan.parallel) {
+    const std::size_t batch = std::min(plan.parallel, blocks.size() - first);
+    Progress batch_progress =
+        progress.sub_range(watershed_share * double(first) / double(blocks.size()),
+                           watershed_share * double(first + batch) / double(blocks.size()));
+    if (blocks.size() > 1) {
+      batch_progress.begin_step(
+          batch == 1 ? "block " + std::to_string(first + 1) + " of " + std::to_string(blocks.size())
+                     : "blocks " + std::to_string(first + 1) + "-" + std::to_string(first + batch) +
+                           " of " + std::to_string(blocks.size()));
+    }
+    tbb::parallel_for(std::size_t{0}, batch, [&](std::size_t t) {
+      counts[t] = fill_mask(watersheds[t], blocks[first + t]);
+    });
+    batch_progress.check_cancelled();
+    // The first block reports; the others only listen for a cancel (the sink is not called
+    // from two threads).
+    tbb::parallel_for(std::size_t{0}, batch, [&](std::size_t t) {
+      detail::marker_watershed(watersheds[t], p.segmentation.h_maxima_voxels,
+                               t == 0 ? batch_progress : Progress(nullptr, progress.token()));
+    });
+    // Claimed in block order, so that the numbering is that of blocks run one by one.
+    for (std::size_t t = 0; t < batch; ++t) {
+      const std::size_t b = first + t;
+      Block block = blocks[b];
+      detail::Watershed& watershed = watersheds[t];
+      for (;;) {
+        if (claimed + watershed.markers >= std::numeric_limits<std::uint32_t>::max())
+          throw FileError("'" + scan.source_path + "': more than 2^32 grains");
+        const Claim claim = claim_owned_grains(watershed.labels.data(), watershed.markers, block,
+                                               scan.dims, static_cast<std::uint32_t>(claimed + 1),
+                                               labels, result.block_conflict_voxels);
+        if (claim.grow_below == 0 && claim.grow_above == 0) {
+          claimed += claim.grains;
+          solid_voxels += counts[t].solid, bright_voxels += counts[t].bright;
+          break;
+        }
+        // A grain taller than the overlap allows (or a long label, such as grains cut by the
+        // scan's sides): read further and run the block again, so that the labels stay those
+        // of the whole volume.
+        ++result.block_reruns;
+        block.read_begin = std::max<std::int64_t>(0, block.read_begin - claim.grow_below);
+        block.read_end = std::min(nz, block.read_end + claim.grow_above);
+        // With the memory to bound (block_slices = 0), a label so tall that its block would
+        // need more than twice that memory is not a grain: refuse it rather than exhaust the
+        // machine.
+        if (p.segmentation.block_slices == 0 &&
+            double(block.read_end - block.read_begin) >
+                2 * block_memory_slices(scan.dims, p.segmentation.block_memory_gb)) {
+          throw ParameterError(
+              "'" + scan.source_path + "': a label spanning slices " +
+              std::to_string(claim.tallest_lowest) + "-" + std::to_string(claim.tallest_highest) +
+              " needs blocks of " + std::to_string(block.read_end - block.read_begin) +
+              " slices, more than twice what segmentation.block_memory_gb = " +
+              std::to_string(p.segmentation.block_memory_gb) +
+              " GB holds; expected grains shorter than segmentation.block_overlap_voxels (is "
+              "the container wall in the scan? give --container or --detect-container), or "
+              "raise segmentation.block_memory_gb");
+        }
+        batch_progress.begin_step("block " + std::to_string(b + 1) + " again, taller");
+        counts[t] = fill_mask(watershed, block);
+        detail::marker_watershed(watershed, p.segmentation.h_maxima_voxels, batch_progress);
       }
     }
+  }
+  if (solid_voxels == 0) {
+    throw FileError("'" + scan.source_path +
+                    "': no solid voxels after normalisation; no grains to segment");
   }
   result.markers = claimed;
   result.solid_fraction = bright_voxels > 0 ? double(solid_voxels) / double(bright_voxels) : 0;

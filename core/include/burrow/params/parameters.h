@@ -30,7 +30,8 @@ struct SegmentationParameters {
   /// Block-wise watershed (segment_scan): slabs of z slices, each grown by an overlap.
   std::int64_t block_slices = 0;           ///< slices a block owns; 0: as block_memory_gb allows
   std::int64_t block_overlap_voxels = 72;  ///< slices added below and above every block
-  double block_memory_gb = 10;             ///< working memory of one block's watershed
+  double block_memory_gb = 10;             ///< working memory of the blocks run at once
+  std::int64_t parallel_blocks = 2;        ///< blocks whose watersheds run at once
   /// Non-local means before the segmentation (segment::non_local_means); off by default,
   /// see docs/performance.md for what it costs and buys.
   std::int64_t denoise_patch_radius_voxels = 0;
@@ -190,10 +191,16 @@ void visit_parameters(P& p, Visitor&& visit) {
                       0, inf},
         s.block_overlap_voxels);
   visit(ParameterSpec{"segmentation.block_memory_gb", "GB",
-                      "working memory one block of the watershed may use (about 29 bytes a "
-                      "voxel), beside the scan and the label volume",
+                      "working memory the blocks of the watershed that run at once may use "
+                      "together (10 bytes a voxel), beside the scan and the label volume",
                       0.01, 1e6},
         s.block_memory_gb);
+  visit(ParameterSpec{"segmentation.parallel_blocks", "1",
+                      "blocks whose watersheds run at once, one a core (1 = one after the "
+                      "other); a scan that fits one block is split when each part owns at "
+                      "least four overlaps of slices",
+                      1, 64},
+        s.parallel_blocks);
   visit(ParameterSpec{"segmentation.denoise_patch_radius_voxels", "voxel",
                       "non-local means patch radius (0 = no denoising)", 0, 10},
         s.denoise_patch_radius_voxels);
