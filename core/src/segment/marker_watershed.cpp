@@ -311,6 +311,19 @@ std::size_t label_maxima(Watershed& w, const Grid& grid, Index3 dims, const Prog
   return markers;
 }
 
+// The order of two grains tied for a voxel: a hash of the voxel and the one reaching it, in
+// the scan's indices, so that neither the lower label nor the grain first in memory order
+// wins every tie (that shifted the boundaries between grains one way, along z: the tiny
+// scan's median centroid error read 0.112 voxel against 0.082 with the hash), and every
+// block breaks a tie as the whole scan does.
+std::uint64_t tie_rank(std::uint64_t from, std::uint64_t voxel) {
+  std::uint64_t x = from * 0x9e3779b97f4a7c15ULL ^ voxel;
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdULL;
+  x ^= x >> 33;
+  return x;
+}
+
 // Floods the solid from the labelled markers, deepest level (largest squared distance)
 // first; a voxel reached from a deeper level than its own joins that level's queue.
 //
@@ -349,18 +362,22 @@ void flood(Watershed& w, const Grid& grid, Progress& progress) {
         if (head + prefetch_distance < wave_end)
           grid.prefetch_neighbourhood(queue[head + prefetch_distance], d2, labels);
         const std::uint64_t p = queue[head];
-        const Claim from{0, labels[p], d2[p]};
+        const std::uint32_t label = labels[p];
+        const std::uint16_t depth = d2[p];
         grid.all_neighbours(p, [&](std::uint64_t q) {
           if (d2[q] == 0)
             return;
           const std::uint32_t held = labels[q];
           if (held == unvisited) {
             labels[q] = claimed | static_cast<std::uint32_t>(claims.size());
-            claims.push_back({q, from.label, from.depth});
+            claims.push_back({q, label, depth, tie_rank(w.first_voxel + p, w.first_voxel + q)});
           } else if ((held & claimed) != 0) {
             Claim& c = claims[held & ~claimed];
-            if (from.depth > c.depth || (from.depth == c.depth && from.label < c.label))
-              c.label = from.label, c.depth = from.depth;
+            if (depth >= c.depth) {
+              const std::uint64_t rank = tie_rank(w.first_voxel + p, w.first_voxel + q);
+              if (depth > c.depth || rank < c.rank)
+                c.label = label, c.depth = depth, c.rank = rank;
+            }
           }
         });
         if (++flooded % report_every == 0) {

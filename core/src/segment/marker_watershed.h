@@ -25,6 +25,9 @@ struct Watershed {
   static constexpr double bytes_per_voxel = 10;
 
   Index3 dims{};
+  /// The index of the block's first voxel in the whole scan, so that a block breaks the
+  /// flood's ties as the whole scan would.
+  std::uint64_t first_voxel = 0;
   /// In: 1 on the solid, 0 elsewhere (see `solid_mask`). Out: the squared Euclidean distance,
   /// in voxels², from each solid voxel's centre to the nearest non-solid voxel's centre
   /// (outside the volume counts as solid), capped at 65,535 (a distance of 255.998 voxels).
@@ -46,6 +49,7 @@ struct Watershed {
     std::uint64_t voxel;
     std::uint32_t label;
     std::uint16_t depth;  ///< squared distance of the voxel that reached it
+    std::uint64_t rank;   ///< breaks a tie of depths (marker_watershed.cpp, tie_rank)
   };
   std::vector<FloodClaim> claims;
 };
@@ -57,7 +61,8 @@ struct Watershed {
 /// algorithm), and the flood of the inverted distance from them, restricted to the solid
 /// (fully connected, no watershed lines). Each level floods in waves, every grain's front
 /// advancing a voxel a wave; a voxel two grains reach in one wave joins the one whose
-/// reaching voxel lies deeper, then the lower label. The distance's
+/// reaching voxel lies deeper, a tie of depths broken by a hash of the two voxels' indices
+/// in the scan (`first_voxel` onwards). The distance's
 /// levels are its integer squared values, so the flood's queue is a bucket per level. With
 /// fewer than `min_markers` markers it stops before the flood and leaves `w.labels` empty.
 /// The result does not depend on the number of threads. Cancelling through `progress`

@@ -377,6 +377,7 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   };
   const auto fill_mask = [&](detail::Watershed& w, const Block& block) {
     const std::span<std::uint16_t> mask = w.solid_mask({nx, ny, block.read_end - block.read_begin});
+    w.first_voxel = static_cast<std::uint64_t>(block.read_begin) * slice;
     Counts counts;
     std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
     for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
