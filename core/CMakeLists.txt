@@ -18,6 +18,7 @@ add_library(burrow_core SHARED
   src/io/hdf5_file.cpp
   src/io/project_file.cpp
   src/io/volume_io.cpp
+  src/io/scan_slabs.cpp
   src/io/tiff_volume.cpp
   src/io/raw_volume.cpp
   src/io/hdf5_volume.cpp

@@ -23,6 +23,7 @@
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/segment/grain_stage.h"
@@ -225,7 +226,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         // 2. Segmentation into grains and level-set avatars.
         t = {};
         const fs::path scan_path = exp_dir / "scan-hr.tif";
-        Volume scan = io::read_volume(scan_path, {}, progress.sub_range(0.08, 0.1));
+        Volume scan = io::open_scan(scan_path);
         // The container found in the scan, as a user's scan would need; the truth only
         // tells how far off it is.
         const Container truth_container = synth::read_truth(exp_dir / "truth.h5").container;

@@ -7,6 +7,7 @@
 
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/segment/container_detection.h"
@@ -64,7 +65,9 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         const auto started = std::chrono::steady_clock::now();
-        Volume scan = io::read_volume(o->scan, read, progress.sub_range(0, 0.1));
+        // Streamed: every pass of the stage reads the slices it needs, so the scan is never held
+        // beside the labels (the paper's 1.9e9 voxels are 3.8 GB of uint16).
+        const Volume scan = io::open_scan(o->scan, read);
         if (o->detect_container && !o->container_mm.empty())
           throw ParameterError(
               "segment: --container and --detect-container both given; expected one");

@@ -4,12 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <random>
 
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
+#include "burrow/io/volume_io.h"
 #include "burrow/model/porosity_queries.h"
 #include "burrow/segment/container_detection.h"
 #include "burrow/segment/denoise.h"
+#include "burrow/segment/grain_stage.h"
 #include "burrow/segment/porosity.h"
 #include "burrow/synth/sphere_packing.h"
 
@@ -215,6 +220,51 @@ TEST(ContainerDetection, AScanWithoutSandIsRefusedNamingIt) {
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("empty.tif"), std::string::npos) << e.what();
   }
+}
+
+// The CLI streams the scan (io::open_scan): every pass reads its slices from the file. The
+// results must be those of the scan held in memory, to the bit, through every pass: the
+// container's detection, the grey peaks, the watershed in blocks (which read slabs that do
+// not start at slice 0), the repair and the porosity windows (a layer of windows a slab).
+TEST(GrainStage, AStreamedScanGivesWhatTheScanInMemoryGives) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "burrow-streamed-scan-test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Volume scan = scan_of(cup(), 7e-3, 6, 3);
+  const fs::path path = dir / "cup.tif";
+  io::write_volume(scan, path);
+  Volume in_memory = io::read_volume(path);
+  const Volume streamed = io::open_scan(path);
+  ASSERT_FALSE(streamed.in_memory());
+  ASSERT_EQ(streamed.dims, scan.dims);
+
+  Parameters p;
+  p.segmentation.block_slices = 40;  // three blocks, two at a time
+  p.segmentation.porosity_window_mm = 2;
+  const GrainStageOptions options{.build_avatars = false, .detect_container = true};
+  const GrainStageResult a = run_grain_stage(in_memory, p, {}, options);
+  const GrainStageResult b = run_grain_stage(streamed, p, {}, options);
+  fs::remove_all(dir);
+
+  EXPECT_EQ(a.segmentation.blocks, 3u);
+  EXPECT_GT(a.segmentation.grains.size(), 100u);
+  EXPECT_EQ(a.container, b.container);
+  EXPECT_EQ(a.segmentation.peaks.pore, b.segmentation.peaks.pore);
+  EXPECT_EQ(a.segmentation.peaks.solid, b.segmentation.peaks.solid);
+  EXPECT_EQ(a.segmentation.solid_fraction, b.segmentation.solid_fraction);
+  EXPECT_EQ(a.segmentation.labels.voxels, b.segmentation.labels.voxels);
+  EXPECT_EQ(a.segmentation.grains.size(), b.segmentation.grains.size());
+  EXPECT_EQ(a.porosity.bulk, b.porosity.bulk);
+  EXPECT_EQ(a.porosity.dims, b.porosity.dims);
+  ASSERT_EQ(a.porosity.porosity.size(), b.porosity.porosity.size());
+  EXPECT_EQ(std::memcmp(a.porosity.porosity.data(), b.porosity.porosity.data(),
+                        a.porosity.porosity.size() * sizeof(float)),
+            0);
+  // And the streamed porosity is the measurement the test above checks: the bulk value of
+  // the grey levels (not a copy of a wrong one).
+  EXPECT_GT(b.porosity.bulk, 0.3);
+  EXPECT_LT(b.porosity.bulk, 0.6);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/io/volume_io.h"
 
 namespace burrow {
@@ -117,6 +118,10 @@ TEST_F(VolumeIo, TiffWithoutVoxelSizeNeedsOne) {
   options.voxel_size_mm = 0.0;
   EXPECT_NE(error_of([&] { (void)io::read_volume(path, options); }).find("voxel size 0"),
             std::string::npos);
+  // A streamed scan needs its voxel size as much.
+  EXPECT_NE(error_of([&] { (void)io::open_scan(path); }).find("voxel size"), std::string::npos);
+  options.voxel_size_mm = 0.07;
+  EXPECT_NEAR(io::open_scan(path, options).spacing[0], 7e-5, 1e-15);
 }
 
 TEST_F(VolumeIo, TruncatedTiffIsRefused) {
@@ -287,6 +292,53 @@ TEST_F(VolumeIo, AMovedScanIsFoundBesideTheProject) {
   scan.volume.source_path = "/nowhere/else/missing.tif";
   const std::string missing = error_of([&] { (void)io::locate_scan_file(scan.volume, project); });
   EXPECT_NE(missing.find("'/nowhere/else/missing.tif' not found"), std::string::npos) << missing;
+}
+
+// A streamed scan's slabs are the file's voxels at the scan's linear indices, whatever the
+// slab; a file replaced by another scan is refused, naming it.
+TEST_F(VolumeIo, AStreamedScanReadsTheSlabsAskedFor) {
+  for (const VoxelType type : {VoxelType::uint8, VoxelType::uint16, VoxelType::float32}) {
+    Volume original = random_volume(type, {11, 7, 9});
+    if (type == VoxelType::float32) {  // random bytes could make NaN, which compare unequal
+      auto values = original.as<float>();
+      for (std::size_t i = 0; i < values.size(); ++i)
+        values[i] = float(i) * 0.25f - 40.0f;
+    }
+    const fs::path path = dir_ / (std::string(voxel_type_name(type)) + ".tif");
+    io::write_volume(original, path);
+    const Volume streamed = io::open_scan(path);
+    EXPECT_FALSE(streamed.in_memory());
+    EXPECT_EQ(streamed.dims, original.dims);
+    EXPECT_EQ(streamed.type, type);
+    EXPECT_EQ(streamed.source_path, path.string());
+    io::ScanSlabs from_file(streamed), from_memory(original);
+    EXPECT_TRUE(from_file.streamed());
+    EXPECT_FALSE(from_memory.streamed());
+    for (const auto& [z0, z1] :
+         {std::pair{0, 9}, std::pair{3, 4}, std::pair{5, 9}, std::pair{0, 2}}) {
+      const io::SlabView a = from_file.slices(z0, z1), b = from_memory.slices(z0, z1);
+      ASSERT_EQ(a.first, std::size_t(z0) * 77);
+      ASSERT_EQ(a.count, std::size_t(z1 - z0) * 77);
+      ASSERT_EQ(b.first, a.first);
+      for (std::size_t i = a.first; i < a.first + a.count; ++i)
+        ASSERT_EQ(a.value(i), original.value(i)) << voxel_type_name(type) << " voxel " << i;
+      for (std::size_t i = b.first; i < b.first + b.count; ++i)
+        ASSERT_EQ(b.value(i), original.value(i));
+    }
+    const Volume loaded = io::load_voxels(streamed);
+    EXPECT_EQ(loaded.voxels, original.voxels);
+    EXPECT_EQ(loaded.spacing, streamed.spacing);  // the scan's, as opened
+  }
+
+  const fs::path path = dir_ / "replaced.tif";
+  io::write_volume(random_volume(VoxelType::uint8, {11, 7, 9}), path);
+  const Volume streamed = io::open_scan(path);
+  io::write_volume(random_volume(VoxelType::uint8, {11, 7, 8}), path);
+  io::ScanSlabs slabs(streamed);
+  const std::string message = error_of([&] { (void)slabs.slices(0, 1); });
+  EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("expected 11 x 7 x 9"), std::string::npos) << message;
+  EXPECT_NE(error_of([&] { (void)io::load_voxels(streamed); }).find("replaced"), std::string::npos);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
 
 namespace burrow::segment {
 
@@ -31,44 +32,49 @@ struct SliceOutline {
 std::vector<SliceOutline> slice_outlines(const Volume& scan, double threshold) {
   const Index3& n = scan.dims;
   std::vector<SliceOutline> out(static_cast<std::size_t>(n[2]));
-  tbb::parallel_for(std::int64_t{0}, n[2], [&](std::int64_t k) {
-    const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
-    std::vector<std::uint8_t> bright(nx * ny), grain(nx * ny, 0);
-    const std::size_t base = static_cast<std::size_t>(k) * nx * ny;
-    for (std::size_t i = 0; i < nx * ny; ++i)
-      bright[i] = scan.value(base + i) > threshold ? 1 : 0;
-    SliceOutline& o = out[static_cast<std::size_t>(k)];
-    for (std::size_t j = 1; j + 1 < ny; ++j)
-      for (std::size_t i = 1; i + 1 < nx; ++i) {
-        const std::size_t q = i + nx * j;
-        grain[q] = bright[q] & bright[q - 1] & bright[q + 1] & bright[q - nx] & bright[q + nx];
-        o.solid += grain[q];
-      }
-    const auto world = [&](std::size_t i, std::size_t j) {
-      return std::array<double, 2>{scan.origin[0] + double(i) * scan.spacing[0],
-                                   scan.origin[1] + double(j) * scan.spacing[1]};
-    };
-    for (std::size_t j = 0; j < ny; ++j) {
-      std::size_t first = nx, last = 0;
-      for (std::size_t i = 0; i < nx; ++i)
-        if (grain[i + nx * j] != 0)
-          first = std::min(first, i), last = i;
-      if (first < nx) {
-        o.points.push_back(world(first, j));
-        o.points.push_back(world(last, j));
-      }
-    }
-    for (std::size_t i = 0; i < nx; ++i) {
-      std::size_t first = ny, last = 0;
-      for (std::size_t j = 0; j < ny; ++j)
-        if (grain[i + nx * j] != 0)
-          first = std::min(first, j), last = j;
-      if (first < ny) {
-        o.points.push_back(world(i, first));
-        o.points.push_back(world(i, last));
-      }
-    }
-  });
+  io::for_each_slab(
+      scan, io::pass_slab_slices(scan),
+      [&](const io::SlabView& slab, std::int64_t z_begin, std::int64_t z_end) {
+        tbb::parallel_for(z_begin, z_end, [&](std::int64_t k) {
+          const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
+          std::vector<std::uint8_t> bright(nx * ny), grain(nx * ny, 0);
+          const std::size_t base = static_cast<std::size_t>(k) * nx * ny;
+          for (std::size_t i = 0; i < nx * ny; ++i)
+            bright[i] = slab.value(base + i) > threshold ? 1 : 0;
+          SliceOutline& o = out[static_cast<std::size_t>(k)];
+          for (std::size_t j = 1; j + 1 < ny; ++j)
+            for (std::size_t i = 1; i + 1 < nx; ++i) {
+              const std::size_t q = i + nx * j;
+              grain[q] =
+                  bright[q] & bright[q - 1] & bright[q + 1] & bright[q - nx] & bright[q + nx];
+              o.solid += grain[q];
+            }
+          const auto world = [&](std::size_t i, std::size_t j) {
+            return std::array<double, 2>{scan.origin[0] + double(i) * scan.spacing[0],
+                                         scan.origin[1] + double(j) * scan.spacing[1]};
+          };
+          for (std::size_t j = 0; j < ny; ++j) {
+            std::size_t first = nx, last = 0;
+            for (std::size_t i = 0; i < nx; ++i)
+              if (grain[i + nx * j] != 0)
+                first = std::min(first, i), last = i;
+            if (first < nx) {
+              o.points.push_back(world(first, j));
+              o.points.push_back(world(last, j));
+            }
+          }
+          for (std::size_t i = 0; i < nx; ++i) {
+            std::size_t first = ny, last = 0;
+            for (std::size_t j = 0; j < ny; ++j)
+              if (grain[i + nx * j] != 0)
+                first = std::min(first, j), last = j;
+            if (first < ny) {
+              o.points.push_back(world(i, first));
+              o.points.push_back(world(i, last));
+            }
+          }
+        });
+      });
   return out;
 }
 
@@ -147,24 +153,28 @@ bool fit_circle(const SlicePoints& s, double& cx, double& cy) {
 // (the grains) and the next substantial peak below it. The air outside a container can be
 // the largest peak of all, so the pore and solid peaks of segmentation do not serve here.
 double grain_threshold(const Volume& scan, const std::string& scan_name) {
-  const auto count = static_cast<std::size_t>(scan.voxel_count());
+  const std::int64_t slab_slices = io::pass_slab_slices(scan);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < count; ++i) {
-    const double v = scan.value(i);
-    if (std::isnan(v))
-      throw FileError("'" + scan_name +
-                      "': no container found: NaN voxels; expected finite grey values");
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
+  io::for_each_slab(scan, slab_slices, [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
+    for (std::size_t i = slab.first; i < slab.first + slab.count; ++i) {
+      const double v = slab.value(i);
+      if (std::isnan(v))
+        throw FileError("'" + scan_name +
+                        "': no container found: NaN voxels; expected finite grey values");
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  });
   if (!(hi > lo))
     throw FileError("'" + scan_name + "': no container found: every voxel has the grey value " +
                     std::to_string(lo) + "; expected grains brighter than what surrounds them");
   constexpr int bins = 512;
   std::vector<double> h(bins, 0);
   const double width = (hi - lo) / bins;
-  for (std::size_t i = 0; i < count; ++i)
-    h[static_cast<std::size_t>(std::min(bins - 1.0, (scan.value(i) - lo) / width))] += 1;
+  io::for_each_slab(scan, slab_slices, [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
+    for (std::size_t i = slab.first; i < slab.first + slab.count; ++i)
+      h[static_cast<std::size_t>(std::min(bins - 1.0, (slab.value(i) - lo) / width))] += 1;
+  });
   for (int pass = 0; pass < 3; ++pass) {  // a box of 9 bins, three times: about Gaussian
     std::vector<double> s(bins, 0);
     for (int b = 0; b < bins; ++b) {
@@ -217,8 +227,8 @@ double median(std::vector<double> v) {
 ContainerDetection detect_container(const Volume& scan, const std::string& scan_name,
                                     Progress progress) {
   progress.begin_step("finding the container");
-  if (!scan.in_memory() || scan.voxel_count() == 0)
-    throw FileError("'" + scan_name + "': no voxels in memory; expected a loaded scan");
+  if (scan.voxel_count() == 0 || (!scan.in_memory() && scan.source_path.empty()))
+    throw FileError("'" + scan_name + "': no voxels, in memory or in a file; expected a scan");
   if (!(scan.spacing[0] > 0))
     throw FileError("'" + scan_name + "': voxel size " + std::to_string(scan.spacing[0] * 1e3) +
                     " mm; expected a positive size");

@@ -6,6 +6,7 @@
 
 #include "burrow/avatar/build_avatars.h"
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/segment/denoise.h"
 #include "burrow/segment/label_contacts.h"
 #include "burrow/segment/label_statistics.h"
@@ -63,7 +64,11 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
     denoise.patch_radius = sp.denoise_patch_radius_voxels;
     denoise.search_radius = sp.denoise_search_radius_voxels;
     denoise.strength = sp.denoise_strength;
-    filtered = non_local_means(scan, denoise, progress.sub_range(0.0, 0.3));
+    // The filter reads the whole scan: a streamed one is loaded for it, and let go after.
+    const Volume loaded =
+        scan.in_memory() ? Volume{} : io::load_voxels(scan, progress.sub_range(0.0, 0.02));
+    filtered =
+        non_local_means(scan.in_memory() ? scan : loaded, denoise, progress.sub_range(0.02, 0.3));
     out.denoise_noise_sigma = filtered.noise_sigma;
     out.denoise_h = filtered.h;
     grey = &filtered.denoised;

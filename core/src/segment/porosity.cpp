@@ -7,6 +7,8 @@
 #include <string>
 
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
+#include "container_test.h"
 
 namespace burrow::segment {
 
@@ -21,29 +23,35 @@ PorosityField measure_porosity(const Volume& scan, const GreyPeaks& peaks,
   progress.begin_step("porosity");
   const Index3& n = scan.dims;
   const auto plane = static_cast<std::size_t>(n[0] * n[1]);
-  std::vector<std::uint8_t> inside;
-  if (container.defined())
-    inside = container_mask(scan, container, scan.spacing[0]);
+  // Tested voxel by voxel, not as a mask of the scan (a byte a voxel, 1.9 GB at the paper's
+  // scale).
+  const ContainerTest inside(scan, container, scan.spacing[0]);
   const double range = peaks.solid - peaks.pore;
   // Not clamped voxel by voxel: noise beyond the peaks would then bias every mean; the
   // windows are clamped instead.
-  const auto pore_of = [&](std::size_t i) { return (peaks.solid - scan.value(i)) / range; };
-  const auto counted = [&](std::size_t i) { return inside.empty() || inside[i] != 0; };
+  const auto pore_of = [&](double grey) { return (peaks.solid - grey) / range; };
 
   // The sand's surface: per slice, the solid fraction of the counted voxels; the highest
   // slice that holds at least half the median fraction of the slices below it.
   std::vector<double> solid_fraction(static_cast<std::size_t>(n[2]), 0);
-  tbb::parallel_for(std::int64_t{0}, n[2], [&](std::int64_t k) {
-    double solid = 0;
-    std::size_t voxels = 0;
-    for (std::size_t i = static_cast<std::size_t>(k) * plane;
-         i < static_cast<std::size_t>(k + 1) * plane; ++i)
-      if (counted(i)) {
-        solid += 1 - pore_of(i);
-        ++voxels;
-      }
-    solid_fraction[static_cast<std::size_t>(k)] = voxels > 0 ? solid / double(voxels) : 0;
-  });
+  io::for_each_slab(scan, io::pass_slab_slices(scan),
+                    [&](const io::SlabView& slab, std::int64_t z_begin, std::int64_t z_end) {
+                      progress.check_cancelled();
+                      tbb::parallel_for(z_begin, z_end, [&](std::int64_t k) {
+                        double solid = 0;
+                        std::size_t voxels = 0;
+                        std::size_t index = static_cast<std::size_t>(k) * plane;
+                        for (std::int64_t j = 0; j < n[1]; ++j)
+                          for (std::int64_t i = 0; i < n[0]; ++i, ++index)
+                            if (inside.inside(i, j, k)) {
+                              solid += 1 - pore_of(slab.value(index));
+                              ++voxels;
+                            }
+                        solid_fraction[static_cast<std::size_t>(k)] =
+                            voxels > 0 ? solid / double(voxels) : 0;
+                      });
+                      progress.update(0.4 * double(z_end) / double(n[2]));
+                    });
   progress.update(0.4);
   std::vector<double> sorted(solid_fraction);
   std::sort(sorted.begin(), sorted.end());
@@ -73,29 +81,47 @@ PorosityField measure_porosity(const Volume& scan, const GreyPeaks& peaks,
                     std::numeric_limits<float>::quiet_NaN());
   std::vector<double> slab_pore(static_cast<std::size_t>(f.dims[2]), 0);
   std::vector<std::size_t> slab_voxels(static_cast<std::size_t>(f.dims[2]), 0);
-  tbb::parallel_for(std::int64_t{0}, f.dims[2], [&](std::int64_t wk) {
-    for (std::int64_t wj = 0; wj < f.dims[1]; ++wj)
+  // A layer of windows at a time (its slices read once), its rows of windows in parallel,
+  // summed in row order so that the bulk value does not depend on the threads.
+  io::ScanSlabs slabs(scan);
+  std::vector<double> row_pore(static_cast<std::size_t>(f.dims[1]));
+  std::vector<std::size_t> row_voxels(static_cast<std::size_t>(f.dims[1]));
+  for (std::int64_t wk = 0; wk < f.dims[2]; ++wk) {
+    progress.check_cancelled();
+    const std::int64_t k_begin = wk * w[2], k_end = std::min(n[2], (wk + 1) * w[2]);
+    const io::SlabView slab = slabs.slices(k_begin, k_end);
+    tbb::parallel_for(std::int64_t{0}, f.dims[1], [&](std::int64_t wj) {
+      double row = 0;
+      std::size_t row_counted = 0;
       for (std::int64_t wi = 0; wi < f.dims[0]; ++wi) {
         double pore = 0;
         std::size_t voxels = 0, all = 0;
-        for (std::int64_t k = wk * w[2]; k < std::min(n[2], (wk + 1) * w[2]); ++k)
+        for (std::int64_t k = k_begin; k < k_end; ++k)
           for (std::int64_t j = wj * w[1]; j < std::min(n[1], (wj + 1) * w[1]); ++j)
             for (std::int64_t i = wi * w[0]; i < std::min(n[0], (wi + 1) * w[0]); ++i) {
               ++all;
               const auto v = static_cast<std::size_t>(i) + static_cast<std::size_t>(j * n[0]) +
                              static_cast<std::size_t>(k) * plane;
-              if (k > top || !counted(v))
+              if (k > top || !inside.inside(i, j, k))
                 continue;
-              pore += pore_of(v);
+              pore += pore_of(slab.value(v));
               ++voxels;
             }
-        slab_pore[static_cast<std::size_t>(wk)] += pore;
-        slab_voxels[static_cast<std::size_t>(wk)] += voxels;
+        row += pore;
+        row_counted += voxels;
         if (2 * voxels >= all && voxels > 0)
           f.porosity[static_cast<std::size_t>(wi + f.dims[0] * (wj + f.dims[1] * wk))] =
               static_cast<float>(std::clamp(pore / double(voxels), 0.0, 1.0));
       }
-  });
+      row_pore[static_cast<std::size_t>(wj)] = row;
+      row_voxels[static_cast<std::size_t>(wj)] = row_counted;
+    });
+    for (std::int64_t wj = 0; wj < f.dims[1]; ++wj) {
+      slab_pore[static_cast<std::size_t>(wk)] += row_pore[static_cast<std::size_t>(wj)];
+      slab_voxels[static_cast<std::size_t>(wk)] += row_voxels[static_cast<std::size_t>(wj)];
+    }
+    progress.update(0.4 + 0.6 * double(wk + 1) / double(f.dims[2]));
+  }
   double pore = 0;
   std::size_t voxels = 0;
   for (std::size_t k = 0; k < slab_pore.size(); ++k) {  // in slab order: deterministic

@@ -13,64 +13,30 @@
 #include <vector>
 
 #include "burrow/error.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/segment/label_statistics.h"
+#include "container_test.h"
 #include "marker_watershed.h"
 
 namespace burrow::segment {
 
 namespace {
 
-// Which voxel centres lie inside a container shrunk by a margin: per slice, per row and
-// per column squared offsets from the axis, so the test is two additions per voxel.
-class ContainerTest {
- public:
-  ContainerTest(const Volume& scan, const Container& c, double margin) : defined_(c.defined()) {
-    if (!defined_)
-      return;
-    const auto [nx, ny, nz] = scan.dims;
-    xx_.resize(static_cast<std::size_t>(nx));
-    yy_.resize(static_cast<std::size_t>(ny));
-    rr_.resize(static_cast<std::size_t>(nz));
-    for (std::int64_t i = 0; i < nx; ++i) {
-      const double x = scan.origin[0] + double(i) * scan.spacing[0] - c.axis_center[0];
-      xx_[static_cast<std::size_t>(i)] = x * x;
-    }
-    for (std::int64_t j = 0; j < ny; ++j) {
-      const double y = scan.origin[1] + double(j) * scan.spacing[1] - c.axis_center[1];
-      yy_[static_cast<std::size_t>(j)] = y * y;
-    }
-    for (std::int64_t k = 0; k < nz; ++k) {
-      const double z = scan.origin[2] + double(k) * scan.spacing[2] - c.axis_center[2];
-      const double R = c.bottom_radius + (c.top_radius - c.bottom_radius) * z / c.height - margin;
-      // A negative squared radius: no voxel of the slice is inside.
-      rr_[static_cast<std::size_t>(k)] = z < margin || z > c.height - margin || R <= 0 ? -1 : R * R;
-    }
-  }
-  [[nodiscard]] bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    return !defined_ || xx_[static_cast<std::size_t>(i)] + yy_[static_cast<std::size_t>(j)] <
-                            rr_[static_cast<std::size_t>(k)];
-  }
-
- private:
-  bool defined_;
-  std::vector<double> xx_, yy_, rr_;
-};
-
 // The grey-value range of the scan; refuses NaN, infinities and a single value.
 std::pair<double, double> grey_range(const Volume& scan) {
-  if (!scan.in_memory())
-    throw FileError("'" + scan.source_path + "': the scan is not in memory");
-  const auto n = static_cast<std::size_t>(scan.voxel_count());
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = scan.value(i);
-    if (!std::isfinite(v)) {
-      throw FileError("'" + scan.source_path +
-                      "': the scan contains NaN or infinite values (voxel " + std::to_string(i) +
-                      "); expected finite grey values");
-    }
-    lo = std::min(lo, v), hi = std::max(hi, v);
-  }
+  io::for_each_slab(scan, io::pass_slab_slices(scan),
+                    [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
+                      for (std::size_t i = slab.first; i < slab.first + slab.count; ++i) {
+                        const double v = slab.value(i);
+                        if (!std::isfinite(v)) {
+                          throw FileError("'" + scan.source_path +
+                                          "': the scan contains NaN or infinite values (voxel " +
+                                          std::to_string(i) + "); expected finite grey values");
+                        }
+                        lo = std::min(lo, v), hi = std::max(hi, v);
+                      }
+                    });
   if (!(hi > lo)) {
     throw FileError("'" + scan.source_path + "': the scan has a single grey value (" +
                     std::to_string(lo) + "); expected pores and grains");
@@ -330,12 +296,16 @@ GreyPeaks find_grey_peaks(const Volume& scan, const Container& container) {
   const ContainerTest inside(scan, container, scan.spacing[0]);
   const auto [nx, ny, nz] = scan.dims;
   std::vector<double> histogram(histogram_bins, 0);
-  std::size_t index = 0;
-  for (std::int64_t k = 0; k < nz; ++k)
-    for (std::int64_t j = 0; j < ny; ++j)
-      for (std::int64_t i = 0; i < nx; ++i, ++index)
-        if (inside.inside(i, j, k))
-          histogram[static_cast<std::size_t>(histogram_bin(scan.value(index), lo, hi))] += 1;
+  io::for_each_slab(
+      scan, io::pass_slab_slices(scan),
+      [&](const io::SlabView& slab, std::int64_t z_begin, std::int64_t z_end) {
+        std::size_t index = slab.first;
+        for (std::int64_t k = z_begin; k < z_end; ++k)
+          for (std::int64_t j = 0; j < ny; ++j)
+            for (std::int64_t i = 0; i < nx; ++i, ++index)
+              if (inside.inside(i, j, k))
+                histogram[static_cast<std::size_t>(histogram_bin(slab.value(index), lo, hi))] += 1;
+      });
   return peaks_of_histogram(std::move(histogram), lo, hi, scan.source_path);
 }
 
@@ -356,8 +326,8 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
                        (result.peaks.solid - result.peaks.pore);
   const double threshold = 0.5 * (p.normalisation.pore_grey + p.normalisation.solid_grey);
   const double half_pore = p.normalisation.pore_grey / 2;
-  const auto normalised = [&](std::size_t i) {
-    return p.normalisation.pore_grey + (scan.value(i) - result.peaks.pore) * scale;
+  const auto normalised = [&](double grey) {
+    return p.normalisation.pore_grey + (grey - result.peaks.pore) * scale;
   };
   progress.check_cancelled();
 
@@ -379,16 +349,24 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
     const std::span<std::uint16_t> mask = w.solid_mask({nx, ny, block.read_end - block.read_begin});
     w.first_voxel = static_cast<std::uint64_t>(block.read_begin) * slice;
     Counts counts;
-    std::size_t index = static_cast<std::size_t>(block.read_begin) * slice, local = 0;
-    for (std::int64_t k = block.read_begin; k < block.read_end; ++k) {
-      const bool owned = k >= block.own_begin && k < block.own_end;
-      for (std::int64_t j = 0; j < ny; ++j) {
-        for (std::int64_t i = 0; i < nx; ++i, ++index, ++local) {
-          const double grey = normalised(index);
-          mask[local] = grey > threshold && inside.inside(i, j, k) ? 1 : 0;
-          if (owned) {
-            counts.solid += mask[local];
-            counts.bright += grey > half_pore ? 1 : 0;
+    // A streamed scan is read a few slices at a time, not a whole block's worth.
+    io::ScanSlabs slabs(scan);
+    const std::int64_t chunk = io::pass_slab_slices(scan);
+    std::size_t local = 0;
+    for (std::int64_t z = block.read_begin; z < block.read_end; z += chunk) {
+      const std::int64_t z_end = std::min(block.read_end, z + chunk);
+      const io::SlabView voxels = slabs.slices(z, z_end);
+      std::size_t index = voxels.first;
+      for (std::int64_t k = z; k < z_end; ++k) {
+        const bool owned = k >= block.own_begin && k < block.own_end;
+        for (std::int64_t j = 0; j < ny; ++j) {
+          for (std::int64_t i = 0; i < nx; ++i, ++index, ++local) {
+            const double grey = normalised(voxels.value(index));
+            mask[local] = grey > threshold && inside.inside(i, j, k) ? 1 : 0;
+            if (owned) {
+              counts.solid += mask[local];
+              counts.bright += grey > half_pore ? 1 : 0;
+            }
           }
         }
       }

@@ -39,6 +39,7 @@
 #include "burrow/io/mesh_io.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/scan_files.h"
+#include "burrow/io/scan_slabs.h"
 #include "burrow/io/tunnel_export.h"
 #include "burrow/io/vdb_export.h"
 #include "burrow/io/volume_io.h"
@@ -604,7 +605,7 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm,
         io::ReadOptions read;
         if (voxel_size_mm > 0)
           read.voxel_size_mm = voxel_size_mm;
-        const Volume scan = io::read_volume(file, read, progress.sub_range(0, 0.1));
+        const Volume scan = io::open_scan(file, read);  // streamed by the stage
         segment::GrainStageResult stage =
             segment::run_grain_stage(scan, parameters, {}, {.detect_container = detect_container},
                                      progress.sub_range(0.1, 1.0));

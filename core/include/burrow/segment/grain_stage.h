@@ -50,6 +50,10 @@ struct GrainStageResult {
 /// grains that overlap a neighbour by more than `avatar.max_initial_overlap_fraction` of
 /// the smaller bounding radius (flagged contracted). Progress covers every step;
 /// cancelling throws Cancelled and leaves nothing behind.
+/// The scan may be streamed (io::open_scan: no voxels in memory, read from
+/// `scan.source_path` a few slices at a time by every pass), which the CLI does so that the
+/// scan is never held beside the labels; the results are the same either way. Non-local
+/// means loads a streamed scan for the filter's duration.
 [[nodiscard]] GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameters,
                                                const Container& container = {},
                                                GrainStageOptions options = {},

@@ -25,7 +25,9 @@ struct GreyPeaks {
 /// darkest 2 % (air outside a container): the histogram is smoothed, the highest peak is
 /// taken, and the other is the highest peak at least a fifth of the grey range away with a
 /// valley between them below 70 % of the lower peak.
-/// Throws FileError when the scan is not in memory or has fewer than two distinct values.
+/// Throws FileError when the scan has fewer than two distinct values. A scan whose voxels
+/// are not in memory is read from its file slab by slab (io::ScanSlabs), here and in
+/// segment_scan.
 /// With a defined `container`, only voxels inside it shrunk by one voxel count (the mask
 /// segment_scan uses), tested voxel by voxel so that no mask of the scan is held.
 [[nodiscard]] GreyPeaks find_grey_peaks(const Volume& scan, const Container& container = {});
