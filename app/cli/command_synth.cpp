@@ -16,7 +16,7 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
     std::uint64_t seed = 1;
     std::int64_t grains = 0;
     int frames = 0;
-    double noise = -1, misalign_deg = -1, misalign_voxels = -1;
+    double noise = -1, misalign_deg = -1, misalign_voxels = -1, voxel_size_mm = -1;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -38,6 +38,10 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--misalign-voxels", o->misalign_voxels,
                   "largest shift of a frame along each axis, frame voxels (default 1)")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--voxel-size", o->voxel_size_mm,
+                  "voxel size of the high-resolution scan, mm (default 0.07; the frames keep "
+                  "theirs, 0.14): coarser voxels make a smaller scan of the same sand")
+      ->check(CLI::Range(0.01, 1.0));
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_flag("--json", o->json, "print what was generated as JSON");
   return {cmd, [o, &global] {
@@ -53,6 +57,8 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
               options.frame_misalignment_deg = o->misalign_deg;
             if (o->misalign_voxels >= 0)
               options.frame_misalignment_voxels = o->misalign_voxels;
+            if (o->voxel_size_mm > 0)
+              options.hr_voxel_mm = o->voxel_size_mm;
             TerminalProgress sink(global.verbosity(), CancelToken{});
             const synth::ExperimentSummary s =
                 synth::write_experiment(options, o->out, sink.progress());

@@ -24,6 +24,7 @@
 #include "burrow/io/vdb_export.h"
 #include "burrow/segment/label_contacts.h"
 #include "burrow/segment/label_statistics.h"
+#include "scratch_dir.h"
 
 namespace burrow {
 namespace {
@@ -70,9 +71,11 @@ const Built& built() {
   return b;
 }
 
+const ::testing::Environment* const remove_scratch =
+    ::testing::AddGlobalTestEnvironment(new testing::RemoveScratchDir("burrow-avatar-io-"));
+
 std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("burrow-avatar-io-" + std::to_string(::getpid())) / name;
+  const auto dir = testing::process_scratch_dir("burrow-avatar-io-") / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -9,15 +9,18 @@
 
 #include "burrow/error.h"
 #include "burrow/io/removal_import.h"
+#include "scratch_dir.h"
 
 namespace burrow {
 namespace {
 
 namespace fs = std::filesystem;
 
+const ::testing::Environment* const remove_scratch =
+    ::testing::AddGlobalTestEnvironment(new testing::RemoveScratchDir("burrow-removals-"));
+
 fs::path write(const std::string& name, const std::string& text) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("burrow-removals-" + std::to_string(::getpid()));
+  const fs::path dir = testing::process_scratch_dir("burrow-removals-");
   fs::create_directories(dir);
   std::ofstream(dir / name) << text;
   return dir / name;

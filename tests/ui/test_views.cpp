@@ -162,14 +162,30 @@ class ViewsTest : public QObject {
     const std::size_t near_tunnels = scene->drawn_force_chains();
     QVERIFY(near_tunnels < all_chains);
     window.display_panel()->findChild<QDoubleSpinBox*>("forceRegion")->setValue(0);
-    // A horizontal slab: the chains whose contact point lies in the bottom half.
-    double top = 0;
-    for (const auto& c : p.grains.centroid) {
-      top = std::max(top, c[2]);
-    }
-    window.display_panel()->findChild<QDoubleSpinBox*>("forceSlabMax")->setValue(top * 1e3 / 2);
+    // A horizontal slab: the chains whose contact point lies below a height between those of
+    // the grain contacts at this scan (not half the packing's height: after the demo's 300
+    // steps its few contacts may all lie below that).
+    std::vector<double> heights_mm;
+    for (const auto& f : p.simulation_frames)
+      if (f.frame_index == last)
+        for (const auto& c : f.contacts)
+          if (c.second != burrow::ContactRecord::wall_contact)
+            heights_mm.push_back(c.point[2] * 1e3);
+    std::sort(heights_mm.begin(), heights_mm.end());
+    // The widest gap between two heights, so that the spin box's 0.1 mm steps cannot move a
+    // contact across the boundary.
+    std::size_t split = 1;
+    for (std::size_t k = 1; k < heights_mm.size(); ++k)
+      if (heights_mm[k] - heights_mm[k - 1] > heights_mm[split] - heights_mm[split - 1])
+        split = k;
+    QVERIFY(heights_mm.size() >= 2 && heights_mm[split] - heights_mm[split - 1] > 0.2);
+    window.display_panel()
+        ->findChild<QDoubleSpinBox*>("forceSlabMax")
+        ->setValue(0.5 * (heights_mm[split - 1] + heights_mm[split]));
     const std::size_t bottom_half = scene->drawn_force_chains();
     QVERIFY(bottom_half > 0 && bottom_half < all_chains);
+    if (all_chains == heights_mm.size())  // every grain contact drawn: exactly those below
+      QCOMPARE(bottom_half, split);
     window.display_panel()->findChild<QDoubleSpinBox*>("forceSlabMax")->setValue(0);
     QCOMPARE(scene->drawn_force_chains(), all_chains);
 
