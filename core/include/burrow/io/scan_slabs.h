@@ -5,7 +5,7 @@
 // porosity) each need only a few slices at a time. A scan whose voxels are not in memory
 // (Volume::in_memory() false, `source_path` naming its file) is read slab by slab, so that
 // the paper's 1.9·10⁹-voxel scans (3.8 GB of uint16) need not be held while the labels and
-// the watershed's buffers are (docs/performance.md "At 20,000 grains").
+// the watershed's buffers are (docs/performance.md "At the paper's scale").
 
 #include <cassert>
 #include <cstddef>
