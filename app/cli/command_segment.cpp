@@ -85,7 +85,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                                      {.build_avatars = !o->no_avatars,
                                       .repair_labels = !o->no_repair,
                                       .detect_container = o->detect_container},
-                                     progress.sub_range(0.1, 0.95));
+                                     progress.sub_range(0.0, 0.95));
         container = stage.container;
         nlohmann::json detected;
         if (o->detect_container) {

@@ -608,7 +608,7 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm,
         const Volume scan = io::open_scan(file, read);  // streamed by the stage
         segment::GrainStageResult stage =
             segment::run_grain_stage(scan, parameters, {}, {.detect_container = detect_container},
-                                     progress.sub_range(0.1, 1.0));
+                                     progress.sub_range(0.0, 1.0));
         const Container container = stage.container;
         *result =
             segment::make_segmented_project(std::move(stage), scan, file, parameters, container);
