@@ -1,7 +1,9 @@
 // segment: from a scan to a project with one row per grain (and optionally the labels).
 
+#include <unistd.h>
 #include <chrono>
 #include <ctime>
+#include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -68,6 +70,22 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         // Streamed: every pass of the stage reads the slices it needs, so the scan is never held
         // beside the labels (the paper's 1.9e9 voxels are 3.8 GB of uint16).
         const Volume scan = io::open_scan(o->scan, read);
+        // The labels (4 bytes a voxel) and the slabs' budget are what stays in memory; more
+        // than the machine has would end in swapping or the out-of-memory killer, hours in.
+        {
+          const double labels_gb = 4e-9 * double(scan.voxel_count());
+          const double needed_gb = labels_gb + parameters.segmentation.block_memory_gb;
+          const double machine_gb =
+              1e-9 * double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+          if (machine_gb > 0 && needed_gb > 0.9 * machine_gb)
+            std::cerr << "burrow: warning: '" << o->scan << "': its labels (" << std::fixed
+                      << std::setprecision(1) << labels_gb
+                      << " GB) and segmentation.block_memory_gb ("
+                      << parameters.segmentation.block_memory_gb << " GB) need about " << needed_gb
+                      << " GB; this machine has " << machine_gb
+                      << " GB: lower block_memory_gb (the labels do not depend on it)\n"
+                      << std::defaultfloat;
+        }
         if (o->detect_container && !o->container_mm.empty())
           throw ParameterError(
               "segment: --container and --detect-container both given; expected one");

@@ -594,6 +594,12 @@ PY
     printf '[segmentation]\ndenoise_patch_radius_voxels = 1\n' > nlm.toml
     "$cli" segment --scan one.tif --voxel-size 0.07 --params nlm.toml --out nlm.burrow --no-avatars --json -q > nlm.json || fail "segment with denoising"
     /usr/bin/python3 -c 'import json; s = json.load(open("nlm.json")); assert s["grains"] == 1 and abs(s["denoise"]["noise_sigma"] - 5) < 1 and s["denoise"]["h"] == s["denoise"]["noise_sigma"], s' || fail "denoising result"
+    # A slab budget beyond the machine's memory is warned of (naming the scan), and the run,
+    # whose slabs only take what the scan needs, goes on.
+    printf '[segmentation]\nblock_memory_gb = 100000\n' > huge.toml
+    "$cli" segment --scan one.tif --voxel-size 0.07 --params huge.toml --out huge.burrow --no-avatars -q 2> huge.err || fail "segment with a huge slab budget"
+    grep -q "warning: 'one.tif'.*block_memory_gb.*this machine has" huge.err || fail "no memory warning: $(cat huge.err)"
+    [ -e huge.burrow ] || fail "huge.burrow not written"
     expect_error 1 "no morph_1.dat" "$cli" import --lsdem . --voxel-size 0.07 --out x.burrow -q
     "$cli" segment --scan one.tif --voxel-size 0.07 --out bare.burrow --no-avatars -q || fail "--no-avatars"
     expect_error 1 "has no avatars" "$cli" export --project bare.burrow --stl x.stl -q
