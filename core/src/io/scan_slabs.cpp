@@ -1,6 +1,8 @@
 #include "burrow/io/scan_slabs.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <span>
 #include <string>
 #include <utility>
@@ -69,6 +71,28 @@ SlabView ScanSlabs::slices(std::int64_t z_begin, std::int64_t z_end) {
 std::int64_t pass_slab_slices(const Volume& scan) {
   const double slice_bytes = double(scan.dims[0] * scan.dims[1]) * double(voxel_bytes(scan.type));
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(64e6 / std::max(1.0, slice_bytes)));
+}
+
+ValueRange value_range(const Volume& scan) {
+  ValueRange range;
+  range.lo = std::numeric_limits<double>::infinity();
+  range.hi = -range.lo;
+  range.first_non_finite = static_cast<std::size_t>(scan.voxel_count());
+  ScanSlabs slabs(scan);
+  const std::int64_t slab_slices = pass_slab_slices(scan);
+  for (std::int64_t z = 0; z < scan.dims[2]; z += slab_slices) {
+    const SlabView slab = slabs.slices(z, std::min(scan.dims[2], z + slab_slices));
+    for (std::size_t i = slab.first; i < slab.first + slab.count; ++i) {
+      const double v = slab.value(i);
+      if (!std::isfinite(v)) {
+        range.first_non_finite = i;
+        return range;
+      }
+      range.lo = std::min(range.lo, v);
+      range.hi = std::max(range.hi, v);
+    }
+  }
+  return range;
 }
 
 Volume open_scan(const std::filesystem::path& path, const ReadOptions& options) {

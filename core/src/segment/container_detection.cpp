@@ -153,28 +153,22 @@ bool fit_circle(const SlicePoints& s, double& cx, double& cy) {
 // (the grains) and the next substantial peak below it. The air outside a container can be
 // the largest peak of all, so the pore and solid peaks of segmentation do not serve here.
 double grain_threshold(const Volume& scan, const std::string& scan_name) {
-  const std::int64_t slab_slices = io::pass_slab_slices(scan);
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  io::for_each_slab(scan, slab_slices, [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
-    for (std::size_t i = slab.first; i < slab.first + slab.count; ++i) {
-      const double v = slab.value(i);
-      if (std::isnan(v))
-        throw FileError("'" + scan_name +
-                        "': no container found: NaN voxels; expected finite grey values");
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  });
+  const io::ValueRange range = io::value_range(scan);
+  if (range.first_non_finite < static_cast<std::size_t>(scan.voxel_count()))
+    throw FileError("'" + scan_name +
+                    "': no container found: NaN or infinite voxels; expected finite grey values");
+  const double lo = range.lo, hi = range.hi;
   if (!(hi > lo))
     throw FileError("'" + scan_name + "': no container found: every voxel has the grey value " +
                     std::to_string(lo) + "; expected grains brighter than what surrounds them");
   constexpr int bins = 512;
   std::vector<double> h(bins, 0);
   const double width = (hi - lo) / bins;
-  io::for_each_slab(scan, slab_slices, [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
-    for (std::size_t i = slab.first; i < slab.first + slab.count; ++i)
-      h[static_cast<std::size_t>(std::min(bins - 1.0, (slab.value(i) - lo) / width))] += 1;
-  });
+  io::for_each_slab(
+      scan, io::pass_slab_slices(scan), [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
+        for (std::size_t i = slab.first; i < slab.first + slab.count; ++i)
+          h[static_cast<std::size_t>(std::min(bins - 1.0, (slab.value(i) - lo) / width))] += 1;
+      });
   for (int pass = 0; pass < 3; ++pass) {  // a box of 9 bins, three times: about Gaussian
     std::vector<double> s(bins, 0);
     for (int b = 0; b < bins; ++b) {

@@ -24,24 +24,16 @@ namespace {
 
 // The grey-value range of the scan; refuses NaN, infinities and a single value.
 std::pair<double, double> grey_range(const Volume& scan) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  io::for_each_slab(scan, io::pass_slab_slices(scan),
-                    [&](const io::SlabView& slab, std::int64_t, std::int64_t) {
-                      for (std::size_t i = slab.first; i < slab.first + slab.count; ++i) {
-                        const double v = slab.value(i);
-                        if (!std::isfinite(v)) {
-                          throw FileError("'" + scan.source_path +
-                                          "': the scan contains NaN or infinite values (voxel " +
-                                          std::to_string(i) + "); expected finite grey values");
-                        }
-                        lo = std::min(lo, v), hi = std::max(hi, v);
-                      }
-                    });
-  if (!(hi > lo)) {
-    throw FileError("'" + scan.source_path + "': the scan has a single grey value (" +
-                    std::to_string(lo) + "); expected pores and grains");
+  const io::ValueRange range = io::value_range(scan);
+  if (range.first_non_finite < static_cast<std::size_t>(scan.voxel_count())) {
+    throw FileError("'" + scan.source_path + "': the scan contains NaN or infinite values (voxel " +
+                    std::to_string(range.first_non_finite) + "); expected finite grey values");
   }
-  return {lo, hi};
+  if (!(range.hi > range.lo)) {
+    throw FileError("'" + scan.source_path + "': the scan has a single grey value (" +
+                    std::to_string(range.lo) + "); expected pores and grains");
+  }
+  return {range.lo, range.hi};
 }
 
 // The two peaks of a histogram of `bins` bins over [lo, hi] (see find_grey_peaks).

@@ -96,6 +96,15 @@ void for_each_slab(const Volume& scan, std::int64_t slab_slices, Visit&& visit) 
   }
 }
 
+/// The smallest and largest voxel values of a scan, in one pass over its slabs, and where
+/// the first value that is not finite lies.
+struct ValueRange {
+  double lo = 0, hi = 0;  ///< over the voxels before the first non-finite one
+  /// Linear index of the first NaN or infinite voxel; voxel_count() when there is none.
+  std::size_t first_non_finite = 0;
+};
+[[nodiscard]] ValueRange value_range(const Volume& scan);
+
 /// The scan at `path` without its voxels: geometry, type and `source_path`, ready to be
 /// passed over with ScanSlabs (segment::run_grain_stage reads it so). Throws FileError, as
 /// read_volume does, when the voxel size is neither in the metadata nor in `options`.
