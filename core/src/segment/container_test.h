@@ -36,7 +36,6 @@ class ContainerTest {
       rr_[static_cast<std::size_t>(k)] = z < margin || z > c.height - margin || R <= 0 ? -1 : R * R;
     }
   }
-  [[nodiscard]] bool defined() const { return defined_; }
   [[nodiscard]] bool inside(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return !defined_ || xx_[static_cast<std::size_t>(i)] + yy_[static_cast<std::size_t>(j)] <
                             rr_[static_cast<std::size_t>(k)];

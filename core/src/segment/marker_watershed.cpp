@@ -253,12 +253,12 @@ void reconstruct(Watershed& w, const Grid& grid, const std::vector<float>& dista
 // A voxel with a higher neighbour is in no maximum: marked first, in parallel, so that only
 // the few plateaus without one are walked. A walk from an unmarked voxel meets the rest of
 // its plateau, or an equal marked voxel, which rules it out.
-std::size_t label_maxima(Watershed& w, const Grid& grid, Index3 dims, const Progress& progress) {
+std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progress) {
   const std::uint16_t* d2 = w.squared_distance.data();
   const float* r = w.reconstruction.data();
   std::uint32_t* labels = w.labels.data();
   const std::uint64_t n = grid.voxels();
-  const auto [nx, ny, nz] = dims;
+  const auto [nx, ny, nz] = w.dims;
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
     for (std::int64_t row = rows.begin(); row < rows.end(); ++row) {
       const std::int64_t j = row % ny, k = row / ny;
@@ -330,7 +330,8 @@ std::uint64_t tie_rank(std::uint64_t from, std::uint64_t voxel) {
 // Each level floods in waves: the voxels it holds when its turn comes, then those they reach
 // at this level, then those these reach, … so that every grain's front advances one voxel a
 // wave. A voxel reached in one wave by two grains joins the one whose reaching voxel lies
-// deeper (then the lower label): which grain's voxel comes first in the wave does not matter.
+// deeper, a tie of depths going by tie_rank (hashed only when there is a tie): which grain's
+// voxel comes first in the wave does not matter.
 // So each wave can run in memory order — a level's voxels were queued from every grain of
 // the block in turn, and flooding them in that order missed the cache on nearly every
 // neighbour (twice the time on the demo scan).
@@ -370,14 +371,14 @@ void flood(Watershed& w, const Grid& grid, Progress& progress) {
           const std::uint32_t held = labels[q];
           if (held == unvisited) {
             labels[q] = claimed | static_cast<std::uint32_t>(claims.size());
-            claims.push_back({q, label, depth, tie_rank(w.first_voxel + p, w.first_voxel + q)});
+            claims.push_back({q, label, depth, p});
           } else if ((held & claimed) != 0) {
             Claim& c = claims[held & ~claimed];
-            if (depth >= c.depth) {
-              const std::uint64_t rank = tie_rank(w.first_voxel + p, w.first_voxel + q);
-              if (depth > c.depth || rank < c.rank)
-                c.label = label, c.depth = depth, c.rank = rank;
-            }
+            const std::uint64_t voxel = w.first_voxel + q;
+            if (depth > c.depth ||
+                (depth == c.depth &&
+                 tie_rank(w.first_voxel + p, voxel) < tie_rank(w.first_voxel + c.from, voxel)))
+              c.label = label, c.depth = depth, c.from = p;
           }
         });
         if (++flooded % report_every == 0) {
@@ -420,7 +421,7 @@ void marker_watershed(Watershed& w, double h_voxels, Progress progress, std::siz
   reconstruct(w, grid, distance_of, static_cast<float>(h_voxels), progress);
   progress.update(0.4);
   w.labels.resize(w.squared_distance.size());
-  w.markers = label_maxima(w, grid, w.dims, progress);
+  w.markers = label_maxima(w, grid, progress);
   progress.update(0.5);
   if (w.markers < min_markers) {
     w.labels.clear();

@@ -49,7 +49,7 @@ struct Watershed {
     std::uint64_t voxel;
     std::uint32_t label;
     std::uint16_t depth;  ///< squared distance of the voxel that reached it
-    std::uint64_t rank;   ///< breaks a tie of depths (marker_watershed.cpp, tie_rank)
+    std::uint64_t from;   ///< that voxel, which breaks a tie of depths (tie_rank)
   };
   std::vector<FloodClaim> claims;
 };
