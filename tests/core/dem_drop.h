@@ -2,11 +2,17 @@
 // A test scene shared by the engine's tests: forty ellipsoids dropped into a frustum, with
 // friction, damping and bonds.
 
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include "burrow/dem/model.h"
 #include "burrow/dem/shapes.h"
+#include "burrow/dem/simulation.h"
 #include "burrow/dem/state.h"
 
 namespace burrow::dem::test_scenes {
@@ -41,5 +47,32 @@ struct Drop {
     model.time_step = 0.15 * model.stability_time_step();
   }
 };
+
+/// Steps in chunks of 100 until the simulate stage's criterion holds (KE below 10⁻¹² J,
+/// largest unbalanced force below `tolerance` of the mean contact force); the steps taken,
+/// or -1.
+inline std::int64_t run_to_rest(Simulation& sim, std::int64_t max_steps, double tolerance) {
+  for (std::int64_t steps = 0; steps < max_steps; steps += 100) {
+    sim.step(100);
+    if (sim.energies().kinetic() < 1e-12 && sim.statistics().unbalanced_force_ratio < tolerance)
+      return steps + 100;
+  }
+  return -1;
+}
+
+/// The drop run with the damped dynamics to rest (about 130,000 steps), as a checkpoint:
+/// tests continue from it with other laws (sleeping, FIRE).
+inline const std::string& settled_drop(double tolerance) {
+  static const std::string saved = [&] {
+    Drop d;
+    Simulation sim(d.model, d.state);
+    EXPECT_GT(run_to_rest(sim, 300'000, tolerance), 0);
+    EXPECT_GT(sim.statistics().contacts, 40u);  // a packing, not grains in flight
+    std::stringstream out;
+    sim.save(out);
+    return out.str();
+  }();
+  return saved;
+}
 
 }  // namespace burrow::dem::test_scenes

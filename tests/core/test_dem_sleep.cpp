@@ -27,34 +27,12 @@ struct Drop : test_scenes::Drop {
   }
 };
 
-/// Steps in chunks of 100 until the simulate stage's criterion holds (KE below 10⁻¹² J,
-/// largest unbalanced force below 1 % of the mean contact force); the steps taken, or -1.
 std::int64_t run_to_rest(Simulation& sim, std::int64_t max_steps) {
-  for (std::int64_t steps = 0; steps < max_steps; steps += 100) {
-    sim.step(100);
-    if (sim.energies().kinetic() < 1e-12 && sim.statistics().unbalanced_force_ratio < tolerance)
-      return steps + 100;
-  }
-  return -1;
-}
-
-/// The drop run awake to rest (about 130,000 steps), as a checkpoint: the tests continue
-/// from it with or without sleeping.
-const std::string& settled_drop() {
-  static const std::string saved = [] {
-    Drop d(false);
-    Simulation sim(d.model, d.state);
-    EXPECT_GT(run_to_rest(sim, 300'000), 0);
-    EXPECT_GT(sim.statistics().contacts, 40u);  // a packing, not grains in flight
-    std::stringstream out;
-    sim.save(out);
-    return out.str();
-  }();
-  return saved;
+  return test_scenes::run_to_rest(sim, max_steps, tolerance);
 }
 
 Simulation from_settled(bool sleeping) {
-  std::stringstream in(settled_drop());
+  std::stringstream in(test_scenes::settled_drop(tolerance));
   return Simulation::load(Drop(sleeping).model, in);
 }
 

@@ -148,7 +148,7 @@ void Simulation::Impl::create_bonds() {
 void Simulation::Impl::update_bonds() {
   const BondLaw& law = model.bonds;
   const BondGeometry geo = bond_geometry(law);
-  const double dt = model.time_step;
+  const double dt = step_size();
   const double kn = law.normal_stiffness, ks = law.shear_stiffness;
   const double bend_stiffness = kn / law.area * geo.I, twist_stiffness = ks / law.area * geo.J;
   const double sigma_c = law.normal_strength / law.area, tau_c = law.shear_strength / law.area;

@@ -21,7 +21,7 @@ namespace {
 
 constexpr char magic[] = "BURROWDEM";
 // 2: sleeping (per-body sleep state and calm counts, the pairs' kept results).
-constexpr std::uint32_t version = 2;
+constexpr std::uint32_t version = 3;
 
 constexpr std::uint64_t max_entries = std::uint64_t{1} << 34;
 
@@ -42,6 +42,9 @@ void Simulation::save(std::ostream& out) const {
   w.vector(s.state.sleep);
   w.vector(s.state.calm_steps);
   w.value(s.mean_contact_force);
+  w.value(s.fire_mixing);
+  w.value(s.fire_step);
+  w.value(s.fire_positive_steps);
   w.value(static_cast<std::uint8_t>(s.state.synchronised));
   w.value(s.state.step);
   w.value(s.state.time);
@@ -93,6 +96,9 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   state.sleep = r.vector<std::uint8_t>(bodies);
   state.calm_steps = r.vector<std::uint32_t>(bodies);
   const auto mean_contact_force = r.value<double>();
+  const auto fire_mixing = r.value<double>();
+  const auto fire_step = r.value<double>();
+  const auto fire_positive_steps = r.value<std::int64_t>();
   state.synchronised = r.value<std::uint8_t>() != 0;
   state.step = r.value<std::int64_t>();
   state.time = r.value<double>();
@@ -104,6 +110,9 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   Simulation sim(std::move(model), std::move(state));
   Impl& s = *sim.impl_;
   s.mean_contact_force = mean_contact_force;
+  s.fire_mixing = fire_mixing;
+  s.fire_step = fire_step;
+  s.fire_positive_steps = fire_positive_steps;
   const auto pair_count = r.value<std::uint64_t>();
   if (pair_count > max_entries)
     throw FileError("simulation checkpoint: corrupt pair count");

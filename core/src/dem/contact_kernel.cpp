@@ -96,7 +96,7 @@ inline const NodeSpring* find_spring(const std::vector<NodeSpring>& history, std
 }  // namespace
 
 void Simulation::Impl::compute_pair_contacts() {
-  const double dt = model.time_step;
+  const double dt = step_size();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
       Pair& pair = pairs[p];
@@ -203,7 +203,7 @@ void Simulation::Impl::compute_pair_contacts() {
 }
 
 void Simulation::Impl::compute_wall_contacts() {
-  const double dt = model.time_step;
+  const double dt = step_size();
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, wall_pairs.size(), 8), [&](const auto& range) {
         for (std::size_t p = range.begin(); p < range.end(); ++p) {

@@ -122,6 +122,12 @@ struct Simulation::Impl {
   /// Mean contact force magnitude of the last step (N): what sleeping compares a body's
   /// unbalanced force with. Checkpointed, so a resumed run sleeps the same bodies.
   double mean_contact_force = 0;
+  /// FIRE: the current share of the force's direction, and how many steps in a row the
+  /// power was positive. Checkpointed with the state, so a resumed run relaxes the same way.
+  double fire_mixing = 0;
+  double fire_step = 0;  ///< s: FIRE's current time step
+  std::int64_t fire_positive_steps = 0;
+  std::vector<double> fire_power, fire_speed2, fire_force2;  ///< per body, this step
 
   Energies energies;
   StepStatistics statistics;
@@ -143,8 +149,14 @@ struct Simulation::Impl {
   [[nodiscard]] bool resting(std::uint32_t a, std::uint32_t b) const {
     return state.sleep[a] == 2 && state.sleep[b] == 2;
   }
-  void integrate();            // simulation.cpp
-  void sum_step_statistics();  // simulation.cpp
+  /// The step being taken: FIRE's own while it relaxes, else the model's.
+  [[nodiscard]] double step_size() const {
+    return model.fire.enabled ? fire_step : model.time_step;
+  }
+  void sum_body_forces();                      // simulation.cpp
+  void fire_mix(double& keep, double& steer);  // simulation.cpp
+  void integrate();                            // simulation.cpp
+  void sum_step_statistics();                  // simulation.cpp
   void one_step();
 };
 

@@ -138,6 +138,18 @@ void DemModel::validate() const {
       require(I > 0 && std::isfinite(I), "inertia of body " + std::to_string(i), I,
               "positive principal moments in kg m^2");
   }
+  if (fire.enabled) {
+    require(fire.mixing_start > 0 && fire.mixing_start < 1, "FIRE mixing share", fire.mixing_start,
+            "a share in (0, 1)");
+    require(fire.mixing_decay > 0 && fire.mixing_decay <= 1, "FIRE mixing decay", fire.mixing_decay,
+            "a factor in (0, 1]");
+    require(fire.step_growth >= 1 && std::isfinite(fire.step_growth), "FIRE step growth",
+            fire.step_growth, "a factor of at least 1");
+    require(fire.step_shrink > 0 && fire.step_shrink < 1, "FIRE step shrink", fire.step_shrink,
+            "a factor in (0, 1)");
+    require(fire.min_step_fraction > 0 && fire.min_step_fraction <= 1, "FIRE smallest step",
+            fire.min_step_fraction, "a fraction of the time step in (0, 1]");
+  }
   const double limit = stability_time_step();
   require(time_step > 0 && std::isfinite(time_step), "time step", time_step,
           "a positive step in s");

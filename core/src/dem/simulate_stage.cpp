@@ -95,6 +95,7 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
   model.gravity = {0, 0, -d.gravity};
   model.global_damping = d.global_damping;
   model.sleep = sleep_law(d);
+  model.fire.enabled = d.fire_relaxation;
 
   const double strength = capillary_bond_strength(b);
   model.bonds.enabled = b.enabled;
@@ -136,7 +137,7 @@ namespace {
 // grains would be ~1.5 GB to rewrite each time).
 constexpr char checkpoint_magic[] = "BURROWSIM";
 constexpr char frame_file_magic[] = "BURROWSIMFRAME";
-constexpr std::uint32_t checkpoint_version = 2;
+constexpr std::uint32_t checkpoint_version = 3;
 
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;

@@ -49,18 +49,9 @@ void Simulation::Impl::precompute_kinematics() {
   });
 }
 
-void Simulation::Impl::integrate() {
-  const double dt = model.time_step;
-  const double a = 0.5 * model.global_damping * dt;
-  const bool first = state.synchronised;
-  const SleepLaw& sleep = model.sleep;
-  const bool sleeping = sleep.velocity > 0;
-  const double sleep_speed2 = sleep.velocity * sleep.velocity;
-  const double calm_force = sleep.sleep_ratio * mean_contact_force;
-  const double wake_force = sleep.wake_ratio * mean_contact_force;
+void Simulation::Impl::sum_body_forces() {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      body_translational[i] = body_rotational[i] = body_gravitational[i] = 0;
       if (!state.alive[i]) {
         net_force[i] = net_torque[i] = Vec3{0, 0, 0};
         continue;
@@ -96,6 +87,78 @@ void Simulation::Impl::integrate() {
       }
       net_force[i] = force;
       net_torque[i] = torque;
+    }
+  });
+}
+
+void Simulation::Impl::fire_mix(double& keep, double& steer) {
+  const FireLaw& fire = model.fire;
+  fire_power.resize(model.size());
+  fire_speed2.resize(model.size());
+  fire_force2.resize(model.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      fire_power[i] = fire_speed2[i] = fire_force2[i] = 0;
+      if (!state.alive[i] || model.fixed[i] || state.sleep[i] != 0)
+        continue;
+      const double m = model.mass[i];
+      const Vec3& I = model.principal_inertia[i];
+      const Vec3 total = net_force[i] + m * model.gravity + state.external_force[i];
+      const Vec3 T = mul_transposed(rotation[i], net_torque[i]);
+      const Vec3& v = state.velocity[i];
+      const Vec3& w = state.angular_velocity[i];
+      fire_power[i] = dot(total, v) + dot(T, w);
+      fire_speed2[i] = m * norm2(v) + dot(hadamard(I, w), w);
+      fire_force2[i] = norm2(total) / m;
+      for (int d = 0; d < 3; ++d)
+        fire_force2[i] += T[d] * T[d] / I[d];
+    }
+  });
+  // Summed in body order: the same on any number of threads.
+  double power = 0, speed2 = 0, force2 = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    power += fire_power[i];
+    speed2 += fire_speed2[i];
+    force2 += fire_force2[i];
+  }
+  if (power > 0) {
+    keep = 1 - fire_mixing;
+    steer = force2 > 0 ? fire_mixing * std::sqrt(speed2 / force2) : 0;
+    if (++fire_positive_steps > fire.delay_steps) {
+      fire_mixing *= fire.mixing_decay;
+      fire_step = std::min(fire_step * fire.step_growth, model.time_step);
+    }
+  } else {
+    keep = steer = 0;
+    fire_mixing = fire.mixing_start;
+    fire_positive_steps = 0;
+    fire_step = std::max(fire_step * fire.step_shrink, fire.min_step_fraction * model.time_step);
+  }
+}
+
+void Simulation::Impl::integrate() {
+  sum_body_forces();
+  const bool relaxing = model.fire.enabled;
+  double keep = 1, steer = 0;
+  if (relaxing)
+    fire_mix(keep, steer);  // sets this step's size
+  const double dt = step_size();
+  // FIRE replaces the global damping: it stops the motion itself when the power turns.
+  const double damping = relaxing ? 0.0 : model.global_damping;
+  const double a = 0.5 * damping * dt;
+  const bool first = state.synchronised;
+  const SleepLaw& sleep = model.sleep;
+  const bool sleeping = sleep.velocity > 0;
+  const double sleep_speed2 = sleep.velocity * sleep.velocity;
+  const double calm_force = sleep.sleep_ratio * mean_contact_force;
+  const double wake_force = sleep.wake_ratio * mean_contact_force;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      body_translational[i] = body_rotational[i] = body_gravitational[i] = 0;
+      if (!state.alive[i])
+        continue;
+      const Vec3 force = net_force[i];
+      const Vec3 torque = net_torque[i];
       const double m = model.mass[i];
       body_gravitational[i] = -m * dot(model.gravity, state.position[i]);
       if (model.fixed[i]) {
@@ -120,10 +183,17 @@ void Simulation::Impl::integrate() {
         state.calm_steps[i] = unbalanced2 < calm_force * calm_force ? state.calm_steps[i] + 1 : 0;
       }
       // Translation, the Caltech leapfrog: v ← [(1 − α dt/2) v + dt F/m] / (1 + α dt/2).
+      if (relaxing) {
+        state.velocity[i] = keep * state.velocity[i] + (steer / m) * total;
+        const Vec3 T = mul_transposed(rotation[i], torque);
+        const Vec3& I = model.principal_inertia[i];
+        for (int d = 0; d < 3; ++d)
+          state.angular_velocity[i][d] = keep * state.angular_velocity[i][d] + steer * T[d] / I[d];
+      }
       const Vec3 u_old = state.velocity[i];
       Vec3 u_new;
       if (first)
-        u_new = u_old + (0.5 * dt) * ((1 / m) * total - model.global_damping * u_old);
+        u_new = u_old + (0.5 * dt) * ((1 / m) * total - damping * u_old);
       else
         u_new = (1 / (1 + a)) * ((1 - a) * u_old + (dt / m) * total);
       const Vec3 v_now = first ? u_old : 0.5 * (u_old + u_new);
@@ -139,8 +209,7 @@ void Simulation::Impl::integrate() {
       if (first) {
         const Vec3 gyro = cross(w_old, hadamard(I, w_old));
         for (int d = 0; d < 3; ++d)
-          w_new[d] =
-              w_old[d] + 0.5 * dt * ((T[d] - gyro[d]) / I[d] - model.global_damping * w_old[d]);
+          w_new[d] = w_old[d] + 0.5 * dt * ((T[d] - gyro[d]) / I[d] - damping * w_old[d]);
       } else {
         for (int iteration = 0; iteration < 30; ++iteration) {
           w_mid = 0.5 * (w_old + w_new);
@@ -247,7 +316,7 @@ void Simulation::Impl::one_step() {
   sum_step_statistics();
   state.synchronised = false;
   ++state.step;
-  state.time += model.time_step;
+  state.time += step_size();
 }
 
 Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_unique<Impl>()) {
@@ -273,6 +342,8 @@ Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_uniqu
     if (s.model.fixed[i] || s.model.sleep.velocity <= 0)
       s.state.sleep[i] = 0;
   s.reference_position = s.state.position;
+  s.fire_mixing = s.model.fire.mixing_start;
+  s.fire_step = s.model.time_step;
   s.rebuild_bond_lists();
 }
 

@@ -47,6 +47,25 @@ struct SleepLaw {
   double wake_ratio = 0.005;      ///< a sleeping body wakes above this
 };
 
+/// FIRE relaxation (Bitzek et al. 2006) in place of the global damping: while the power
+/// of the net forces on the bodies' motion is positive, every body's velocity is turned
+/// toward its net force (mass-weighted: all bodies share one mixing rate), and the rate of
+/// turning falls as long as the power stays positive; when the power turns negative, every
+/// body stops. A search for the equilibrium, not a trajectory: the damping α is unused.
+struct FireLaw {
+  bool enabled = false;
+  double mixing_start = 0.1;     ///< α_start: the first steps' share of the force's direction
+  double mixing_decay = 0.99;    ///< f_α: the share's factor per step after `delay_steps`
+  std::int64_t delay_steps = 5;  ///< N_min: steps of positive power before the share falls
+  /// The step grows by `step_growth` a step after `delay_steps` of positive power, up to
+  /// the model's time step, and shrinks by `step_shrink` when the power turns, down to
+  /// `min_step_fraction` of it: a body stopped and pushed from rest is stable only below
+  /// √2/ω, where the leapfrog is stable up to 2/ω.
+  double step_growth = 1.1;
+  double step_shrink = 0.5;
+  double min_step_fraction = 0.02;
+};
+
 /// An analytic wall. Signed distance d(x) is positive on the sand's side.
 struct Wall {
   enum class Kind : std::uint8_t {
@@ -94,6 +113,7 @@ struct DemModel {
   double time_step = 0;         ///< s
   double verlet_skin = 0;       ///< m: pairs are listed within r_a + r_b + skin
   SleepLaw sleep;
+  FireLaw fire;
 
   [[nodiscard]] std::size_t size() const { return shape.size(); }
   /// Appends a body using shape `shape_index` with the shape's mass and inertia.

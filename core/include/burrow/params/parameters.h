@@ -100,6 +100,9 @@ struct DemParameters {
   /// unbalanced force passes half the tolerance. 0 turns sleeping off.
   double sleep_velocity = 1e-4;    ///< m/s
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
+  /// `simulate` reaches each frame's equilibrium by FIRE relaxation (docs/algorithms.md
+  /// "Reaching equilibrium"), not by the paper's damped dynamics; false: the paper's way.
+  bool fire_relaxation = true;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -334,6 +337,10 @@ void visit_parameters(P& p, Visitor&& visit) {
         d.sleep_velocity);
   visit(ParameterSpec{"dem.sleep_steps", "1", "calm steps before a grain sleeps", 1, inf},
         d.sleep_steps);
+  visit(ParameterSpec{"dem.fire_relaxation", "",
+                      "simulate finds each frame's equilibrium by FIRE relaxation (false: by the "
+                      "paper's damped dynamics)"},
+        d.fire_relaxation);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
   visit(ParameterSpec{"bonds.surface_tension", "N/m", "surface tension of the pore water", 0, inf},
