@@ -45,6 +45,12 @@ void Simulation::save(std::ostream& out) const {
   w.value(s.fire_mixing);
   w.value(s.fire_step);
   w.value(s.fire_positive_steps);
+  w.value(s.window_contact_force);
+  {
+    std::vector<Vec3> window = s.window_unbalanced;
+    window.resize(s.model.size(), Vec3{0, 0, 0});
+    w.vector(window);
+  }
   w.value(static_cast<std::uint8_t>(s.state.synchronised));
   w.value(s.state.step);
   w.value(s.state.time);
@@ -99,6 +105,8 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   const auto fire_mixing = r.value<double>();
   const auto fire_step = r.value<double>();
   const auto fire_positive_steps = r.value<std::int64_t>();
+  const auto window_contact_force = r.value<double>();
+  std::vector<Vec3> window_unbalanced = r.vector<Vec3>(bodies);
   state.synchronised = r.value<std::uint8_t>() != 0;
   state.step = r.value<std::int64_t>();
   state.time = r.value<double>();
@@ -113,6 +121,8 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   s.fire_mixing = fire_mixing;
   s.fire_step = fire_step;
   s.fire_positive_steps = fire_positive_steps;
+  s.window_contact_force = window_contact_force;
+  s.window_unbalanced = std::move(window_unbalanced);
   const auto pair_count = r.value<std::uint64_t>();
   if (pair_count > max_entries)
     throw FileError("simulation checkpoint: corrupt pair count");

@@ -128,6 +128,10 @@ struct Simulation::Impl {
   double fire_step = 0;  ///< s: FIRE's current time step
   std::int64_t fire_positive_steps = 0;
   std::vector<double> fire_power, fire_speed2, fire_force2;  ///< per body, this step
+  /// Sums over the force window (Simulation::restart_force_window): each body's unbalanced
+  /// force, and the mean contact force of each step. Checkpointed.
+  std::vector<Vec3> window_unbalanced;
+  double window_contact_force = 0;
 
   Energies energies;
   StepStatistics statistics;

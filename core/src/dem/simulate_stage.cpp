@@ -387,13 +387,18 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.frame_steps = 0;
     }
     bool converged = false;
+    double window_ratio = sim.statistics().window_unbalanced_force_ratio;
     while (run.frame_steps < max_steps) {
       const std::int64_t n = std::min(chunk, max_steps - run.frame_steps);
       sim.step(n);
       run.frame_steps += n;
       steps_this_call += n;
       const double ke = sim.energies().kinetic();
-      const double ratio = sim.statistics().unbalanced_force_ratio;
+      // The forces averaged over the steps since the last check: a grain chattering
+      // around its rest is balanced on average (docs/algorithms.md).
+      const double ratio = sim.statistics().window_unbalanced_force_ratio;
+      sim.restart_force_window();
+      window_ratio = ratio;
       converged =
           ke < pm.kinetic_energy_threshold && ratio < parameters.dem.unbalanced_force_tolerance;
       const double fraction =
@@ -427,12 +432,13 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     }
     SimulationFrame record = sim.frame(frame);
     record.steps = run.frame_steps;
+    record.unbalanced_force_ratio = window_ratio;
     SimulatedFrame summary;
     summary.frame_index = frame;
     summary.removed = run.frame_removed;
     summary.steps = run.frame_steps;
     summary.kinetic_energy = sim.energies().kinetic();
-    summary.unbalanced_force_ratio = sim.statistics().unbalanced_force_ratio;
+    summary.unbalanced_force_ratio = window_ratio;
     summary.converged = converged;
     summary.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_started).count();

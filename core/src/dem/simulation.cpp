@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include "burrow/error.h"
@@ -280,15 +282,19 @@ void Simulation::Impl::sum_step_statistics() {
       ++s.broken_bonds;
     }
   }
-  double worst = 0, weight_sum = 0;
+  double worst = 0, weight_sum = 0, window_worst2 = 0;
   std::size_t moving = 0;
   s.sleeping_bodies = 0;
+  window_unbalanced.resize(model.size(), Vec3{0, 0, 0});
   for (std::size_t i = 0; i < model.size(); ++i) {
     if (!state.alive[i] || model.fixed[i])
       continue;
     s.sleeping_bodies += state.sleep[i] != 0 ? 1 : 0;
     const Vec3 weight = model.mass[i] * model.gravity;
-    worst = std::max(worst, norm(net_force[i] + weight + state.external_force[i]));
+    const Vec3 unbalanced = net_force[i] + weight + state.external_force[i];
+    worst = std::max(worst, norm(unbalanced));
+    window_unbalanced[i] += unbalanced;
+    window_worst2 = std::max(window_worst2, norm2(window_unbalanced[i]));
     weight_sum += norm(weight);
     ++moving;
   }
@@ -297,6 +303,10 @@ void Simulation::Impl::sum_step_statistics() {
                            : moving > 0   ? weight_sum / static_cast<double>(moving)
                                           : 1;
   s.unbalanced_force_ratio = reference > 0 ? worst / reference : 0;
+  // Both sums run over the same steps, so their ratio is the ratio of the means.
+  window_contact_force += reference;
+  s.window_unbalanced_force_ratio =
+      window_contact_force > 0 ? std::sqrt(window_worst2) / window_contact_force : 0;
   mean_contact_force = s.contacts > 0 ? contact_force_sum / static_cast<double>(s.contacts) : 0;
   energies = e;
 }
@@ -369,6 +379,12 @@ void Simulation::remove_bodies(std::span<const std::uint32_t> bodies) {
                 [&](const Bond& bond) { return !s.state.alive[bond.a] || !s.state.alive[bond.b]; });
   s.rebuild_bond_lists();
   s.rebuild_needed = true;
+}
+
+void Simulation::restart_force_window() {
+  Impl& s = *impl_;
+  std::fill(s.window_unbalanced.begin(), s.window_unbalanced.end(), Vec3{0, 0, 0});
+  s.window_contact_force = 0;
 }
 
 const DemModel& Simulation::model() const {

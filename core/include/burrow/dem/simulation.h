@@ -49,6 +49,11 @@ struct StepStatistics {
   std::size_t broad_phase_rebuilds = 0;  ///< since construction
   /// max |contact + bond + gravity + external force| / mean contact force magnitude
   double unbalanced_force_ratio = 0;
+  /// The same ratio for the forces averaged over the steps since `restart_force_window`:
+  /// max |mean unbalanced force| / mean contact force magnitude. A grain that chatters
+  /// between two contact states around a rest (a node on a level-set cell face, where
+  /// the interpolated normal jumps) is balanced on average, not at every step.
+  double window_unbalanced_force_ratio = 0;
   std::size_t sleeping_bodies = 0;  ///< alive bodies asleep after the step (SleepLaw)
 };
 
@@ -66,6 +71,9 @@ class Simulation {
 
   /// Deletes bodies (an excavation): they stop interacting at once; their bonds go too.
   void remove_bodies(std::span<const std::uint32_t> bodies);
+
+  /// Starts a new window for `StepStatistics::window_unbalanced_force_ratio`.
+  void restart_force_window();
 
   [[nodiscard]] const DemModel& model() const;
   [[nodiscard]] const DemState& state() const;

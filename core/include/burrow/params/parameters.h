@@ -101,8 +101,9 @@ struct DemParameters {
   double sleep_velocity = 1e-4;    ///< m/s
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
   /// `simulate` reaches each frame's equilibrium by FIRE relaxation (docs/algorithms.md
-  /// "Reaching equilibrium"), not by the paper's damped dynamics; false: the paper's way.
-  bool fire_relaxation = true;
+  /// "Reaching equilibrium") instead of the paper's damped dynamics. Off by default: it
+  /// stalls on the demo's frame 0 (docs/performance.md).
+  bool fire_relaxation = false;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -338,8 +339,8 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"dem.sleep_steps", "1", "calm steps before a grain sleeps", 1, inf},
         d.sleep_steps);
   visit(ParameterSpec{"dem.fire_relaxation", "",
-                      "simulate finds each frame's equilibrium by FIRE relaxation (false: by the "
-                      "paper's damped dynamics)"},
+                      "simulate finds each frame's equilibrium by FIRE relaxation instead of the "
+                      "paper's damped dynamics"},
         d.fire_relaxation);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
