@@ -29,7 +29,10 @@ DemModel drop_model(bool fire) {
 
 Simulation from_settled(bool fire) {
   std::stringstream in(test_scenes::settled_drop(tolerance));
-  return Simulation::load(drop_model(fire), in);
+  Simulation sim = Simulation::load(drop_model(fire), in);
+  if (fire)
+    sim.set_fire_active(true);  // the settled drop was saved by the damped dynamics
+  return sim;
 }
 
 double distance(const Vec3& a, const Vec3& b) {
@@ -168,6 +171,23 @@ TEST(DemFire, TheWindowRatioIsTheMeanForceOfAnOscillationAroundRest) {
   sim.step();
   EXPECT_DOUBLE_EQ(sim.statistics().window_unbalanced_force_ratio,
                    sim.statistics().unbalanced_force_ratio);
+}
+
+// simulate hands a stalled frame over to the damped dynamics: switched off, FIRE's model
+// must step exactly as the damped model does.
+TEST(DemFire, SwitchedOffItStepsExactlyAsTheDampedDynamics) {
+  Simulation damped = from_settled(false);
+  Simulation fire = from_settled(true);
+  ASSERT_TRUE(fire.fire_active());
+  fire.step(500);
+  fire.set_fire_active(false);
+  std::stringstream saved;
+  fire.save(saved);
+  Simulation same = Simulation::load(drop_model(false), saved);
+  fire.step(2'000);
+  same.step(2'000);
+  EXPECT_TRUE(fire.state() == same.state());
+  EXPECT_THROW(damped.set_fire_active(true), ParameterError);
 }
 
 TEST(DemFire, AMixingShareOutsideZeroToOneIsRefused) {

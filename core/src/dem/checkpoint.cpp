@@ -42,6 +42,7 @@ void Simulation::save(std::ostream& out) const {
   w.vector(s.state.sleep);
   w.vector(s.state.calm_steps);
   w.value(s.mean_contact_force);
+  w.value(static_cast<std::uint8_t>(s.fire_active));
   w.value(s.fire_mixing);
   w.value(s.fire_step);
   w.value(s.fire_positive_steps);
@@ -102,6 +103,7 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   state.sleep = r.vector<std::uint8_t>(bodies);
   state.calm_steps = r.vector<std::uint32_t>(bodies);
   const auto mean_contact_force = r.value<double>();
+  const bool fire_active = r.value<std::uint8_t>() != 0;
   const auto fire_mixing = r.value<double>();
   const auto fire_step = r.value<double>();
   const auto fire_positive_steps = r.value<std::int64_t>();
@@ -118,6 +120,7 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   Simulation sim(std::move(model), std::move(state));
   Impl& s = *sim.impl_;
   s.mean_contact_force = mean_contact_force;
+  s.fire_active = fire_active && s.model.fire.enabled;
   s.fire_mixing = fire_mixing;
   s.fire_step = fire_step;
   s.fire_positive_steps = fire_positive_steps;

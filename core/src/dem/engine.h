@@ -124,6 +124,7 @@ struct Simulation::Impl {
   double mean_contact_force = 0;
   /// FIRE: the current share of the force's direction, and how many steps in a row the
   /// power was positive. Checkpointed with the state, so a resumed run relaxes the same way.
+  bool fire_active = false;  ///< FIRE is relaxing now (Simulation::set_fire_active)
   double fire_mixing = 0;
   double fire_step = 0;  ///< s: FIRE's current time step
   std::int64_t fire_positive_steps = 0;
@@ -154,9 +155,7 @@ struct Simulation::Impl {
     return state.sleep[a] == 2 && state.sleep[b] == 2;
   }
   /// The step being taken: FIRE's own while it relaxes, else the model's.
-  [[nodiscard]] double step_size() const {
-    return model.fire.enabled ? fire_step : model.time_step;
-  }
+  [[nodiscard]] double step_size() const { return fire_active ? fire_step : model.time_step; }
   void sum_body_forces();                      // simulation.cpp
   void fire_mix(double& keep, double& steer);  // simulation.cpp
   void integrate();                            // simulation.cpp

@@ -138,6 +138,10 @@ namespace {
 constexpr char checkpoint_magic[] = "BURROWSIM";
 constexpr char frame_file_magic[] = "BURROWSIMFRAME";
 constexpr std::uint32_t checkpoint_version = 3;
+/// Checks (of `SimulateOptions::check_interval_steps` each) without a tenth's progress of
+/// the windowed ratio after which a frame's FIRE relaxation hands over to the damped
+/// dynamics.
+constexpr std::int64_t fire_stall_checks = 20;
 
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -199,6 +203,10 @@ struct RunPosition {
   bool removal_done = false;        ///< the current frame's grains have been deleted
   std::uint64_t frame_removed = 0;  ///< how many that was
   std::int64_t frame_steps = 0;     ///< steps taken in the current frame
+  /// FIRE's progress in the current frame: the best windowed ratio so far, and the checks
+  /// since it last fell by a tenth.
+  double best_ratio = std::numeric_limits<double>::infinity();
+  std::int64_t checks_without_progress = 0;
   std::vector<SimulationFrame> frames;
   std::vector<SimulatedFrame> report;
 };
@@ -272,6 +280,8 @@ void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprin
     w.value(static_cast<std::uint8_t>(run.removal_done));
     w.value(run.frame_removed);
     w.value(run.frame_steps);
+    w.value(run.best_ratio);
+    w.value(run.checks_without_progress);
     w.value(static_cast<std::uint64_t>(run.frames.size()));
     sim.save(out);
   });
@@ -340,6 +350,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     run.removal_done = r.value<std::uint8_t>() != 0;
     run.frame_removed = r.value<std::uint64_t>();
     run.frame_steps = r.value<std::int64_t>();
+    run.best_ratio = r.value<double>();
+    run.checks_without_progress = r.value<std::int64_t>();
     const auto done = r.value<std::uint64_t>();
     if (done > frames.size() || run.frame_cursor > frames.size() || done != run.frame_cursor)
       throw FileError("simulate: the checkpoint " + options.checkpoint.string() + " is corrupt");
@@ -383,8 +395,12 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.frame_removed = gone.size();
       if (!gone.empty())
         sim.remove_bodies(gone);
+      if (pm.model.fire.enabled)
+        sim.set_fire_active(true);
       run.removal_done = true;
       run.frame_steps = 0;
+      run.best_ratio = std::numeric_limits<double>::infinity();
+      run.checks_without_progress = 0;
     }
     bool converged = false;
     double window_ratio = sim.statistics().window_unbalanced_force_ratio;
@@ -401,6 +417,24 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       window_ratio = ratio;
       converged =
           ke < pm.kinetic_energy_threshold && ratio < parameters.dem.unbalanced_force_tolerance;
+      if (!converged && sim.fire_active()) {
+        // FIRE can stall: grains chattering on level-set cell faces turn the power
+        // negative at nearly every step, which keeps its step at the floor. When the ratio
+        // has not fallen by a tenth for `fire_stall_checks` checks, the damped dynamics
+        // finish the frame from where FIRE left it.
+        if (ratio < 0.9 * run.best_ratio) {
+          run.best_ratio = ratio;
+          run.checks_without_progress = 0;
+        } else if (++run.checks_without_progress >= fire_stall_checks) {
+          sim.set_fire_active(false);
+          char line[160];
+          std::snprintf(line, sizeof line,
+                        "frame %d: FIRE stalled at unbalanced %.3g after %lld steps; the damped "
+                        "dynamics go on",
+                        frame, ratio, static_cast<long long>(run.frame_steps));
+          progress.message(line);
+        }
+      }
       const double fraction =
           (static_cast<double>(run.frame_cursor) +
            std::min(0.99, static_cast<double>(run.frame_steps) / static_cast<double>(max_steps))) /

@@ -140,7 +140,7 @@ void Simulation::Impl::fire_mix(double& keep, double& steer) {
 
 void Simulation::Impl::integrate() {
   sum_body_forces();
-  const bool relaxing = model.fire.enabled;
+  const bool relaxing = fire_active;
   double keep = 1, steer = 0;
   if (relaxing)
     fire_mix(keep, steer);  // sets this step's size
@@ -352,6 +352,7 @@ Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_uniqu
     if (s.model.fixed[i] || s.model.sleep.velocity <= 0)
       s.state.sleep[i] = 0;
   s.reference_position = s.state.position;
+  s.fire_active = s.model.fire.enabled;
   s.fire_mixing = s.model.fire.mixing_start;
   s.fire_step = s.model.time_step;
   s.rebuild_bond_lists();
@@ -379,6 +380,21 @@ void Simulation::remove_bodies(std::span<const std::uint32_t> bodies) {
                 [&](const Bond& bond) { return !s.state.alive[bond.a] || !s.state.alive[bond.b]; });
   s.rebuild_bond_lists();
   s.rebuild_needed = true;
+}
+
+void Simulation::set_fire_active(bool active) {
+  Impl& s = *impl_;
+  if (active && !s.model.fire.enabled)
+    throw ParameterError("simulation: FIRE relaxation asked for on a model without a FIRE law");
+  s.fire_active = active;
+  // A fresh start either way: the damped dynamics take the model's step, FIRE starts anew.
+  s.fire_mixing = s.model.fire.mixing_start;
+  s.fire_step = s.model.time_step;
+  s.fire_positive_steps = 0;
+}
+
+bool Simulation::fire_active() const {
+  return impl_->fire_active;
 }
 
 void Simulation::restart_force_window() {

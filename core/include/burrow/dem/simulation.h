@@ -75,6 +75,12 @@ class Simulation {
   /// Starts a new window for `StepStatistics::window_unbalanced_force_ratio`.
   void restart_force_window();
 
+  /// Switches between FIRE relaxation (the model's FireLaw; ParameterError when the model
+  /// has none) and the damped dynamics, from a fresh FIRE start either way. A model with
+  /// FIRE enabled starts relaxing.
+  void set_fire_active(bool active);
+  [[nodiscard]] bool fire_active() const;
+
   [[nodiscard]] const DemModel& model() const;
   [[nodiscard]] const DemState& state() const;
   [[nodiscard]] const Energies& energies() const;
