@@ -122,11 +122,12 @@ struct Simulation::Impl {
   /// Mean contact force magnitude of the last step (N): what sleeping compares a body's
   /// unbalanced force with. Checkpointed, so a resumed run sleeps the same bodies.
   double mean_contact_force = 0;
-  /// FIRE: the current share of the force's direction, and how many steps in a row the
-  /// power was positive. Checkpointed with the state, so a resumed run relaxes the same way.
-  bool fire_active = false;  ///< FIRE is relaxing now (Simulation::set_fire_active)
+  /// FIRE: whether it relaxes now (Simulation::set_fire_active), the current share of the
+  /// force's direction, its current step (s), and how many steps in a row the power was
+  /// positive. Checkpointed, so a resumed run relaxes the same way.
+  bool fire_active = false;
   double fire_mixing = 0;
-  double fire_step = 0;  ///< s: FIRE's current time step
+  double fire_step = 0;
   std::int64_t fire_positive_steps = 0;
   std::vector<double> fire_power, fire_speed2, fire_force2;  ///< per body, this step
   /// Sums over the force window (Simulation::restart_force_window): each body's unbalanced

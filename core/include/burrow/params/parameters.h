@@ -101,8 +101,8 @@ struct DemParameters {
   double sleep_velocity = 1e-4;    ///< m/s
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
   /// `simulate` reaches each frame's equilibrium by FIRE relaxation (docs/algorithms.md
-  /// "Reaching equilibrium") instead of the paper's damped dynamics. Off by default: it
-  /// stalls on the demo's frame 0 (docs/performance.md).
+  /// "Reaching equilibrium") instead of the paper's damped dynamics, which take over a
+  /// frame where FIRE stalls. Off by default: not the paper's method.
   bool fire_relaxation = false;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
