@@ -51,7 +51,7 @@ std::uint32_t supporting_grain(const DemState& s) {
   return victim;
 }
 
-TEST(DemFire, AfterARemovalTheGrainsFindTheRestTheDampedRunFindsInAFractionOfTheSteps) {
+TEST(DemFire, AfterARemovalTheGrainsFindTheRestTheDampedRunFindsInFewerSteps) {
   Simulation damped = from_settled(false);
   Simulation fire = from_settled(true);
   const DemState before = damped.state();
