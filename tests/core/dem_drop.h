@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -47,6 +48,31 @@ struct Drop {
     model.time_step = 0.15 * model.stability_time_step();
   }
 };
+
+inline double distance(const Vec3& a, const Vec3& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+/// The largest distance between a body's positions in two states (both alive).
+inline double largest_distance(const DemState& a, const DemState& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a.alive[i] && b.alive[i])
+      worst = std::max(worst, distance(a.position[i], b.position[i]));
+  return worst;
+}
+
+/// The bottom-layer grain nearest the axis: taken out, the grains on it lose their support.
+inline std::uint32_t supporting_grain(const DemState& s) {
+  const auto depth = [&](std::uint32_t i) {
+    return s.position[i][2] + 0.3 * std::hypot(s.position[i][0], s.position[i][1]);
+  };
+  std::uint32_t victim = 0;
+  for (std::uint32_t i = 1; i < s.size(); ++i)
+    if (depth(i) < depth(victim))
+      victim = i;
+  return victim;
+}
 
 /// Steps in chunks of 100 until the simulate stage's criterion holds (KE below 10⁻¹² J,
 /// largest unbalanced force below `tolerance` of the mean contact force); the steps taken,

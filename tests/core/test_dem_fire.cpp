@@ -35,21 +35,8 @@ Simulation from_settled(bool fire) {
   return sim;
 }
 
-double distance(const Vec3& a, const Vec3& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
-
-// The bottom-layer grain nearest the axis: the grains on it lose their support.
-std::uint32_t supporting_grain(const DemState& s) {
-  const auto depth = [&](std::uint32_t i) {
-    return s.position[i][2] + 0.3 * std::hypot(s.position[i][0], s.position[i][1]);
-  };
-  std::uint32_t victim = 0;
-  for (std::uint32_t i = 1; i < s.size(); ++i)
-    if (depth(i) < depth(victim))
-      victim = i;
-  return victim;
-}
+using test_scenes::distance;
+using test_scenes::supporting_grain;
 
 TEST(DemFire, AfterARemovalTheGrainsFindTheRestTheDampedRunFindsInFewerSteps) {
   Simulation damped = from_settled(false);

@@ -43,17 +43,8 @@ Simulation woken(const Simulation& sim) {
   return Simulation::load(Drop(false).model, saved);
 }
 
-double distance(const Vec3& a, const Vec3& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
-
-double largest_distance(const DemState& a, const DemState& b) {
-  double worst = 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (a.alive[i] && b.alive[i])
-      worst = std::max(worst, distance(a.position[i], b.position[i]));
-  return worst;
-}
+using test_scenes::distance;
+using test_scenes::largest_distance;
 
 TEST(DemSleep, AtRestGrainsSleepAndTheForcesTheyKeepAreTheForcesRecomputed) {
   Simulation awake = from_settled(false), sleeping = from_settled(true);
@@ -77,15 +68,7 @@ TEST(DemSleep, RemovingAGrainWakesItsNeighboursAndTheyFindANewRest) {
   sim.step(20'000);
   const DemState before = sim.state();
   ASSERT_GE(sim.statistics().sleeping_bodies, 30u);
-  // Take out the bottom-layer grain nearest the axis: the grains on it lose their support.
-  const auto depth = [&](std::uint32_t i) {
-    return before.position[i][2] + 0.3 * std::hypot(before.position[i][0], before.position[i][1]);
-  };
-  std::uint32_t victim = 0;
-  for (std::uint32_t i = 1; i < before.size(); ++i)
-    if (depth(i) < depth(victim))
-      victim = i;
-  const std::uint32_t gone[] = {victim};
+  const std::uint32_t gone[] = {test_scenes::supporting_grain(before)};
   Simulation awake = woken(sim);
   sim.remove_bodies(gone);
   awake.remove_bodies(gone);
