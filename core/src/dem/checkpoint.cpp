@@ -47,11 +47,7 @@ void Simulation::save(std::ostream& out) const {
   w.value(s.fire_step);
   w.value(s.fire_positive_steps);
   w.value(s.window_contact_force);
-  {
-    std::vector<Vec3> window = s.window_unbalanced;
-    window.resize(s.model.size(), Vec3{0, 0, 0});
-    w.vector(window);
-  }
+  w.vector(s.window_unbalanced);
   w.value(static_cast<std::uint8_t>(s.state.synchronised));
   w.value(s.state.step);
   w.value(s.state.time);
@@ -115,7 +111,8 @@ Simulation Simulation::load(DemModel model, std::istream& in) {
   if (state.position.size() != bodies || state.orientation.size() != bodies ||
       state.velocity.size() != bodies || state.angular_velocity.size() != bodies ||
       state.alive.size() != bodies || state.external_force.size() != bodies ||
-      state.sleep.size() != bodies || state.calm_steps.size() != bodies)
+      state.sleep.size() != bodies || state.calm_steps.size() != bodies ||
+      window_unbalanced.size() != bodies)
     throw FileError("simulation checkpoint: per-body arrays of the wrong length");
   Simulation sim(std::move(model), std::move(state));
   Impl& s = *sim.impl_;

@@ -182,14 +182,14 @@ void Simulation::Impl::integrate() {
         }
         state.calm_steps[i] = unbalanced2 < calm_force * calm_force ? state.calm_steps[i] + 1 : 0;
       }
-      // Translation, the Caltech leapfrog: v ← [(1 − α dt/2) v + dt F/m] / (1 + α dt/2).
+      const Vec3& I = model.principal_inertia[i];
+      const Vec3 T = mul_transposed(rotation[i], torque);  // principal frame
       if (relaxing) {
         state.velocity[i] = keep * state.velocity[i] + (steer / m) * total;
-        const Vec3 T = mul_transposed(rotation[i], torque);
-        const Vec3& I = model.principal_inertia[i];
         for (int d = 0; d < 3; ++d)
           state.angular_velocity[i][d] = keep * state.angular_velocity[i][d] + steer * T[d] / I[d];
       }
+      // Translation, the Caltech leapfrog: v ← [(1 − α dt/2) v + dt F/m] / (1 + α dt/2).
       const Vec3 u_old = state.velocity[i];
       Vec3 u_new;
       if (first)
@@ -202,8 +202,6 @@ void Simulation::Impl::integrate() {
       state.position[i] += dt * u_new;
       // Rotation in the principal frame: I ω̇ = T − ω × Iω − α I ω at the midpoint, by
       // fixed-point iteration; the quaternion follows with the half-step ω.
-      const Vec3& I = model.principal_inertia[i];
-      const Vec3 T = mul_transposed(rotation[i], torque);
       const Vec3 w_old = state.angular_velocity[i];
       Vec3 w_new = w_old, w_mid = w_old;
       if (first) {
@@ -283,7 +281,6 @@ void Simulation::Impl::sum_step_statistics() {
   double worst = 0, weight_sum = 0, window_worst2 = 0;
   std::size_t moving = 0;
   s.sleeping_bodies = 0;
-  window_unbalanced.resize(model.size(), Vec3{0, 0, 0});
   for (std::size_t i = 0; i < model.size(); ++i) {
     if (!state.alive[i] || model.fixed[i])
       continue;
@@ -344,6 +341,7 @@ Simulation::Simulation(DemModel model, DemState initial) : impl_(std::make_uniqu
   s.body_translational.assign(n, 0);
   s.body_rotational.assign(n, 0);
   s.body_gravitational.assign(n, 0);
+  s.window_unbalanced.assign(n, Vec3{0, 0, 0});
   s.state.sleep.resize(n, 0);  // a state built by hand may leave these out
   s.state.calm_steps.resize(n, 0);
   for (std::size_t i = 0; i < n; ++i)
