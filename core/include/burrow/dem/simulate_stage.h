@@ -71,7 +71,7 @@ struct SimulatedFrame {
   std::size_t removed = 0;  ///< grains deleted at the start of this frame
   std::int64_t steps = 0;
   double kinetic_energy = 0;  ///< J
-  double unbalanced_force_ratio = 0;
+  double unbalanced_force_ratio = 0;  ///< windowed, as the equilibrium is judged
   bool converged = false;
   double seconds = 0;
 };

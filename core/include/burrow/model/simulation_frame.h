@@ -41,10 +41,12 @@ struct SimulationFrame {
   std::vector<Vec3> angular_velocity;  ///< rad/s, world frame
   std::vector<ContactRecord> contacts;
   std::vector<BondRecord> bonds;
-  double kinetic_energy{0};          ///< J
-  double unbalanced_force_ratio{0};  ///< max |net force| / mean contact force
-  std::int64_t steps{0};             ///< steps taken to reach this equilibrium
-  double time_step{0};               ///< s
+  double kinetic_energy{0};  ///< J
+  /// max |net force| / mean contact force; from `simulate`, of the forces averaged over
+  /// the last check's steps (StepStatistics::window_unbalanced_force_ratio)
+  double unbalanced_force_ratio{0};
+  std::int64_t steps{0};  ///< steps taken to reach this equilibrium
+  double time_step{0};    ///< s
 
   friend bool operator==(const SimulationFrame&, const SimulationFrame&) = default;
 };
