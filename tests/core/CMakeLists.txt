@@ -30,6 +30,7 @@ add_executable(burrow_core_tests
   test_dem.cpp
   test_dem_sleep.cpp
   test_dem_fire.cpp
+  test_dem_level_set_normal.cpp
   test_views_geometry.cpp
   test_sand_scan.cpp
   test_label_repair.cpp

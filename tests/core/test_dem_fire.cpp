@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/simulation.h"
@@ -35,10 +36,26 @@ Simulation from_settled(bool fire) {
   return sim;
 }
 
-using test_scenes::distance;
 using test_scenes::supporting_grain;
 
-TEST(DemFire, AfterARemovalTheGrainsFindTheRestTheDampedRunFindsInFewerSteps) {
+/// The weight of the alive bodies and what the walls carry of it (N, upward).
+std::pair<double, double> weight_and_wall_support(const Simulation& sim) {
+  double weight = 0, carried = 0;
+  for (std::size_t i = 0; i < sim.model().size(); ++i)
+    if (sim.state().alive[i])
+      weight += -sim.model().mass[i] * sim.model().gravity[2];
+  for (const ContactRecord& c : sim.frame(0).contacts)
+    if (c.second == ContactRecord::wall_contact)
+      carried += c.force[2];
+  return {weight, carried};
+}
+
+// After a removal FIRE finds a rest, not necessarily the damped run's: with friction and
+// bonds the rest depends on the way there. With the continuous level-set normal, one
+// grain (of 39) that the damped run's momentum carries 1.7 mm down into the hole is
+// caught 0.4 mm down under FIRE, which stops every overshoot; the others rest within
+// 0.04 mm of the damped rest. So what is asserted is the rest itself.
+TEST(DemFire, AfterARemovalTheGrainsComeToRestInFewerStepsThanTheDampedRun) {
   Simulation damped = from_settled(false);
   Simulation fire = from_settled(true);
   const DemState before = damped.state();
@@ -52,15 +69,11 @@ TEST(DemFire, AfterARemovalTheGrainsFindTheRestTheDampedRunFindsInFewerSteps) {
   // The drop's grains fall into the hole, a real rearrangement: FIRE saves less here than
   // on a packing that only settles (performance.md has both).
   EXPECT_LT(fire_steps, damped_steps) << fire_steps << " against " << damped_steps;
-  double moved = 0, apart = 0;
-  for (std::size_t i = 0; i < before.size(); ++i) {
-    if (!damped.state().alive[i])
-      continue;
-    moved = std::max(moved, distance(damped.state().position[i], before.position[i]));
-    apart = std::max(apart, distance(damped.state().position[i], fire.state().position[i]));
-  }
-  EXPECT_GT(moved, 50e-6) << "the grains above fell into the hole";
-  EXPECT_LT(apart, 0.2 * moved);
+  EXPECT_GT(test_scenes::largest_distance(fire.state(), before), 50e-6)
+      << "the grains above fell into the hole";
+  // A rest, not a pause: the walls carry the whole weight.
+  const auto [weight, carried] = weight_and_wall_support(fire);
+  EXPECT_NEAR(carried, weight, 0.02 * weight);
 }
 
 TEST(DemFire, TheDropComesToRestOnWallsThatCarryItsWeight) {
@@ -69,12 +82,7 @@ TEST(DemFire, TheDropComesToRestOnWallsThatCarryItsWeight) {
   Simulation sim(d.model, d.state);
   ASSERT_GT(test_scenes::run_to_rest(sim, 300'000, tolerance), 0);
   // At rest the walls carry the whole weight: an equilibrium, not a pause in flight.
-  double weight = 0, carried = 0;
-  for (std::size_t i = 0; i < d.model.size(); ++i)
-    weight += -d.model.mass[i] * d.model.gravity[2];
-  for (const ContactRecord& c : sim.frame(0).contacts)
-    if (c.second == ContactRecord::wall_contact)
-      carried += c.force[2];
+  const auto [weight, carried] = weight_and_wall_support(sim);
   EXPECT_NEAR(carried, weight, 0.02 * weight);
 }
 
@@ -175,6 +183,36 @@ TEST(DemFire, SwitchedOffItStepsExactlyAsTheDampedDynamics) {
   same.step(2'000);
   EXPECT_TRUE(fire.state() == same.state());
   EXPECT_THROW(damped.set_fire_active(true), ParameterError);
+}
+
+// simulate judges a stall by FIRE's step (docs/algorithms.md): each step it is kept,
+// grown by `step_growth` up to the model's, or cut by `step_shrink` down to its floor.
+TEST(DemFire, ItsStepGrowsToTheModelsAndHalvesWhenThePowerTurns) {
+  Simulation sim = from_settled(true);
+  const FireLaw& law = sim.model().fire;
+  const double dt = sim.model().time_step, floor = law.min_step_fraction * dt;
+  ASSERT_DOUBLE_EQ(sim.step_size(), dt);
+  const std::uint32_t gone[] = {supporting_grain(sim.state())};
+  sim.remove_bodies(gone);
+  std::int64_t grown = 0, cut = 0;
+  double previous = sim.step_size();
+  for (int k = 0; k < 30'000 && (cut == 0 || grown == 0); ++k) {
+    sim.step();
+    const double now = sim.step_size();
+    ASSERT_GE(now, floor) << "step " << k;
+    ASSERT_LE(now, dt) << "step " << k;
+    const bool kept = now == previous;
+    const bool grew = now == std::min(previous * law.step_growth, dt) && now > previous;
+    const bool shrank = now == std::max(previous * law.step_shrink, floor) && now < previous;
+    ASSERT_TRUE(kept || grew || shrank) << "step " << k << ": " << previous << " -> " << now;
+    grown += grew ? 1 : 0;
+    cut += shrank ? 1 : 0;
+    previous = now;
+  }
+  EXPECT_GT(cut, 0);  // the grains falling into the gap overshoot now and then
+  EXPECT_GT(grown, 0);
+  sim.set_fire_active(false);
+  EXPECT_DOUBLE_EQ(sim.step_size(), dt);
 }
 
 TEST(DemFire, AMixingShareOutsideZeroToOneIsRefused) {

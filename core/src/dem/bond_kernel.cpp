@@ -33,7 +33,7 @@ double surface_distance(const ShapeRef& s, const Vec3& p, Vec3& gradient) {
     frac[d] = c - static_cast<double>(idx[d]);
   }
   const TrilinearCell cell(s, idx[0], idx[1], idx[2], frac[0], frac[1], frac[2]);
-  gradient = cell.gradient();
+  gradient = continuous_gradient(s, idx[0], idx[1], idx[2], frac[0], frac[1], frac[2]);
   return cell.value() + std::sqrt(outside2) * s.spacing;
 }
 

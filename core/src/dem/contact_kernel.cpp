@@ -17,12 +17,12 @@ namespace {
 
 struct LevelSetHit {
   double phi;
-  Vec3 gradient;  ///< of the trilinear interpolant, shape frame (per m)
+  Vec3 gradient;  ///< continuous across cells (continuous_gradient), shape frame (per m)
 };
 
-/// φ and ∇φ of the trilinear interpolant at `p` (shape frame). False — no contact possible
-/// — when p is outside the grid, or the nearest sample is more than a cell outside the
-/// surface (the early rejection that keeps most node tests to one load).
+/// φ of the trilinear interpolant at `p` (shape frame), and the continuous gradient. False — no
+/// contact possible — when p is outside the grid, or the nearest sample is more than a cell outside
+/// the surface (the early rejection that keeps most node tests to one load).
 inline bool sample_level_set(const ShapeRef& s, const Vec3& p, LevelSetHit& hit) {
   const double gx = (p[0] - s.origin[0]) * s.inv_spacing;
   const double gy = (p[1] - s.origin[1]) * s.inv_spacing;
@@ -44,7 +44,7 @@ inline bool sample_level_set(const ShapeRef& s, const Vec3& p, LevelSetHit& hit)
   hit.phi = cell.value();
   if (hit.phi >= 0)
     return true;
-  hit.gradient = s.inv_spacing * cell.gradient();
+  hit.gradient = s.inv_spacing * continuous_gradient(s, i, j, k, fx, fy, fz);
   return true;
 }
 

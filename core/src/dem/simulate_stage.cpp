@@ -138,10 +138,16 @@ namespace {
 constexpr char checkpoint_magic[] = "BURROWSIM";
 constexpr char frame_file_magic[] = "BURROWSIMFRAME";
 constexpr std::uint32_t checkpoint_version = 3;
-/// Checks (of `SimulateOptions::check_interval_steps` each) without a tenth's progress of
-/// the windowed ratio after which a frame's FIRE relaxation hands over to the damped
-/// dynamics.
+/// Consecutive checks (of `SimulateOptions::check_interval_steps` each) without a tenth's
+/// progress of the windowed ratio, each finding FIRE's step below
+/// `fire_stall_step_fraction` of the model's, after which a frame's FIRE relaxation hands
+/// over to the damped dynamics.
 constexpr std::int64_t fire_stall_checks = 20;
+/// FIRE halves its step whenever the power turns negative and regrows it by a tenth a
+/// step: held below a quarter, the power turns at nearly every step — a chatter, not the
+/// slow but real settling of a grain that swings on a bond or falls into the tunnel, which
+/// FIRE finishes sooner than the damped dynamics would.
+constexpr double fire_stall_step_fraction = 0.25;
 
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -418,12 +424,14 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       converged =
           ke < pm.kinetic_energy_threshold && ratio < parameters.dem.unbalanced_force_tolerance;
       if (!converged && sim.fire_active()) {
-        // FIRE can stall: grains chattering on level-set cell faces turn the power
-        // negative at nearly every step, which keeps its step at the floor. When the ratio
-        // has not fallen by a tenth for `fire_stall_checks` checks, the damped dynamics
-        // finish the frame from where FIRE left it.
+        // FIRE can stall: a grain chattering (a force that jumps as a node moves) turns the
+        // power negative at nearly every step, which keeps FIRE's step at its floor. When
+        // that lasts `fire_stall_checks` checks without the ratio falling by a tenth, the
+        // damped dynamics finish the frame from where FIRE left it.
         if (ratio < 0.9 * run.best_ratio) {
           run.best_ratio = ratio;
+          run.checks_without_progress = 0;
+        } else if (sim.step_size() >= fire_stall_step_fraction * pm.model.time_step) {
           run.checks_without_progress = 0;
         } else if (++run.checks_without_progress >= fire_stall_checks) {
           sim.set_fire_active(false);

@@ -393,6 +393,10 @@ bool Simulation::fire_active() const {
   return impl_->fire_active;
 }
 
+double Simulation::step_size() const {
+  return impl_->step_size();
+}
+
 void Simulation::restart_force_window() {
   Impl& s = *impl_;
   std::fill(s.window_unbalanced.begin(), s.window_unbalanced.end(), Vec3{0, 0, 0});

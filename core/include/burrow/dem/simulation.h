@@ -80,6 +80,8 @@ class Simulation {
   /// FIRE enabled starts relaxing.
   void set_fire_active(bool active);
   [[nodiscard]] bool fire_active() const;
+  /// The size of the last step taken (s): FIRE's own while it relaxes, else the model's.
+  [[nodiscard]] double step_size() const;
 
   [[nodiscard]] const DemModel& model() const;
   [[nodiscard]] const DemState& state() const;
