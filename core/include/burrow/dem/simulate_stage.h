@@ -70,7 +70,7 @@ struct SimulatedFrame {
   std::int32_t frame_index = 0;
   std::size_t removed = 0;  ///< grains deleted at the start of this frame
   std::int64_t steps = 0;
-  double kinetic_energy = 0;  ///< J
+  double kinetic_energy = 0;          ///< J
   double unbalanced_force_ratio = 0;  ///< windowed, as the equilibrium is judged
   bool converged = false;
   double seconds = 0;
