@@ -345,6 +345,32 @@ TEST(DemArching, DigsTheTunnelFrameByFrameAndMeasuresEveryFrame) {
   EXPECT_THROW((void)run_arching_check(o, negative), ParameterError);
 }
 
+// FIRE is the default (dem.fire_relaxation); the paper's damped dynamics stay a choice,
+// and resume just as exactly.
+TEST(DemSimulateStage, ThePapersDampedDynamicsRemainAChoiceAndResumeTheSame) {
+  Project p = small_project();
+  ASSERT_TRUE(p.parameters.dem.fire_relaxation);
+  const SimulateResult relaxed = run_simulate_stage(p, p.parameters, {});
+  p.parameters.dem.fire_relaxation = false;
+  const SimulateResult damped = run_simulate_stage(p, p.parameters, {});
+  ASSERT_EQ(damped.frames.size(), relaxed.frames.size());
+  EXPECT_FALSE(damped.frames[0] == relaxed.frames[0]);
+  const auto checkpoint = std::filesystem::temp_directory_path() /
+                          ("burrow-test-damped-" + std::to_string(::getpid()) + ".ckpt");
+  std::filesystem::remove(checkpoint);
+  SimulateOptions options;
+  options.checkpoint = checkpoint;
+  options.stop_after_steps = 900;
+  EXPECT_THROW((void)run_simulate_stage(p, p.parameters, options), Cancelled);
+  options.stop_after_steps = 0;
+  const SimulateResult resumed = run_simulate_stage(p, p.parameters, options);
+  EXPECT_TRUE(resumed.resumed);
+  ASSERT_EQ(resumed.frames.size(), damped.frames.size());
+  for (std::size_t k = 0; k < damped.frames.size(); ++k)
+    EXPECT_TRUE(resumed.frames[k] == damped.frames[k]) << "frame " << k;
+  remove_checkpoint(checkpoint);
+}
+
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {
   Project p = small_project();
   p.avatars = AvatarSet{};

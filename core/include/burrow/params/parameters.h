@@ -69,7 +69,7 @@ struct TunnelParameters {
   std::int64_t front_frames = 3;
   double min_branch_mm = 15;    ///< a branch of a tunnel's tree this long is a tunnel of its own
   double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
-  std::int64_t min_grains = 8;  ///< fewer removed grains do not make a tunnel
+  std::int64_t min_grains = 6;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
   double surface_layer_mm = 3;  ///< removed grains this close to the sand surface: clearing
   double straight_tolerance_mm = 1.15;  ///< a straight stretch keeps its samples this close
@@ -84,7 +84,7 @@ struct DemParameters {
   double friction = 0.45;                  ///< Coulomb coefficient μ
   double global_damping = 100;             ///< α, 1/s
   double restitution = 0.4;                ///< e of the per-node normal damping
-  double time_step_factor = 0.15;          ///< dt = f √(m_min / kn)
+  double time_step_factor = 0.2;           ///< dt = f √(m_min / kn)
   double time_step = 0;   ///< s; > 0 overrides the factor (refused above the limit)
   double gravity = 9.81;  ///< m/s², along −z
   /// Equilibrium when the kinetic energy is below this, in the paper's kg·voxel²/s²
@@ -101,9 +101,11 @@ struct DemParameters {
   double sleep_velocity = 1e-4;    ///< m/s
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
   /// `simulate` reaches each frame's equilibrium by FIRE relaxation (docs/algorithms.md
-  /// "Reaching equilibrium") instead of the paper's damped dynamics, which take over a
-  /// frame where FIRE stalls. Off by default: not the paper's method.
-  bool fire_relaxation = false;
+  /// "Reaching equilibrium"); the paper's damped dynamics take over a frame where FIRE
+  /// stalls, and `false` uses them throughout. On by default: on the demo experiment the
+  /// damped dynamics need hours and break nearly every bond of frame 0, FIRE half an hour
+  /// (docs/performance.md "FIRE relaxation").
+  bool fire_relaxation = true;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -339,8 +341,8 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"dem.sleep_steps", "1", "calm steps before a grain sleeps", 1, inf},
         d.sleep_steps);
   visit(ParameterSpec{"dem.fire_relaxation", "",
-                      "simulate finds each frame's equilibrium by FIRE relaxation instead of the "
-                      "paper's damped dynamics"},
+                      "simulate finds each frame's equilibrium by FIRE relaxation (false: the "
+                      "paper's damped dynamics throughout)"},
         d.fire_relaxation);
   auto& b = p.bonds;
   visit(ParameterSpec{"bonds.enabled", "", "moisture cohesion by parallel bonds"}, b.enabled);
