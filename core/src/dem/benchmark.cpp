@@ -127,8 +127,10 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
   double avatar_bytes = 0;
   for (std::size_t i = 0; i < model.size(); ++i) {
     const AvatarView v = shapes->view(model.shape[i]);
+    // The nodes twice: as the avatar holds them, and the engine's coordinate lanes.
     avatar_bytes += static_cast<double>(v.phi.size() * sizeof(float) +
-                                        v.nodes.size() * sizeof(std::array<float, 3>)) +
+                                        v.nodes.size() * sizeof(std::array<float, 3>) +
+                                        (v.nodes.size() + 3) / 4 * 4 * 3 * sizeof(float)) +
                     200;  // per-avatar header arrays
   }
   // Per body: state, forces, rotation cache and energies. Per candidate pair: its record

@@ -4,10 +4,15 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <bit>
 #include <cmath>
 
 #include "engine.h"
 #include "trilinear_cell.h"
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace burrow::dem {
 
@@ -132,13 +137,17 @@ void Simulation::Impl::compute_pair_contacts() {
       pair.scratch.clear();
       std::size_t cursor = 0;
       Vec3 force{}, torque_m{}, torque_s{};
-      // Most nodes lie outside the slave's bounding sphere: find the others with a cheap,
-      // branch-free single-precision pass (margin 1e-4 of r², far above float rounding),
-      // then redo the exact test in double for them, so the outcome is the double one.
-      // (GCC 12 does not vectorise it, even split into a mask and a compaction pass:
-      // tried, no faster.)
+      // Most nodes lie outside the slave's bounding sphere: find the others with a cheap
+      // single-precision pass (margin 1e-4 of r², far above float rounding), four nodes at
+      // a time where SSE2 is there (every x86-64), then redo the exact test in double for
+      // them, so the outcome is the double one. (GCC 12 does not vectorise the scalar
+      // loop, even split into a mask and a compaction pass.)
+      // Only the lanes are read, here and below: one copy of the nodes in the cache.
+      const float* xs_lane = master.node_lanes;
+      const float* ys_lane = xs_lane + master.lane_count;
+      const float* zs_lane = ys_lane + master.lane_count;
       std::vector<std::uint32_t>& near = near_nodes.local();
-      near.resize(master.node_count);
+      near.resize(master.lane_count);
       std::uint32_t near_count = 0;
       {
         float mf[9], tf[3];
@@ -147,21 +156,47 @@ void Simulation::Impl::compute_pair_contacts() {
         for (int e = 0; e < 3; ++e)
           tf[e] = static_cast<float>(t[e]);
         const float limit = static_cast<float>(rs2 * (1 + 1e-4));
-        const std::array<float, 3>* nodes = master.nodes;
         std::uint32_t* out_index = near.data();
+        const std::uint32_t lanes = master.lane_count;
+#if defined(__SSE2__)
+        __m128 mv[9], tv[3];
+        for (int e = 0; e < 9; ++e)
+          mv[e] = _mm_set1_ps(mf[e]);
+        for (int e = 0; e < 3; ++e)
+          tv[e] = _mm_set1_ps(tf[e]);
+        const __m128 reach = _mm_set1_ps(limit);
+        for (std::uint32_t k = 0; k < lanes; k += 4) {
+          const __m128 x = _mm_loadu_ps(xs_lane + k), y = _mm_loadu_ps(ys_lane + k),
+                       z = _mm_loadu_ps(zs_lane + k);
+          __m128 q[3];
+          for (int r = 0; r < 3; ++r)
+            q[r] = _mm_add_ps(
+                _mm_add_ps(_mm_add_ps(_mm_mul_ps(mv[3 * r], x), _mm_mul_ps(mv[3 * r + 1], y)),
+                           _mm_mul_ps(mv[3 * r + 2], z)),
+                tv[r]);
+          const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(q[0], q[0]), _mm_mul_ps(q[1], q[1])),
+                                       _mm_mul_ps(q[2], q[2]));
+          auto inside = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, reach)));
+          for (; inside != 0; inside &= inside - 1)
+            out_index[near_count++] = k + static_cast<std::uint32_t>(std::countr_zero(inside));
+        }
+        // The padding lanes (zeros) may have passed: they come last.
+        while (near_count > 0 && out_index[near_count - 1] >= master.node_count)
+          --near_count;
+#else
         for (std::uint32_t k = 0; k < master.node_count; ++k) {
-          const float x = nodes[k][0], y = nodes[k][1], z = nodes[k][2];
+          const float x = xs_lane[k], y = ys_lane[k], z = zs_lane[k];
           const float qx = mf[0] * x + mf[1] * y + mf[2] * z + tf[0];
           const float qy = mf[3] * x + mf[4] * y + mf[5] * z + tf[1];
           const float qz = mf[6] * x + mf[7] * y + mf[8] * z + tf[2];
           out_index[near_count] = k;
           near_count += (qx * qx + qy * qy + qz * qz <= limit) ? 1u : 0u;
         }
+#endif
       }
       for (std::uint32_t j = 0; j < near_count; ++j) {
         const std::uint32_t k = near[j];
-        const auto& nk = master.nodes[k];
-        const Vec3 node{nk[0], nk[1], nk[2]};
+        const Vec3 node{xs_lane[k], ys_lane[k], zs_lane[k]};
         const Vec3 q = mul(M, node) + t;
         if (norm2(q) > rs2)
           continue;

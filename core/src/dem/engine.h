@@ -24,6 +24,10 @@ struct ShapeRef {
   Vec3 origin{};  ///< of sample (0,0,0) in the principal frame
   const std::array<float, 3>* nodes = nullptr;
   std::uint32_t node_count = 0;
+  /// The same nodes as three coordinate arrays (x, then y, then z), each `lane_count`
+  /// long, zero-padded to a multiple of 4: for the kernel's 4-wide pre-filter.
+  const float* node_lanes = nullptr;
+  std::uint32_t lane_count = 0;
 };
 
 /// One node's shear spring, remembered between steps with the normal it was built for.
@@ -100,6 +104,7 @@ struct Simulation::Impl {
   DemModel model;
   DemState state;
   std::vector<detail::ShapeRef> shapes;
+  std::vector<float> node_lanes;     ///< what shapes[].node_lanes points into
   double normal_damping_factor = 0;  ///< γn = factor √(kn m_eff)
 
   // Per step, per body.

@@ -19,6 +19,13 @@ using namespace detail;
 void Simulation::Impl::resolve_shapes() {
   const AvatarSet& set = *model.shapes;
   shapes.resize(set.size());
+  std::vector<std::size_t> lanes_at(set.size());
+  std::size_t lanes = 0;
+  for (std::size_t a = 0; a < set.size(); ++a) {
+    lanes_at[a] = lanes;
+    lanes += 3 * ((set.view(a).nodes.size() + 3) / 4 * 4);
+  }
+  node_lanes.assign(lanes, 0.0f);
   for (std::size_t a = 0; a < set.size(); ++a) {
     const AvatarView v = set.view(a);
     ShapeRef& s = shapes[a];
@@ -31,6 +38,12 @@ void Simulation::Impl::resolve_shapes() {
     s.origin = v.grid_origin;
     s.nodes = v.nodes.data();
     s.node_count = static_cast<std::uint32_t>(v.nodes.size());
+    s.lane_count = (s.node_count + 3) / 4 * 4;
+    float* lane = node_lanes.data() + lanes_at[a];
+    for (std::uint32_t k = 0; k < s.node_count; ++k)
+      for (std::uint32_t d = 0; d < 3; ++d)
+        lane[d * s.lane_count + k] = v.nodes[k][d];
+    s.node_lanes = lane;
   }
   const double e = model.contact.restitution;
   const double log_e = std::log(e);
