@@ -101,6 +101,11 @@ struct BodyLists {
 }  // namespace detail
 
 struct Simulation::Impl {
+  // Not copyable: shapes[] point into node_lanes, which a copy would not carry along.
+  Impl() = default;
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
   DemModel model;
   DemState state;
   std::vector<detail::ShapeRef> shapes;
