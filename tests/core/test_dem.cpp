@@ -69,6 +69,40 @@ TEST(DemEngine, TrajectoriesAreBitIdenticalForAnyThreadCount) {
   EXPECT_TRUE(run_drop(2, 12000) == two);
 }
 
+TEST(DemEngine, NodeListsGiveExactlyTheForcesOfTestingEveryNode) {
+  // Forty grains fall, collide, roll and settle: their pairs' node lists are made again
+  // and again, and one node left out that could touch would change the trajectory.
+  struct Run {
+    DemState state;
+    std::size_t rebuilds = 0;
+    std::uint64_t tests = 0, listed = 0;
+  };
+  const auto run = [](double skin) {
+    Drop d;
+    d.model.node_skin = skin;
+    Simulation sim(d.model, d.state);
+    Run r;
+    for (int k = 0; k < 12000; ++k) {
+      sim.step();
+      r.rebuilds += sim.statistics().node_list_rebuilds;
+      r.tests += sim.statistics().node_tests;
+      r.listed += sim.statistics().listed_nodes;
+    }
+    EXPECT_GT(sim.statistics().contacts, 10u);
+    r.state = sim.state();
+    return r;
+  };
+  const Run every = run(0);
+  EXPECT_EQ(every.rebuilds, 0u);
+  EXPECT_EQ(every.listed, 0u);
+  for (double skin : {2e-6, 20e-6, 0.3e-3}) {  // from 0.25 % to 38 % of the smallest semi-axis
+    const Run listed = run(skin);
+    EXPECT_TRUE(listed.state == every.state) << "skin " << skin;
+    EXPECT_GT(listed.rebuilds, 50u) << "skin " << skin;  // the lists were made again
+    EXPECT_LT(listed.tests, every.tests) << "skin " << skin;
+  }
+}
+
 TEST(DemEngine, GrainsSettleOnTheFloorInsideTheFrustum) {
   Drop d;
   Simulation sim(d.model, d.state);

@@ -17,7 +17,8 @@ namespace {
 
 /// Moves the springs and last results of pairs that are still candidates from `old_pairs`
 /// into `pairs` (both sorted by key), so contact history survives a rebuild, and so do the
-/// results that pairs of sleeping bodies keep; `results` comes out sized to `pairs`.
+/// results that pairs of sleeping bodies keep, and grain pairs' node lists; `results` comes
+/// out sized to `pairs`.
 template <typename P, typename R, typename Key>
 void carry_history(std::vector<P>& old_pairs, const std::vector<R>& old_results,
                    std::vector<P>& pairs, std::vector<R>& results, Key key) {
@@ -31,6 +32,12 @@ void carry_history(std::vector<P>& old_pairs, const std::vector<R>& old_results,
       p.springs = std::move(old_pairs[o].springs);
       p.scratch = std::move(old_pairs[o].scratch);
       p.computed = old_pairs[o].computed && o < old_results.size();
+      if constexpr (requires { p.node_list; }) {
+        p.node_list = std::move(old_pairs[o].node_list);
+        p.list_rotation = old_pairs[o].list_rotation;
+        p.list_translation = old_pairs[o].list_translation;
+        p.node_list_valid = old_pairs[o].node_list_valid;
+      }
       if (p.computed)
         next[k] = old_results[o];
     }

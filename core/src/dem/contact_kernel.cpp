@@ -98,16 +98,140 @@ inline const NodeSpring* find_spring(const std::vector<NodeSpring>& history, std
   return cursor < history.size() && history[cursor].node == node ? &history[cursor] : nullptr;
 }
 
+/// The master's nodes (indices, ascending, into `near`, which it resizes) whose position
+/// M·node + t in the slave's frame lies within √limit2 of the slave's centre, by a cheap
+/// single-precision pass: the margin the caller puts on limit2 (1e-4 of r²) is far above
+/// float rounding, and the caller redoes the exact test in double, so the outcome is the
+/// double one. Four nodes at a time where SSE2 is there (every x86-64); GCC 12 does not
+/// vectorise the scalar loop, even split into a mask and a compaction pass.
+std::uint32_t nodes_in_sphere(const ShapeRef& master, const Mat3& M, const Vec3& t, float limit2,
+                              std::vector<std::uint32_t>& near) {
+  const float* xs_lane = master.node_lanes;
+  const float* ys_lane = xs_lane + master.lane_count;
+  const float* zs_lane = ys_lane + master.lane_count;
+  near.resize(master.lane_count);
+  std::uint32_t near_count = 0;
+  float mf[9], tf[3];
+  for (int e = 0; e < 9; ++e)
+    mf[e] = static_cast<float>(M[e]);
+  for (int e = 0; e < 3; ++e)
+    tf[e] = static_cast<float>(t[e]);
+  std::uint32_t* out_index = near.data();
+#if defined(__SSE2__)
+  const std::uint32_t lanes = master.lane_count;
+  __m128 mv[9], tv[3];
+  for (int e = 0; e < 9; ++e)
+    mv[e] = _mm_set1_ps(mf[e]);
+  for (int e = 0; e < 3; ++e)
+    tv[e] = _mm_set1_ps(tf[e]);
+  const __m128 reach = _mm_set1_ps(limit2);
+  for (std::uint32_t k = 0; k < lanes; k += 4) {
+    const __m128 x = _mm_loadu_ps(xs_lane + k), y = _mm_loadu_ps(ys_lane + k),
+                 z = _mm_loadu_ps(zs_lane + k);
+    __m128 q[3];
+    for (int r = 0; r < 3; ++r)
+      q[r] =
+          _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(mv[3 * r], x), _mm_mul_ps(mv[3 * r + 1], y)),
+                                _mm_mul_ps(mv[3 * r + 2], z)),
+                     tv[r]);
+    const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(q[0], q[0]), _mm_mul_ps(q[1], q[1])),
+                                 _mm_mul_ps(q[2], q[2]));
+    auto inside = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, reach)));
+    for (; inside != 0; inside &= inside - 1)
+      out_index[near_count++] = k + static_cast<std::uint32_t>(std::countr_zero(inside));
+  }
+  // The padding lanes (zeros) may have passed: they come last.
+  while (near_count > 0 && out_index[near_count - 1] >= master.node_count)
+    --near_count;
+#else
+  for (std::uint32_t k = 0; k < master.node_count; ++k) {
+    const float x = xs_lane[k], y = ys_lane[k], z = zs_lane[k];
+    const float qx = mf[0] * x + mf[1] * y + mf[2] * z + tf[0];
+    const float qy = mf[3] * x + mf[4] * y + mf[5] * z + tf[1];
+    const float qz = mf[6] * x + mf[7] * y + mf[8] * z + tf[2];
+    out_index[near_count] = k;
+    near_count += (qx * qx + qy * qy + qz * qz <= limit2) ? 1u : 0u;
+  }
+#endif
+  return near_count;
+}
+
+/// Whether the pair's node list still covers every node that can touch: no node has moved
+/// by more than the skin in the slave's frame since the list was made. A node n moves by
+/// (M − M₀)·n + (t − t₀), at most ‖M − M₀‖_F |n| + |t − t₀|; 0.999 leaves room for rounding.
+inline bool list_still_holds(const Pair& pair, const Mat3& M, const Vec3& t, double node_reach,
+                             double skin) {
+  if (!pair.node_list_valid)
+    return false;
+  double turned2 = 0;
+  for (int e = 0; e < 9; ++e)
+    turned2 += (M[e] - pair.list_rotation[e]) * (M[e] - pair.list_rotation[e]);
+  return norm(t - pair.list_translation) + std::sqrt(turned2) * node_reach <= 0.999 * skin;
+}
+
+/// Whether a node at `q` (slave frame) may come into contact after moving by at most
+/// `skin`: not when it stays outside the slave's grid, nor when φ there exceeds what the
+/// move could take off it (Lipschitz bound), so that φ stays positive.
+inline bool may_touch(const ShapeRef& s, const Vec3& q, double skin) {
+  const double gx = (q[0] - s.origin[0]) * s.inv_spacing;
+  const double gy = (q[1] - s.origin[1]) * s.inv_spacing;
+  const double gz = (q[2] - s.origin[2]) * s.inv_spacing;
+  const double top[3] = {static_cast<double>(s.nx - 1), static_cast<double>(s.ny - 1),
+                         static_cast<double>(s.nz - 1)};
+  const double g[3] = {gx, gy, gz};
+  double outside2 = 0;  // squared distance to the grid's box, in cells
+  for (int d = 0; d < 3; ++d) {
+    const double beyond = g[d] < 0 ? -g[d] : g[d] >= top[d] ? g[d] - top[d] : 0;
+    outside2 += beyond * beyond;
+  }
+  if (outside2 > 0)
+    return outside2 * s.spacing * s.spacing <= skin * skin * (1 + 1e-6);
+  // Inside the box (on its far faces the sample test rejects anyway; the cell below holds φ).
+  const auto i = std::min(static_cast<std::int64_t>(gx), s.nx - 2),
+             j = std::min(static_cast<std::int64_t>(gy), s.ny - 2),
+             k = std::min(static_cast<std::int64_t>(gz), s.nz - 2);
+  const double phi_limit = s.phi_lipschitz * skin * (1 + 1e-6);
+  const TrilinearCell cell(s, i, j, k, gx - static_cast<double>(i), gy - static_cast<double>(j),
+                           gz - static_cast<double>(k));
+  return cell.value() <= phi_limit;
+}
+
+/// Makes the pair's node list for the transform (M, t): the master's nodes within the
+/// slave's bounding sphere grown by the skin that `may_touch` keeps.
+void build_node_list(Pair& pair, const ShapeRef& master, const ShapeRef& slave, const Mat3& M,
+                     const Vec3& t, double slave_radius, double skin,
+                     std::vector<std::uint32_t>& near) {
+  const double reach = slave_radius + skin;
+  const std::uint32_t count =
+      nodes_in_sphere(master, M, t, static_cast<float>(reach * reach * (1 + 1e-4)), near);
+  const float* xs_lane = master.node_lanes;
+  const float* ys_lane = xs_lane + master.lane_count;
+  const float* zs_lane = ys_lane + master.lane_count;
+  pair.node_list.clear();
+  for (std::uint32_t j = 0; j < count; ++j) {
+    const std::uint32_t k = near[j];
+    const Vec3 q = mul(M, Vec3{xs_lane[k], ys_lane[k], zs_lane[k]}) + t;
+    if (norm2(q) <= reach * reach && may_touch(slave, q, skin))
+      pair.node_list.push_back({xs_lane[k], ys_lane[k], zs_lane[k], k});
+  }
+  pair.list_rotation = M;
+  pair.list_translation = t;
+  pair.node_list_valid = true;
+}
+
 }  // namespace
 
 void Simulation::Impl::compute_pair_contacts() {
   const double dt = step_size();
+  const double node_skin = model.node_skin;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
       Pair& pair = pairs[p];
       PairResult& out = pair_results[p];
-      if (pair.computed && resting(pair.a, pair.b))
+      if (pair.computed && resting(pair.a, pair.b)) {
+        out.list_rebuilt = false;
         continue;
+      }
       pair.computed = true;
       out = PairResult{};
       // The smaller grain is the master: with equal node counts its nodes are the denser
@@ -137,66 +261,33 @@ void Simulation::Impl::compute_pair_contacts() {
       pair.scratch.clear();
       std::size_t cursor = 0;
       Vec3 force{}, torque_m{}, torque_s{};
-      // Most nodes lie outside the slave's bounding sphere: find the others with a cheap
-      // single-precision pass (margin 1e-4 of r², far above float rounding), four nodes at
-      // a time where SSE2 is there (every x86-64), then redo the exact test in double for
-      // them, so the outcome is the double one. (GCC 12 does not vectorise the scalar
-      // loop, even split into a mask and a compaction pass.)
-      // Only the lanes are read, here and below: one copy of the nodes in the cache.
-      const float* xs_lane = master.node_lanes;
-      const float* ys_lane = xs_lane + master.lane_count;
-      const float* zs_lane = ys_lane + master.lane_count;
       std::vector<std::uint32_t>& near = near_nodes.local();
-      near.resize(master.lane_count);
-      std::uint32_t near_count = 0;
-      {
-        float mf[9], tf[3];
-        for (int e = 0; e < 9; ++e)
-          mf[e] = static_cast<float>(M[e]);
-        for (int e = 0; e < 3; ++e)
-          tf[e] = static_cast<float>(t[e]);
-        const float limit = static_cast<float>(rs2 * (1 + 1e-4));
-        std::uint32_t* out_index = near.data();
-        const std::uint32_t lanes = master.lane_count;
-#if defined(__SSE2__)
-        __m128 mv[9], tv[3];
-        for (int e = 0; e < 9; ++e)
-          mv[e] = _mm_set1_ps(mf[e]);
-        for (int e = 0; e < 3; ++e)
-          tv[e] = _mm_set1_ps(tf[e]);
-        const __m128 reach = _mm_set1_ps(limit);
-        for (std::uint32_t k = 0; k < lanes; k += 4) {
-          const __m128 x = _mm_loadu_ps(xs_lane + k), y = _mm_loadu_ps(ys_lane + k),
-                       z = _mm_loadu_ps(zs_lane + k);
-          __m128 q[3];
-          for (int r = 0; r < 3; ++r)
-            q[r] = _mm_add_ps(
-                _mm_add_ps(_mm_add_ps(_mm_mul_ps(mv[3 * r], x), _mm_mul_ps(mv[3 * r + 1], y)),
-                           _mm_mul_ps(mv[3 * r + 2], z)),
-                tv[r]);
-          const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(q[0], q[0]), _mm_mul_ps(q[1], q[1])),
-                                       _mm_mul_ps(q[2], q[2]));
-          auto inside = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(d2, reach)));
-          for (; inside != 0; inside &= inside - 1)
-            out_index[near_count++] = k + static_cast<std::uint32_t>(std::countr_zero(inside));
+      std::vector<ListedNode>& listed = listed_nodes.local();
+      const ListedNode* list = nullptr;
+      std::uint32_t list_count = 0;
+      if (node_skin > 0) {
+        if (!list_still_holds(pair, M, t, master.node_reach, node_skin)) {
+          build_node_list(pair, master, slave, M, t, rs, node_skin, near);
+          out.list_rebuilt = true;
         }
-        // The padding lanes (zeros) may have passed: they come last.
-        while (near_count > 0 && out_index[near_count - 1] >= master.node_count)
-          --near_count;
-#else
-        for (std::uint32_t k = 0; k < master.node_count; ++k) {
-          const float x = xs_lane[k], y = ys_lane[k], z = zs_lane[k];
-          const float qx = mf[0] * x + mf[1] * y + mf[2] * z + tf[0];
-          const float qy = mf[3] * x + mf[4] * y + mf[5] * z + tf[1];
-          const float qz = mf[6] * x + mf[7] * y + mf[8] * z + tf[2];
-          out_index[near_count] = k;
-          near_count += (qx * qx + qy * qy + qz * qz <= limit) ? 1u : 0u;
+        list = pair.node_list.data();
+        list_count = static_cast<std::uint32_t>(pair.node_list.size());
+        out.listed_nodes = list_count;
+      } else {
+        list_count = nodes_in_sphere(master, M, t, static_cast<float>(rs2 * (1 + 1e-4)), near);
+        listed.resize(list_count);
+        const float* xs_lane = master.node_lanes;
+        const float* ys_lane = xs_lane + master.lane_count;
+        const float* zs_lane = ys_lane + master.lane_count;
+        for (std::uint32_t j = 0; j < list_count; ++j) {
+          const std::uint32_t k = near[j];
+          listed[j] = {xs_lane[k], ys_lane[k], zs_lane[k], k};
         }
-#endif
+        list = listed.data();
       }
-      for (std::uint32_t j = 0; j < near_count; ++j) {
-        const std::uint32_t k = near[j];
-        const Vec3 node{xs_lane[k], ys_lane[k], zs_lane[k]};
+      for (std::uint32_t j = 0; j < list_count; ++j) {
+        const std::uint32_t k = list[j].index;
+        const Vec3 node{list[j].x, list[j].y, list[j].z};
         const Vec3 q = mul(M, node) + t;
         if (norm2(q) > rs2)
           continue;

@@ -28,6 +28,11 @@ struct ShapeRef {
   /// long, zero-padded to a multiple of 4: for the kernel's 4-wide pre-filter.
   const float* node_lanes = nullptr;
   std::uint32_t lane_count = 0;
+  /// max |node| (m): how far a node moves when the shape turns by a unit rotation.
+  double node_reach = 0;
+  /// A bound on |∇φ| of the trilinear interpolant anywhere in the grid (dimensionless;
+  /// about 1 for a signed distance): φ changes by at most this times a node's move.
+  double phi_lipschitz = 0;
 };
 
 /// One node's shear spring, remembered between steps with the normal it was built for.
@@ -38,6 +43,13 @@ struct NodeSpring {
   friend bool operator==(const NodeSpring&, const NodeSpring&) = default;
 };
 
+/// A node in a pair's node list, with its coordinates (master frame) copied in: the list
+/// is read every step, and a node's three lanes lie on three different cache lines.
+struct ListedNode {
+  float x, y, z;
+  std::uint32_t index;
+};
+
 struct Pair {
   std::uint32_t a = 0, b = 0;       ///< bodies, a < b
   std::vector<NodeSpring> springs;  ///< sorted by node
@@ -45,6 +57,14 @@ struct Pair {
   /// The pair's result slot holds its last computed result (false for a pair new to the
   /// list): only then may two sleeping bodies skip computing it.
   bool computed = false;
+  /// The pair's node list (DemModel::node_skin): the master's nodes, ascending, that can
+  /// reach the slave while the master-to-slave transform (list_rotation, list_translation)
+  /// moves no node by more than the skin. Every other node is provably out of contact, so
+  /// the forces are those of testing every node.
+  std::vector<ListedNode> node_list;
+  Mat3 list_rotation{};
+  Vec3 list_translation{};
+  bool node_list_valid = false;
 };
 
 struct PairResult {
@@ -55,6 +75,8 @@ struct PairResult {
   double elastic = 0;                 ///< J
   std::uint32_t nodes = 0;
   std::uint64_t tests = 0;
+  std::uint32_t listed_nodes = 0;  ///< the pair's node list (0 when node lists are off)
+  bool list_rebuilt = false;       ///< this step
 };
 
 struct WallPair {
@@ -149,6 +171,8 @@ struct Simulation::Impl {
   StepStatistics statistics;
   /// Per worker thread: indices of the master's nodes inside the slave's bounding sphere.
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> near_nodes;
+  /// Per worker thread: those nodes with their coordinates, when node lists are off.
+  tbb::enumerable_thread_specific<std::vector<detail::ListedNode>> listed_nodes;
 
   void resolve_shapes();
   void precompute_kinematics();

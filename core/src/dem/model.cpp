@@ -99,6 +99,8 @@ void DemModel::validate() const {
           global_damping, "a rate >= 0 in 1/s");
   require(verlet_skin > 0 && std::isfinite(verlet_skin), "Verlet skin", verlet_skin,
           "a positive distance in m");
+  require(node_skin >= 0 && std::isfinite(node_skin), "node skin", node_skin,
+          "a distance >= 0 in m (0: test every node at every step)");
   for (double g : gravity)
     require(std::isfinite(g), "gravity", g, "a finite acceleration");
   if (bonds.enabled) {

@@ -48,6 +48,7 @@ void apply_free_grain_laws(DemModel& model, const Parameters& parameters, bool c
     model.bonds.creation_interval_steps = b.creation_interval_steps;
   }
   model.verlet_skin = std::max(0.1 * grain_diameter, 1.05 * model.bonds.gap);
+  model.node_skin = node_skin_per_radius * 0.5 * grain_diameter;
   model.time_step =
       p.time_step > 0 ? p.time_step : p.time_step_factor * model.stability_time_step();
 }

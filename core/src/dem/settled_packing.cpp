@@ -91,6 +91,7 @@ SettledPacking settle_frustum_packing(const SettledPackingOptions& options, Prog
                  frustum_side_wall({0, 0, 0}, container.bottom_radius, container.top_radius,
                                    container.height)};
   model.verlet_skin = std::max(0.2 * r_lo, 1.05 * model.bonds.gap);
+  model.node_skin = node_skin_per_radius * r_lo;
   model.time_step = p.dem.time_step_factor * model.stability_time_step();
   out.seconds_building = since(t0);
 

@@ -115,6 +115,7 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
   for (double r : model.bounding_radius)
     min_radius = std::min(min_radius, r);
   model.verlet_skin = std::max(0.2 * min_radius, b.enabled ? 1.05 * model.bonds.gap : 0.0);
+  model.node_skin = node_skin_per_radius * min_radius;
   model.time_step =
       d.time_step > 0 ? d.time_step : d.time_step_factor * model.stability_time_step();
   model.validate();

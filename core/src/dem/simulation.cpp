@@ -44,7 +44,36 @@ void Simulation::Impl::resolve_shapes() {
       for (std::uint32_t d = 0; d < 3; ++d)
         lane[d * s.lane_count + k] = v.nodes[k][d];
     s.node_lanes = lane;
+    double reach2 = 0;
+    for (const auto& node : v.nodes)
+      reach2 = std::max(reach2, norm2(Vec3{node[0], node[1], node[2]}));
+    s.node_reach = std::sqrt(reach2) * (1 + 1e-12);
   }
+  // In a cell, each component of the trilinear gradient is a weighted mean of the four
+  // differences along that axis, so the cell's largest differences bound it; the largest
+  // such bound over the cells holds along any segment in the grid.
+  tbb::parallel_for(std::size_t{0}, shapes.size(), [&](std::size_t a) {
+    ShapeRef& s = shapes[a];
+    const std::int64_t sy = s.nx, sz = s.nx * s.ny;
+    float worst2 = 0;
+    for (std::int64_t k = 0; k + 1 < s.nz; ++k)
+      for (std::int64_t j = 0; j + 1 < s.ny; ++j) {
+        const float* c = s.phi + sy * j + sz * k;
+        for (std::int64_t i = 0; i + 1 < s.nx; ++i, ++c) {
+          const float c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
+          const float c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
+          const float gx = std::max(std::max(std::abs(c100 - c000), std::abs(c110 - c010)),
+                                    std::max(std::abs(c101 - c001), std::abs(c111 - c011)));
+          const float gy = std::max(std::max(std::abs(c010 - c000), std::abs(c110 - c100)),
+                                    std::max(std::abs(c011 - c001), std::abs(c111 - c101)));
+          const float gz = std::max(std::max(std::abs(c001 - c000), std::abs(c101 - c100)),
+                                    std::max(std::abs(c011 - c010), std::abs(c111 - c110)));
+          worst2 = std::max(worst2, gx * gx + gy * gy + gz * gz);
+        }
+      }
+    // Float differences are exact to a few ulps; the margin covers them.
+    s.phi_lipschitz = std::sqrt(static_cast<double>(worst2)) * s.inv_spacing * (1 + 1e-5);
+  });
   const double e = model.contact.restitution;
   const double log_e = std::log(e);
   // γn = −2 ln e √(kn m_eff) / √(π² + ln² e): the dashpot whose linear oscillator
@@ -264,10 +293,14 @@ void Simulation::Impl::sum_step_statistics() {
   s.candidate_pairs = pairs.size() + wall_pairs.size();
   s.contacts = s.node_contacts = 0;
   s.node_tests = 0;
+  s.node_list_rebuilds = 0;
+  s.listed_nodes = 0;
   double contact_force_sum = 0;
   for (const PairResult& p : pair_results) {
     e.elastic += p.elastic;
     s.node_tests += p.tests;
+    s.node_list_rebuilds += p.list_rebuilt ? 1 : 0;
+    s.listed_nodes += p.listed_nodes;
     if (p.nodes == 0)
       continue;
     ++s.contacts;

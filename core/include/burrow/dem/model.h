@@ -92,6 +92,11 @@ struct Wall {
 [[nodiscard]] Wall frustum_side_wall(const Vec3& bottom_center, double bottom_radius,
                                      double top_radius, double height);
 
+/// The node skin the stages use (DemModel::node_skin), per smallest grain radius. Smaller
+/// skins make shorter lists that must be made again more often; on the demo experiment's
+/// packing 0.005–0.01 ran fastest, 0.05 took 30 % longer (docs/performance.md).
+inline constexpr double node_skin_per_radius = 0.01;
+
 struct DemModel {
   /// Level sets and nodes that bodies refer to by index (several bodies may share one).
   std::shared_ptr<const AvatarSet> shapes;
@@ -112,6 +117,12 @@ struct DemModel {
   double global_damping = 100;  ///< α, 1/s: v̇ = … − α v
   double time_step = 0;         ///< s
   double verlet_skin = 0;       ///< m: pairs are listed within r_a + r_b + skin
+  /// m: each candidate pair keeps the list of master nodes that can reach the slave's
+  /// surface before the pair's relative motion moves a node by this much, and tests only
+  /// those until it does (docs/algorithms.md "Node lists"). The forces are the same as with
+  /// 0, which tests every node at every step; a larger skin means longer lists rebuilt
+  /// less often.
+  double node_skin = 0;
   SleepLaw sleep;
   FireLaw fire;
 

@@ -47,6 +47,10 @@ struct StepStatistics {
   std::size_t intact_bonds = 0;
   std::size_t broken_bonds = 0;
   std::size_t broad_phase_rebuilds = 0;  ///< since construction
+  /// Grain pairs whose node list (DemModel::node_skin) was made again in the step, and the
+  /// nodes in all the lists.
+  std::size_t node_list_rebuilds = 0;
+  std::uint64_t listed_nodes = 0;
   /// max |contact + bond + gravity + external force| / mean contact force magnitude
   double unbalanced_force_ratio = 0;
   /// The same ratio for the forces averaged over the steps since `restart_force_window`:
