@@ -85,9 +85,10 @@ add_library(burrow_core SHARED
   src/dem/silo.cpp
 )
 add_library(Burrow::core ALIAS burrow_core)
-# The narrow phase is the hot loop; its figures in docs/performance.md were measured at
-# -O3. No fast-math: results stay bit-identical across builds of the same compiler.
-set_source_files_properties(src/dem/contact_kernel.cpp PROPERTIES
+# The narrow phase and bond creation are the hot loops; their figures in
+# docs/performance.md were measured at -O3. No fast-math: results stay bit-identical
+# across builds of the same compiler.
+set_source_files_properties(src/dem/contact_kernel.cpp src/dem/bond_kernel.cpp PROPERTIES
   COMPILE_OPTIONS $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 set_target_properties(burrow_core PROPERTIES
   OUTPUT_NAME burrow-core

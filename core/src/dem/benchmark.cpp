@@ -134,12 +134,14 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
                     200;  // per-avatar header arrays
   }
   // Per body: state, forces, rotation cache and energies. Per candidate pair: its record
-  // and result, and two spring buffers (current and scratch) for its touching nodes.
+  // and result, its node list, and two spring buffers (current and scratch) for its
+  // touching nodes.
   const StepStatistics& stats = sim.statistics();
   const double state_bytes = sizeof(Vec3) * 6 + sizeof(Quat) + sizeof(detail::Mat3) + 8 * 8;
   const double pair_bytes =
       static_cast<double>(stats.candidate_pairs) *
           (sizeof(detail::Pair) + sizeof(detail::PairResult)) +
+      static_cast<double>(stats.listed_nodes) * sizeof(detail::ListedNode) +
       2.0 * static_cast<double>(stats.node_contacts) * sizeof(detail::NodeSpring);
   const double bond_bytes = static_cast<double>(stats.intact_bonds + stats.broken_bonds) *
                             (sizeof(detail::Bond) + sizeof(detail::BondResult));

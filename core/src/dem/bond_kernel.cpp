@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "engine.h"
+#include "nodes_in_sphere.h"
 #include "trilinear_cell.h"
 
 namespace burrow::dem {
@@ -16,25 +17,33 @@ using namespace detail;
 
 namespace {
 
-/// Distance of `p` (shape frame) from the shape's surface, positive outside: φ where p is
-/// on the grid, else φ at the nearest grid point plus the distance to it (an upper bound
-/// that is close for the few cells beyond the grid that bonding looks at).
-double surface_distance(const ShapeRef& s, const Vec3& p, Vec3& gradient) {
-  const std::int64_t n[3] = {s.nx, s.ny, s.nz};
-  double outside2 = 0;
+/// Where `p` (shape frame) samples the shape's level set: the cell and the position in it,
+/// clamped to the grid, and how far outside the grid p lies.
+struct SurfacePoint {
   std::int64_t idx[3];
   double frac[3];
+  double distance;  ///< from the surface, positive outside (surface_point)
+};
+
+/// Distance of `p` from the shape's surface, positive outside: φ where p is on the grid,
+/// else φ at the nearest grid point plus the distance to it (an upper bound that is close
+/// for the few cells beyond the grid that bonding looks at).
+SurfacePoint surface_point(const ShapeRef& s, const Vec3& p) {
+  const std::int64_t n[3] = {s.nx, s.ny, s.nz};
+  double outside2 = 0;
+  SurfacePoint out;
   for (int d = 0; d < 3; ++d) {
     const double hi = static_cast<double>(n[d] - 1);
     const double raw = (p[d] - s.origin[d]) * s.inv_spacing;
     const double c = std::clamp(raw, 0.0, hi);
     outside2 += (raw - c) * (raw - c);
-    idx[d] = std::min<std::int64_t>(static_cast<std::int64_t>(c), n[d] - 2);
-    frac[d] = c - static_cast<double>(idx[d]);
+    out.idx[d] = std::min<std::int64_t>(static_cast<std::int64_t>(c), n[d] - 2);
+    out.frac[d] = c - static_cast<double>(out.idx[d]);
   }
-  const TrilinearCell cell(s, idx[0], idx[1], idx[2], frac[0], frac[1], frac[2]);
-  gradient = continuous_gradient(s, idx[0], idx[1], idx[2], frac[0], frac[1], frac[2]);
-  return cell.value() + std::sqrt(outside2) * s.spacing;
+  const TrilinearCell cell(s, out.idx[0], out.idx[1], out.idx[2], out.frac[0], out.frac[1],
+                           out.frac[2]);
+  out.distance = cell.value() + std::sqrt(outside2) * s.spacing;
+  return out;
 }
 
 struct BondGeometry {
@@ -87,23 +96,33 @@ void Simulation::Impl::create_bonds() {
       const Vec3 t = mul_transposed(rotation[s], xm - xs);
       double best = law.gap;
       std::uint32_t best_node = UINT32_MAX;
-      Vec3 best_gradient{}, best_q{};
-      for (std::uint32_t k = 0; k < master.node_count; ++k) {
+      SurfacePoint best_point{};
+      Vec3 best_q{};
+      std::vector<std::uint32_t>& near = near_nodes.local();
+      const std::uint32_t near_count =
+          nodes_in_sphere(master, M, t, static_cast<float>(reach * reach * (1 + 1e-4)), near);
+      for (std::uint32_t j = 0; j < near_count; ++j) {
+        const std::uint32_t k = near[j];
         const auto& nk = master.nodes[k];
         const Vec3 q = mul(M, Vec3{nk[0], nk[1], nk[2]}) + t;
         if (norm2(q) > reach * reach)
           continue;
-        Vec3 gradient;
-        const double d = surface_distance(slave, q, gradient);
-        if (d < best) {
-          best = d;
+        const SurfacePoint point = surface_point(slave, q);
+        if (point.distance < best) {
+          best = point.distance;
           best_node = k;
-          best_gradient = gradient;
+          best_point = point;
           best_q = q;
         }
       }
+      if (best_node == UINT32_MAX)
+        continue;
+      // The gradient only at the closest node: its 48 loads are most of a node's cost.
+      const Vec3 best_gradient =
+          continuous_gradient(slave, best_point.idx[0], best_point.idx[1], best_point.idx[2],
+                              best_point.frac[0], best_point.frac[1], best_point.frac[2]);
       const double g = norm(best_gradient);
-      if (best_node == UINT32_MAX || !(g > 0))
+      if (!(g > 0))
         continue;
       // The two closest points: the master's node, and its projection on the slave.
       const Vec3 n_slave = (1 / g) * best_gradient;  // out of the slave, slave frame

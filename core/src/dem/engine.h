@@ -169,7 +169,8 @@ struct Simulation::Impl {
 
   Energies energies;
   StepStatistics statistics;
-  /// Per worker thread: indices of the master's nodes inside the slave's bounding sphere.
+  /// Per worker thread: indices of the master's nodes inside the slave's bounding sphere (or
+  /// within the bond gap of it, for bond creation).
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> near_nodes;
   /// Per worker thread: those nodes with their coordinates, when node lists are off.
   tbb::enumerable_thread_specific<std::vector<detail::ListedNode>> listed_nodes;
