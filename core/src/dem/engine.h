@@ -31,7 +31,8 @@ struct ShapeRef {
   /// max |node| (m): how far a node moves when the shape turns by a unit rotation.
   double node_reach = 0;
   /// A bound on |∇φ| of the trilinear interpolant anywhere in the grid (dimensionless;
-  /// about 1 for a signed distance): φ changes by at most this times a node's move.
+  /// 1.45–1.73 on segmented avatars, at most √3 for a signed distance): φ changes by at
+  /// most this times a node's move.
   double phi_lipschitz = 0;
 };
 
