@@ -80,11 +80,12 @@ int open_in_app(const fs::path& project) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 2;
 }
 
-// The simulation budget per frame when the user gives no parameters: enough for the
-// tiny experiment to settle visibly in CI, and for the demo to stay within its minutes.
-// `burrow-cli simulate` on the result runs every frame to equilibrium.
-std::int64_t default_step_budget(const std::string& preset) {
-  return preset == "tiny" ? 3000 : 300;
+// The simulation budget per frame when the user gives no parameters. Every frame of both
+// presets reaches equilibrium well within it (the demo's longest, frame 4, takes 25,700
+// steps: docs/performance.md); it only stops a run, on another seed or grain count, whose
+// frame would not. `burrow-cli simulate` on the result has no budget.
+std::int64_t default_step_budget() {
+  return 50'000;
 }
 
 struct Timer {
@@ -159,8 +160,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(20, 100000));
   cmd->add_option("--max-steps", o->max_steps,
-                  "simulation steps per frame at most (default: 3000 tiny, 300 demo, or the "
-                  "--params file's; 0 runs every frame to equilibrium)");
+                  "simulation steps per frame at most (default: 50000, more than any frame "
+                  "of the presets needs, or the --params file's; 0: no limit)");
   cmd->add_option("--threads", o->threads, "simulation threads (0: every core)")
       ->capture_default_str();
   cmd->add_option("--size", o->size, "movie size WxH")->capture_default_str();
@@ -177,9 +178,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         const Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
         // The step budget applies to the demo's simulation only: the project keeps the
         // parameters without it, so `burrow-cli simulate` on it runs to equilibrium.
-        const std::int64_t budget = o->max_steps >= 0
-                                        ? o->max_steps
-                                        : (o->params.empty() ? default_step_budget(o->preset) : 0);
+        const std::int64_t budget =
+            o->max_steps >= 0 ? o->max_steps : (o->params.empty() ? default_step_budget() : 0);
         Parameters simulation_parameters = parameters;
         if (budget > 0) {
           simulation_parameters.dem.max_steps_per_frame = budget;
