@@ -84,9 +84,7 @@ int open_in_app(const fs::path& project) {
 // presets reaches equilibrium well within it (the demo's longest, frame 4, takes 25,700
 // steps: docs/performance.md); it only stops a run, on another seed or grain count, whose
 // frame would not. `burrow-cli simulate` on the result has no budget.
-std::int64_t default_step_budget() {
-  return 50'000;
-}
+constexpr std::int64_t default_step_budget = 50'000;
 
 struct Timer {
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
@@ -179,7 +177,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         // The step budget applies to the demo's simulation only: the project keeps the
         // parameters without it, so `burrow-cli simulate` on it runs to equilibrium.
         const std::int64_t budget =
-            o->max_steps >= 0 ? o->max_steps : (o->params.empty() ? default_step_budget() : 0);
+            o->max_steps >= 0 ? o->max_steps : (o->params.empty() ? default_step_budget : 0);
         Parameters simulation_parameters = parameters;
         if (budget > 0) {
           simulation_parameters.dem.max_steps_per_frame = budget;

@@ -101,10 +101,13 @@ void Simulation::Impl::create_bonds() {
       std::vector<std::uint32_t>& near = near_nodes.local();
       const std::uint32_t near_count =
           nodes_in_sphere(master, M, t, static_cast<float>(reach * reach * (1 + 1e-4)), near);
+      // The lanes the pre-filter read, not the avatar's own node array: one copy in the cache.
+      const float* xs_lane = master.node_lanes;
+      const float* ys_lane = xs_lane + master.lane_count;
+      const float* zs_lane = ys_lane + master.lane_count;
       for (std::uint32_t j = 0; j < near_count; ++j) {
         const std::uint32_t k = near[j];
-        const auto& nk = master.nodes[k];
-        const Vec3 q = mul(M, Vec3{nk[0], nk[1], nk[2]}) + t;
+        const Vec3 q = mul(M, Vec3{xs_lane[k], ys_lane[k], zs_lane[k]}) + t;
         if (norm2(q) > reach * reach)
           continue;
         const SurfacePoint point = surface_point(slave, q);

@@ -200,7 +200,7 @@ void Simulation::Impl::compute_pair_contacts() {
       std::size_t cursor = 0;
       Vec3 force{}, torque_m{}, torque_s{};
       std::vector<std::uint32_t>& near = near_nodes.local();
-      std::vector<ListedNode>& listed = listed_nodes.local();
+      std::vector<ListedNode>& listed = near_node_copies.local();
       const ListedNode* list = nullptr;
       std::uint32_t list_count = 0;
       if (node_skin > 0) {

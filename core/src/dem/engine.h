@@ -174,7 +174,7 @@ struct Simulation::Impl {
   /// within the bond gap of it, for bond creation).
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> near_nodes;
   /// Per worker thread: those nodes with their coordinates, when node lists are off.
-  tbb::enumerable_thread_specific<std::vector<detail::ListedNode>> listed_nodes;
+  tbb::enumerable_thread_specific<std::vector<detail::ListedNode>> near_node_copies;
 
   void resolve_shapes();
   void precompute_kinematics();
