@@ -178,19 +178,24 @@ class UiTest : public QObject {
         "long job",
         [&ran_elsewhere, gui_thread](burrow::Progress progress) {
           ran_elsewhere = QThread::currentThreadId() != gui_thread;
-          for (int i = 0; i < 400; ++i) {
+          // Up to 60 s: long enough that it is still running however loaded the machine is
+          // when the GUI has shown it is not blocked; the test cancels it long before.
+          for (int i = 0; i < 12'000; ++i) {
             progress.check_cancelled();
-            progress.update(i / 400.0);
+            progress.update(i / 12'000.0);
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
           }
         },
         [&applied] { applied = true; }));
     QVERIFY(!window.jobs()->start("second", [](burrow::Progress) {}));  // one at a time
-    QTest::qWait(300);
+    // The GUI thread keeps processing timer events while the job runs. Waiting for a count
+    // rather than a fixed time keeps this true on a loaded machine (it failed once when
+    // heavy tests ran beside it and 300 ms gave fewer than ten 10 ms ticks).
+    QTRY_VERIFY_WITH_TIMEOUT(ticks >= 10, 30000);
+    QCOMPARE(finished.count(), 0);  // the ticks came while the job was still running
     window.jobs()->cancel();
     window.jobs()->wait_for_idle();
     QVERIFY(ran_elsewhere);
-    QVERIFY2(ticks >= 10, qPrintable(QString("GUI processed %1 timer events").arg(ticks)));
     QCOMPARE(finished.count(), 1);
     QCOMPARE(finished.front().at(2).toBool(), true);  // cancelled
     QVERIFY(!applied);
