@@ -430,6 +430,48 @@ TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
   EXPECT_GT(tunnels[0].samples[150].digging_angle, 80 * pi / 180);
 }
 
+TEST(TunnelDetection, ATunnelCutByTheSurfaceLayerKeepsItsAngleAtTheTop) {
+  // A bed of grains 2.2 mm apart up to z = 60 mm, and a straight tunnel of radius 3 mm dug
+  // from the surface at 35° over five frames. The 3 mm surface layer takes the upper part
+  // of the tunnel's first sections; what is left of them lies below the axis, which bends
+  // a fit to their means flat at the top. Horizontal slabs below the cut are whole.
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
+  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003, spacing = 0.0022;
+  const Eigen::Vector3d mouth(0.010, 0.015, 0.060), dir(std::cos(angle), 0, -std::sin(angle));
+  for (int i = 0; i <= 31; ++i)
+    for (int j = 0; j <= 13; ++j)
+      for (int k = 0; k <= 27; ++k) {
+        const Eigen::Vector3d c(spacing * i + jitter(rng), spacing * j + jitter(rng),
+                                0.060 - spacing * k + jitter(rng));
+        const double s = std::clamp((c - mouth).dot(dir), 0.0, length);
+        const bool dug = (c - mouth - s * dir).norm() <= radius;
+        centroid.push_back({c[0], c[1], c[2]});
+        frame.push_back(dug ? 1 + static_cast<int>(s / 0.010) : -1);
+      }
+  const Dig d = dig_of(centroid, frame, 5);
+  DetectionReport report;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {}, &report);
+  EXPECT_GT(report.surface_clearing, 0u);
+  ASSERT_EQ(tunnels.size(), 1u);
+  const Tunnel& t = tunnels[0];
+  double top = 0, all = 0;
+  for (std::size_t i = 0; i < t.samples.size(); ++i) {
+    (i < t.samples.size() / 4 ? top : all) += t.samples[i].digging_angle;
+  }
+  const double quarter = double(t.samples.size() / 4);
+  EXPECT_NEAR(top / quarter, angle, 3 * pi / 180);
+  EXPECT_NEAR(all / (double(t.samples.size()) - quarter), angle, 3 * pi / 180);
+  // It starts just below the cut, on the axis.
+  const Vec3& first = t.samples.front().position;
+  const Eigen::Vector3d x(first[0], first[1], first[2]);
+  const double s = std::clamp((x - mouth).dot(dir), 0.0, length);
+  EXPECT_LT((x - mouth - s * dir).norm(), 0.001);
+  EXPECT_GT(first[2], 0.060 - 0.003 - 0.004);
+}
+
 TEST(TunnelDetection, DoesNotDependOnRowOrder) {
   Dig d = two_tunnels();
   TunnelParameters p;

@@ -427,12 +427,98 @@ std::vector<Vector3d> curve_polyline(const std::vector<Vec3>& knots) {
   return line;
 }
 
+// Where the surface layer cuts a descending tunnel's first sections, the grains left below
+// it are the lower part of each section: the bin means there sit below the axis and the
+// curve starts too flat (docs/algorithms.md "Sections cut by the surface layer"). A
+// horizontal slab below the cut holds a whole section of the tube, since the cut is
+// horizontal too, and its mean lies on the axis at the slab's mid-height. So the bins before
+// the first whose mean lies a tunnel radius below the cut are replaced by the means of
+// horizontal slabs (half a bin thick) from the cut down to that bin. `order` holds the
+// grains' (parameter, row), sorted; `cut_height` per row the height of the layer's floor
+// above it (empty: no layer). Left as they are where the tunnel runs on below the cut for
+// more than six radii before it is a radius below it (a horizontal stretch: slabs would
+// fold it into one point), or where that takes more than a third of the tunnel.
+void replace_cut_top(const std::vector<std::pair<double, std::size_t>>& order,
+                     const GrainTable& grains, const std::vector<double>& cut_height,
+                     const std::vector<Vector3d>& line, double length, std::size_t bins,
+                     std::vector<Vec3>& centres, std::vector<double>& centre_parameters) {
+  if (cut_height.empty() || centres.size() < 2)
+    return;
+  double z_top = -std::numeric_limits<double>::infinity(), squares = 0;
+  for (const auto& [t, r] : order) {
+    z_top = std::max(z_top, grains.centroid[r][2]);
+    const double d = distance_to(line, vec(grains.centroid[r]));
+    squares += d * d;
+  }
+  // Points filling a disc lie at an RMS distance of radius/√2 from its centre.
+  const double radius = std::sqrt(2 * squares / double(order.size()));
+  // The cut: the lowest layer floor over the tunnel's top (the floor follows the surface).
+  double cut = std::numeric_limits<double>::infinity();
+  for (const auto& [t, r] : order)
+    if (grains.centroid[r][2] >= z_top - radius && std::isfinite(cut_height[r]))
+      cut = std::min(cut, cut_height[r]);
+  if (!std::isfinite(cut) || !(radius > 0))
+    return;
+  std::size_t first_whole = 0;
+  while (first_whole < centres.size() && centres[first_whole][2] > cut - radius)
+    ++first_whole;
+  if (first_whole == 0 || first_whole == centres.size() || centre_parameters[first_whole] > 1.0 / 3)
+    return;
+  double arc = 0;
+  for (std::size_t b = 1; b <= first_whole; ++b)
+    arc += (vec(centres[b]) - vec(centres[b - 1])).norm();
+  if (arc > 6 * radius)
+    return;
+  const double t_switch = centre_parameters[first_whole];
+  const double z_switch = centres[first_whole][2];
+  const double slab = 0.5 * length / double(bins);
+  std::vector<std::pair<double, Vec3>> merged;  // (parameter, centre)
+  for (double upper = cut; upper > z_switch; upper -= slab) {
+    Vector3d sum = Vector3d::Zero();
+    double t_sum = 0;
+    std::size_t count = 0;
+    for (const auto& [t, r] : order) {
+      const double z = grains.centroid[r][2];
+      if (t <= t_switch + 1.0 / double(bins) && z <= upper && z > upper - slab) {
+        sum += vec(grains.centroid[r]);
+        t_sum += t;
+        ++count;
+      }
+    }
+    if (count < 2)
+      continue;
+    sum /= double(count);
+    merged.push_back({t_sum / double(count), {sum[0], sum[1], sum[2]}});
+  }
+  if (merged.empty())
+    return;
+  for (std::size_t b = first_whole; b < centres.size(); ++b)
+    merged.push_back({centre_parameters[b], centres[b]});
+  std::stable_sort(merged.begin(), merged.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  // The curve begins at the first slab. The slabs leave out the grains above the cut, so
+  // the backbone starts above them; a parameter range from there would carry the curve on
+  // past its data, and the refits (which follow the fitted curve) would lengthen it again.
+  const double t_first = merged.front().first, t_last = merged.back().first;
+  if (!(t_last > t_first))
+    return;
+  centres.clear();
+  centre_parameters.clear();
+  for (const auto& [t, c] : merged) {
+    const double mapped = (t - t_first) / (t_last - t_first) * t_last;
+    centres.push_back(c);
+    centre_parameters.push_back(
+        centre_parameters.empty() ? mapped : std::max(mapped, centre_parameters.back()));
+  }
+}
+
 // The spline through a tunnel's grains, ordered along `line` (from its start): knots about
 // `spacing` apart (at least 4, at most one per 8 grains), fitted with the P-spline penalty
 // `smoothing` to the grains' mean positions in bins of the line's parameter. Empty when the
 // grains hold too few distinct places along it.
 std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vector<Vector3d> line,
-                                 const GrainTable& grains, double spacing, double smoothing) {
+                                 const GrainTable& grains, const std::vector<double>& cut_height,
+                                 double spacing, double smoothing) {
   double length = 0;
   for (std::size_t k = 1; k < line.size(); ++k)
     length += (line[k] - line[k - 1]).norm();
@@ -500,6 +586,7 @@ std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vect
     centres.push_back({sum[0], sum[1], sum[2]});
     centre_parameters.push_back(t_sum / double(count));
   }
+  replace_cut_top(order, grains, cut_height, line, length, bins, centres, centre_parameters);
   if (centres.size() < knot_count)
     return {};
   return fit_spline(centres, knot_count, std::span<const double>(centre_parameters), smoothing);
@@ -520,6 +607,9 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   // The sand's initial surface: the highest centroid within the layer depth horizontally.
   const double layer = p.surface_layer_mm * 1e-3;
   std::vector<char> clearing(grains.size(), 0);
+  std::vector<double> cut_height;  // per removed row: the layer's floor above it
+  if (layer > 0)
+    cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
   if (layer > 0) {
     PointGrid columns(layer);
     for (std::size_t r = 0; r < grains.size(); ++r) {
@@ -536,6 +626,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
           top = std::max(top, grains.centroid[q][2]);
       });
       clearing[r] = c[2] > top - layer ? 1 : 0;
+      cut_height[r] = top - layer;
     }
   }
   std::map<std::int32_t, std::vector<std::size_t>> by_frame;
@@ -626,7 +717,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
         branches.push_back(std::move(b));
   }
   for (Branch& b : branches)
-    b.knots = fit_centreline(b.rows, b.line, grains, spacing, p.smoothing);
+    b.knots = fit_centreline(b.rows, b.line, grains, cut_height, spacing, p.smoothing);
   // Branches split from one track: each grain goes to the fitted centreline nearest it and
   // the branches are fitted again, twice. The spines run through the middle of a shared
   // upper part (two tunnels dug from nearby mouths), which drags both tunnels' tops toward
@@ -653,7 +744,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
           Branch& g = group[k - first];
           if (g.rows.size() < min_rows)
             continue;  // keep the previous fit rather than lose the tunnel
-          std::vector<Vec3> knots = fit_centreline(g.rows, g.line, grains, spacing, p.smoothing);
+          std::vector<Vec3> knots =
+              fit_centreline(g.rows, g.line, grains, cut_height, spacing, p.smoothing);
           if (knots.empty())
             continue;
           branches[k].rows = std::move(g.rows);

@@ -45,8 +45,9 @@ struct DetectionReport {
 /// node, otherwise from its own first node (a second tunnel dug from a nearby mouth). Each
 /// grain goes with the backbones nearest it (all of them where equally near). A tunnel's
 /// grains are ordered by their projection onto its backbone, averaged in bins of that
-/// parameter (three per knot span, at least two per knot), and a smoothed spline with about
-/// one knot per `p.knot_spacing_mm` (at least 4) is fitted to the bin centres; branches of
+/// parameter (three per knot span, at least two per knot; where the surface layer cuts the
+/// first sections, in horizontal slabs below the cut instead), and a smoothed spline with
+/// about one knot per `p.knot_spacing_mm` (at least 4) is fitted to the bin centres; branches of
 /// one tree are then refitted twice, each grain going to the nearest fitted curve.
 /// Deterministic, and independent of the order of the grain rows.
 [[nodiscard]] std::vector<Tunnel> detect_tunnels(const GrainTable& grains,
