@@ -472,14 +472,19 @@ void replace_cut_top(const std::vector<std::pair<double, std::size_t>>& order,
   const double t_switch = centre_parameters[first_whole];
   const double z_switch = centres[first_whole][2];
   const double slab = 0.5 * length / double(bins);
+  // The top's grains: `order` is sorted by parameter.
+  const auto top_end = std::partition_point(order.begin(), order.end(), [&](const auto& e) {
+    return e.first <= t_switch + 1.0 / double(bins);
+  });
   std::vector<std::pair<double, Vec3>> merged;  // (parameter, centre)
   for (double upper = cut; upper > z_switch; upper -= slab) {
     Vector3d sum = Vector3d::Zero();
     double t_sum = 0;
     std::size_t count = 0;
-    for (const auto& [t, r] : order) {
+    for (auto it = order.begin(); it != top_end; ++it) {
+      const auto& [t, r] = *it;
       const double z = grains.centroid[r][2];
-      if (t <= t_switch + 1.0 / double(bins) && z <= upper && z > upper - slab) {
+      if (z <= upper && z > upper - slab) {
         sum += vec(grains.centroid[r]);
         t_sum += t;
         ++count;
@@ -504,11 +509,9 @@ void replace_cut_top(const std::vector<std::pair<double, std::size_t>>& order,
     return;
   centres.clear();
   centre_parameters.clear();
-  for (const auto& [t, c] : merged) {
-    const double mapped = (t - t_first) / (t_last - t_first) * t_last;
+  for (const auto& [t, c] : merged) {  // sorted, so the mapped parameters ascend
     centres.push_back(c);
-    centre_parameters.push_back(
-        centre_parameters.empty() ? mapped : std::max(mapped, centre_parameters.back()));
+    centre_parameters.push_back((t - t_first) / (t_last - t_first) * t_last);
   }
 }
 
@@ -606,11 +609,10 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   // Rows by removal frame, each frame's rows sorted by grain id (independent of row order).
   // The sand's initial surface: the highest centroid within the layer depth horizontally.
   const double layer = p.surface_layer_mm * 1e-3;
-  std::vector<char> clearing(grains.size(), 0);
-  std::vector<double> cut_height;  // per removed row: the layer's floor above it
-  if (layer > 0)
-    cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
+  // Per removed row: the layer's floor above it (the grain is clearing above it).
+  std::vector<double> cut_height;
   if (layer > 0) {
+    cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
     PointGrid columns(layer);
     for (std::size_t r = 0; r < grains.size(); ++r) {
       const Vec3& c = grains.centroid[r];
@@ -625,7 +627,6 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
         if (std::hypot(x[0] - c[0], x[1] - c[1]) <= layer)
           top = std::max(top, grains.centroid[q][2]);
       });
-      clearing[r] = c[2] > top - layer ? 1 : 0;
       cut_height[r] = top - layer;
     }
   }
@@ -634,7 +635,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     if (excavation.removal_frame[r] < 0)
       continue;
     ++rep.removed_grains;
-    if (clearing[r]) {
+    if (!cut_height.empty() && grains.centroid[r][2] > cut_height[r]) {
       ++rep.surface_clearing;
       continue;
     }
