@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "burrow/analysis/evaluate.h"
@@ -375,6 +376,69 @@ TEST(Experiment, DeterministicForASeedAndDifferentAcrossSeeds) {
   EXPECT_EQ(synth::read_truth(a / "truth.h5").grains, synth::read_truth(b / "truth.h5").grains);
   for (const auto& d : {a, b, c})
     fs::remove_all(d);
+}
+
+// Distance (m) from x to a tunnel's centreline.
+double distance_to_centreline(const synth::TunnelTruth& t, const Vec3& x) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < t.vertices.size(); ++k) {
+    const Vec3& a = t.vertices[k - 1];
+    const Vec3& b = t.vertices[k];
+    double ab2 = 0, axab = 0;
+    for (int i = 0; i < 3; ++i) {
+      ab2 += (b[i] - a[i]) * (b[i] - a[i]);
+      axab += (x[i] - a[i]) * (b[i] - a[i]);
+    }
+    const double s = std::clamp(axab / ab2, 0.0, 1.0);
+    best =
+        std::min(best, std::hypot(x[0] - a[0] - s * (b[0] - a[0]), x[1] - a[1] - s * (b[1] - a[1]),
+                                  x[2] - a[2] - s * (b[2] - a[2])));
+  }
+  return best;
+}
+
+TEST(Experiment, TunnelsMayCrossButDoNotRunInsideOneAnother) {
+  // Three tunnels in the small container: wall-following tunnels drawn at nearby angles
+  // with the same sense used to coincide along most of their length, one excavation in the
+  // removals that no detection can split. Each tunnel may share at most 40 % of its length
+  // with the earlier ones (centrelines closer than the two radii).
+  auto options = synth::experiment_preset("tiny");
+  options.tunnels_min = options.tunnels_max = 3;
+  options.hr_voxel_mm = options.lr_voxel_mm = 0.5;  // the tunnels do not depend on voxels
+  const fs::path dir =
+      fs::temp_directory_path() / ("burrow-exp-tunnels-" + std::to_string(::getpid()));
+  std::size_t tunnels = 0;
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    options.seed = seed;
+    fs::remove_all(dir);
+    synth::write_experiment(options, dir);
+    const synth::ExperimentTruth truth = synth::read_truth(dir / "truth.h5");
+    tunnels += truth.tunnels.size();
+    for (std::size_t t = 1; t < truth.tunnels.size(); ++t) {
+      const synth::TunnelTruth& tunnel = truth.tunnels[t];
+      std::size_t samples = 0, shared = 0;
+      for (std::size_t k = 1; k < tunnel.vertices.size(); ++k) {
+        const Vec3& a = tunnel.vertices[k - 1];
+        const Vec3& b = tunnel.vertices[k];
+        // Every 0.1 mm along the tunnel.
+        const int steps =
+            1 + static_cast<int>(std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]) / 1e-4);
+        for (int i = 0; i < steps; ++i, ++samples) {
+          const double f = (i + 0.5) / steps;
+          const Vec3 x{a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]),
+                       a[2] + f * (b[2] - a[2])};
+          bool inside = false;
+          for (std::size_t e = 0; e < t; ++e)
+            inside = inside || distance_to_centreline(truth.tunnels[e], x) <
+                                   truth.tunnels[e].radius + tunnel.radius;
+          shared += inside ? 1 : 0;
+        }
+      }
+      EXPECT_LE(double(shared) / double(samples), 0.42) << "seed " << seed << " tunnel " << t;
+    }
+  }
+  fs::remove_all(dir);
+  EXPECT_GE(tunnels, 12u);  // redrawn, not dropped: most seeds keep their three
 }
 
 TEST(Experiment, BadOptionsAndPresetsAreRefused) {

@@ -92,82 +92,135 @@ double counter_normal(std::uint64_t seed, std::uint64_t index) {
 
 // ------------------------------------------------------------------ excavation plan
 
-std::vector<TunnelTruth> plan_tunnels(const ExperimentOptions& o, const GranularSample& s,
-                                      std::mt19937_64& rng) {
+// Tunnel `t` (0: the first, always along the wall and started in frame 1).
+TunnelTruth draw_tunnel(const ExperimentOptions& o, const GranularSample& s, int t,
+                        std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Container& c = s.container;
   const double d = o.grain_diameter_mm * 1e-3;
+  const double z_floor = c.axis_center[2];
+  TunnelTruth tunnel;
+  const double scale = std::min(1.0, c.bottom_radius / (6 * d));  // thinner in small samples
+  tunnel.radius = d * (0.9 + 0.5 * unit(rng)) * std::max(0.6, scale);
+  const bool along_wall = t == 0 || unit(rng) < 0.5;
+  const double theta = 2 * std::numbers::pi * unit(rng);
+  const double top_radius = frustum_radius(c, s.fill_height);
+  const double rho =
+      along_wall ? top_radius - tunnel.radius - 0.3 * d : (0.2 + 0.3 * unit(rng)) * top_radius;
+  Vec3 p{c.axis_center[0] + rho * std::cos(theta), c.axis_center[1] + rho * std::sin(theta),
+         z_floor + s.fill_height};
+  tunnel.vertices.push_back(p);
+  const double sense = unit(rng) < 0.5 ? -1.0 : 1.0;
+  double heading = theta + sense * std::numbers::pi / 2;  // tangential for wall tunnels
+  if (!along_wall)
+    heading = 2 * std::numbers::pi * unit(rng);
+  // Dig down to 50–95 % of the sand depth (at least two segments, at most twelve).
+  const double z_min = z_floor + tunnel.radius + 0.2 * d;
+  const double z_goal = std::max(z_min, p[2] - (0.5 + 0.45 * unit(rng)) * s.fill_height);
+  for (int k = 0; k < 12 && (k < 2 || p[2] > z_goal + 1e-9) && p[2] > z_min + 1e-9; ++k) {
+    const double angle = (30.0 + 15.0 * unit(rng)) * std::numbers::pi / 180.0;
+    double length = (3.0 + 3.0 * unit(rng)) * d * std::max(0.5, scale);
+    length = std::min(length, (p[2] - z_min) / std::sin(angle));
+    if (along_wall) {
+      const double phi = std::atan2(p[1] - c.axis_center[1], p[0] - c.axis_center[0]);
+      heading = phi + sense * std::numbers::pi / 2;
+    } else if (k > 0) {
+      heading += (unit(rng) - 0.5) * 1.4;
+    }
+    // Keep the tunnel inside the container at its digging angle: turn away from the
+    // wall (the smallest turn that fits), and shorten the segment if no turn does.
+    const auto end_at = [&](double h, double l) {
+      return Vec3{p[0] + l * std::cos(angle) * std::cos(h),
+                  p[1] + l * std::cos(angle) * std::sin(h), p[2] - l * std::sin(angle)};
+    };
+    const auto fits = [&](const Vec3& e) {
+      const double allowed = frustum_radius(c, e[2] - z_floor) - tunnel.radius - 0.3 * d;
+      return std::hypot(e[0] - c.axis_center[0], e[1] - c.axis_center[1]) <= allowed;
+    };
+    Vec3 q = end_at(heading, length);
+    for (int shorten = 0; shorten < 6 && !fits(q); ++shorten, length *= 0.6) {
+      for (int turn = 1; turn <= 18 && !fits(q); ++turn) {
+        for (const double side : {1.0, -1.0}) {
+          const Vec3 candidate = end_at(heading + side * turn * std::numbers::pi / 18, length);
+          if (fits(candidate)) {
+            heading += side * turn * std::numbers::pi / 18;
+            q = candidate;
+            break;
+          }
+        }
+      }
+      if (!fits(q))
+        q = end_at(heading, length * 0.6);
+    }
+    if (!fits(q))
+      break;
+    const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+    const double seg = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (seg < 1e-6)
+      break;
+    tunnel.segment_digging_angles.push_back(std::asin(std::clamp(-dz / seg, -1.0, 1.0)));
+    tunnel.vertices.push_back(q);
+    p = q;
+  }
+  tunnel.start_frame = t == 0 ? 1 : 1 + static_cast<int>(unit(rng) * std::max(1, o.frames / 3));
+  return tunnel;
+}
+
+// The share of `tunnel`'s length (sampled every 0.2 mm) whose centreline lies closer to an
+// earlier tunnel's than the two radii: there their tubes merge into one excavation.
+double shared_fraction(const TunnelTruth& tunnel, const std::vector<TunnelTruth>& earlier) {
+  const auto point = [](const Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); };
+  const auto distance_to = [&](const TunnelTruth& e, const Eigen::Vector3d& x) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < e.vertices.size(); ++k) {
+      const Eigen::Vector3d a = point(e.vertices[k - 1]), b = point(e.vertices[k]);
+      const double along = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (a + along * (b - a) - x).norm());
+    }
+    return best;
+  };
+  std::size_t samples = 0, shared = 0;
+  for (std::size_t k = 1; k < tunnel.vertices.size(); ++k) {
+    const Eigen::Vector3d a = point(tunnel.vertices[k - 1]), b = point(tunnel.vertices[k]);
+    const auto steps = std::max<std::int64_t>(1, std::llround((b - a).norm() / 2e-4));
+    for (std::int64_t i = 0; i < steps; ++i) {
+      const Eigen::Vector3d x = a + (double(i) + 0.5) / double(steps) * (b - a);
+      ++samples;
+      shared += std::any_of(earlier.begin(), earlier.end(),
+                            [&](const TunnelTruth& e) {
+                              return distance_to(e, x) < e.radius + tunnel.radius;
+                            })
+                    ? 1
+                    : 0;
+    }
+  }
+  return samples > 0 ? double(shared) / double(samples) : 0;
+}
+
+// A tunnel may meet or cross the earlier ones, but one that runs inside them for more than
+// this share of its length is drawn again (up to `tunnel_draws` times, then left out): in
+// the removals the two would be a single tunnel that no detection could tell apart.
+// Wall-following tunnels drawn at nearby angles with the same sense used to coincide over
+// up to all of their length (demo seeds 6, 7, 8, 10, 14, 15: 50–100 %).
+constexpr double max_shared_fraction = 0.4;
+constexpr int tunnel_draws = 20;
+
+std::vector<TunnelTruth> plan_tunnels(const ExperimentOptions& o, const GranularSample& s,
+                                      std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int count =
       o.tunnels_min + static_cast<int>(unit(rng) * (o.tunnels_max - o.tunnels_min + 1));
   std::vector<TunnelTruth> tunnels;
-  const double z_floor = c.axis_center[2];
   for (int t = 0; t < count; ++t) {
-    TunnelTruth tunnel;
-    const double scale = std::min(1.0, c.bottom_radius / (6 * d));  // thinner in small samples
-    tunnel.radius = d * (0.9 + 0.5 * unit(rng)) * std::max(0.6, scale);
-    const bool along_wall = t == 0 || unit(rng) < 0.5;
-    const double theta = 2 * std::numbers::pi * unit(rng);
-    const double top_radius = frustum_radius(c, s.fill_height);
-    const double rho =
-        along_wall ? top_radius - tunnel.radius - 0.3 * d : (0.2 + 0.3 * unit(rng)) * top_radius;
-    Vec3 p{c.axis_center[0] + rho * std::cos(theta), c.axis_center[1] + rho * std::sin(theta),
-           z_floor + s.fill_height};
-    tunnel.vertices.push_back(p);
-    const double sense = unit(rng) < 0.5 ? -1.0 : 1.0;
-    double heading = theta + sense * std::numbers::pi / 2;  // tangential for wall tunnels
-    if (!along_wall)
-      heading = 2 * std::numbers::pi * unit(rng);
-    // Dig down to 50–95 % of the sand depth (at least two segments, at most twelve).
-    const double z_min = z_floor + tunnel.radius + 0.2 * d;
-    const double z_goal = std::max(z_min, p[2] - (0.5 + 0.45 * unit(rng)) * s.fill_height);
-    for (int k = 0; k < 12 && (k < 2 || p[2] > z_goal + 1e-9) && p[2] > z_min + 1e-9; ++k) {
-      const double angle = (30.0 + 15.0 * unit(rng)) * std::numbers::pi / 180.0;
-      double length = (3.0 + 3.0 * unit(rng)) * d * std::max(0.5, scale);
-      length = std::min(length, (p[2] - z_min) / std::sin(angle));
-      if (along_wall) {
-        const double phi = std::atan2(p[1] - c.axis_center[1], p[0] - c.axis_center[0]);
-        heading = phi + sense * std::numbers::pi / 2;
-      } else if (k > 0) {
-        heading += (unit(rng) - 0.5) * 1.4;
-      }
-      // Keep the tunnel inside the container at its digging angle: turn away from the
-      // wall (the smallest turn that fits), and shorten the segment if no turn does.
-      const auto end_at = [&](double h, double l) {
-        return Vec3{p[0] + l * std::cos(angle) * std::cos(h),
-                    p[1] + l * std::cos(angle) * std::sin(h), p[2] - l * std::sin(angle)};
-      };
-      const auto fits = [&](const Vec3& e) {
-        const double allowed = frustum_radius(c, e[2] - z_floor) - tunnel.radius - 0.3 * d;
-        return std::hypot(e[0] - c.axis_center[0], e[1] - c.axis_center[1]) <= allowed;
-      };
-      Vec3 q = end_at(heading, length);
-      for (int shorten = 0; shorten < 6 && !fits(q); ++shorten, length *= 0.6) {
-        for (int turn = 1; turn <= 18 && !fits(q); ++turn) {
-          for (const double side : {1.0, -1.0}) {
-            const Vec3 candidate = end_at(heading + side * turn * std::numbers::pi / 18, length);
-            if (fits(candidate)) {
-              heading += side * turn * std::numbers::pi / 18;
-              q = candidate;
-              break;
-            }
-          }
-        }
-        if (!fits(q))
-          q = end_at(heading, length * 0.6);
-      }
-      if (!fits(q))
+    for (int draw = 0; draw < tunnel_draws; ++draw) {
+      TunnelTruth tunnel = draw_tunnel(o, s, t, rng);
+      if (tunnel.vertices.size() < 2)
         break;
-      const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-      const double seg = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (seg < 1e-6)
+      if (shared_fraction(tunnel, tunnels) <= max_shared_fraction) {
+        tunnels.push_back(std::move(tunnel));
         break;
-      tunnel.segment_digging_angles.push_back(std::asin(std::clamp(-dz / seg, -1.0, 1.0)));
-      tunnel.vertices.push_back(q);
-      p = q;
+      }
     }
-    tunnel.start_frame = t == 0 ? 1 : 1 + static_cast<int>(unit(rng) * std::max(1, o.frames / 3));
-    if (tunnel.vertices.size() >= 2)
-      tunnels.push_back(std::move(tunnel));
   }
   return tunnels;
 }
