@@ -360,6 +360,36 @@ TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
       0.07);
 }
 
+TEST(TunnelDetection, TwoTunnelsWhoseBottomsMeetAShallowWayDownAreCutApart) {
+  // The V of the test above, but shallow: 28 mm arms at 37° meet 17 mm below the surface,
+  // and the clusters' centres (a third of an arm each) climb 11 mm from the lowest (synthetic
+  // demo seed 8's two tunnels met like this and came out as one V). A climb of
+  // `tunnel.min_climb_mm` (10 mm) cuts it; with 15 mm it stays one tunnel.
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(13);
+  const double angle = 37 * pi / 180;
+  const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d start_b = start_a + 0.028 * dir_a,
+                        dir_b(std::cos(angle), 0, std::sin(angle));
+  add_tube(centroid, frame, start_a, dir_a, 0.028, 280, 0.0025, rng,
+           [](double s) { return 1 + static_cast<int>(s / 0.0094); });
+  add_tube(centroid, frame, start_b, dir_b, 0.028, 280, 0.0025, rng,
+           [](double s) { return 4 + static_cast<int>(s / 0.0094); });
+  const Dig d = dig_of(centroid, frame, 6);
+  TunnelParameters p;
+  p.surface_layer_mm = 0;
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
+  ASSERT_EQ(tunnels.size(), 2u);
+  for (const Tunnel& t : tunnels) {
+    EXPECT_GT(t.samples.front().position[2], 0.056);  // from its own mouth
+    EXPECT_LT(t.samples.back().position[2], 0.048);   // down to the bottom
+    EXPECT_NEAR(t.samples.back().arc_length, 0.028, 0.007);
+  }
+  p.min_climb_mm = 15;
+  EXPECT_EQ(detect_tunnels(d.grains, d.excavation, p).size(), 1u);
+}
+
 TEST(TunnelDetection, ASecondTunnelFromANearbyMouthStartsAtItsOwnMouth) {
   // Tunnel A: 40 mm at 35° along +x over frames 1–5. Tunnel B: from a mouth 8 mm to the
   // side, 24 mm at 40° along +y over frames 3–5, close enough to A's first grains to join

@@ -172,8 +172,9 @@ double distance_to(const std::vector<Vector3d>& line, const Vector3d& p) {
 // (a branch), or from its own first node off them when it leaves them within `min_branch`
 // of the highest node (a second tunnel dug from a nearby mouth, which the tree joined to
 // the first near the surface). Shorter side branches are dropped. A centreline that climbs again by
-// `min_branch` after its lowest node is cut there into two, each from its top.
-std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch) {
+// `min_climb` after its lowest node is cut there into two, each from its top.
+std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch,
+                                          double min_climb) {
   const std::size_t n = nodes.size();
   if (n <= 2) {
     std::vector<Vector3d> out = nodes;
@@ -273,7 +274,7 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
     std::reverse(path.begin(), path.end());  // from its first node (or the junction) to the leaf
     out.push_back(std::move(path));
   }
-  // A centreline that goes down and then climbs again by `min_branch` is two tunnels dug
+  // A centreline that goes down and then climbs again by `min_climb` is two tunnels dug
   // from the surface whose bottoms the tree joined (ants dig down): each runs from its own
   // top to the lowest node.
   std::vector<std::vector<Vector3d>> lines;
@@ -281,7 +282,7 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
     const auto low = std::min_element(line.begin(), line.end(),
                                       [](const auto& p, const auto& q) { return p[2] < q[2]; });
     const double climb = std::min(line.front()[2], line.back()[2]) - (*low)[2];
-    if (low == line.begin() || low + 1 == line.end() || climb < min_branch) {
+    if (low == line.begin() || low + 1 == line.end() || climb < min_climb) {
       lines.push_back(std::move(line));
       continue;
     }
@@ -704,7 +705,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       rep.unassigned += track.rows.size();
       continue;
     }
-    const std::vector<std::vector<Vector3d>> lines = spines(track.backbone, p.min_branch_mm * 1e-3);
+    const std::vector<std::vector<Vector3d>> lines =
+        spines(track.backbone, p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3);
     if (lines.size() == 1) {
       branches.push_back({track.rows, lines[0], t, {}});
       continue;

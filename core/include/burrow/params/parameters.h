@@ -67,7 +67,10 @@ struct TunnelParameters {
   double track_link_mm = 12;   ///< a cluster this close to a tunnel's front continues it
   /// A tunnel's front: its grains removed in its last this many active frames (0: all).
   std::int64_t front_frames = 3;
-  double min_branch_mm = 15;    ///< a branch of a tunnel's tree this long is a tunnel of its own
+  double min_branch_mm = 15;  ///< a branch of a tunnel's tree this long is a tunnel of its own
+  /// A centreline that climbs again by this much after its lowest point is two tunnels dug
+  /// down from the surface whose bottoms met.
+  double min_climb_mm = 10;
   double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
   std::int64_t min_grains = 6;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
@@ -276,6 +279,11 @@ void visit_parameters(P& p, Visitor&& visit) {
                       "tunnel of its own",
                       0, inf},
         t.min_branch_mm);
+  visit(ParameterSpec{"tunnel.min_climb_mm", "mm",
+                      "a centreline that climbs again by this much after its lowest point is "
+                      "two tunnels dug down from the surface whose bottoms met",
+                      0, inf},
+        t.min_climb_mm);
   visit(ParameterSpec{"tunnel.knot_spacing_mm", "mm", "about one knot per this length of tunnel",
                       1e-3, inf},
         t.knot_spacing_mm);

@@ -42,7 +42,9 @@ struct DetectionReport {
 /// axis when that is shorter than a knot spacing). A branch of that tree reaching at least
 /// `p.min_branch_mm` from the backbones so far becomes a tunnel of its own: from the
 /// junction when it leaves them deeper than `p.min_branch_mm` below the tree's highest
-/// node, otherwise from its own first node (a second tunnel dug from a nearby mouth). Each
+/// node, otherwise from its own first node (a second tunnel dug from a nearby mouth). A
+/// centreline that climbs again by `p.min_climb_mm` after its lowest node is cut into two,
+/// each from its top (two tunnels whose bottoms met). Each
 /// grain goes with the backbones nearest it (all of them where equally near). A tunnel's
 /// grains are ordered by their projection onto its backbone, averaged in bins of that
 /// parameter (three per knot span, at least two per knot; where the surface layer cuts the
