@@ -502,6 +502,61 @@ TEST(TunnelDetection, ATunnelCutByTheSurfaceLayerKeepsItsAngleAtTheTop) {
   EXPECT_GT(first[2], 0.060 - 0.003 - 0.004);
 }
 
+TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
+  // A bed of grains 2.2 mm apart, and two straight tunnels of radius 3 mm dug from the
+  // surface at 35° over the same five frames, from mouths 14 mm apart, converging until
+  // their axes are 8 mm apart at the bottom. Their removed grains there come within 2 mm
+  // of each other, well inside the 7 mm cluster link, but a wall of grains that are never
+  // removed stands between them.
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
+  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003, spacing = 0.0022;
+  const Eigen::Vector3d mouths[2] = {{0.010, 0.011, 0.060}, {0.010, 0.025, 0.060}};
+  const Eigen::Vector3d dirs[2] = {
+      {std::cos(angle), 0, -std::sin(angle)},
+      Eigen::Vector3d(std::cos(angle), -0.006 / length, -std::sin(angle)).normalized()};
+  const auto axis_distance = [&](const Eigen::Vector3d& c, int t) {
+    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
+    return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
+  };
+  for (int i = 0; i <= 31; ++i)
+    for (int j = 0; j <= 14; ++j)
+      for (int k = 0; k <= 27; ++k) {
+        const Eigen::Vector3d c(spacing * i + jitter(rng), spacing * j + jitter(rng),
+                                0.060 - spacing * k + jitter(rng));
+        std::int32_t f = -1;
+        for (int t = 0; t < 2; ++t)
+          if (const auto [d, s] = axis_distance(c, t); d <= radius)
+            f = 1 + static_cast<int>(s / 0.010);
+        centroid.push_back({c[0], c[1], c[2]});
+        frame.push_back(f);
+      }
+  const Dig d = dig_of(centroid, frame, 5);
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
+  ASSERT_EQ(tunnels.size(), 2u);
+  bool seen[2] = {false, false};
+  for (const Tunnel& t : tunnels) {
+    // Each runs along one of the axes, the whole way.
+    const Vec3& mid = t.samples[t.samples.size() / 2].position;
+    const Eigen::Vector3d m(mid[0], mid[1], mid[2]);
+    const int which = axis_distance(m, 0).first < axis_distance(m, 1).first ? 0 : 1;
+    seen[which] = true;
+    double squares = 0, angles = 0;
+    for (const TunnelSample& s : t.samples) {
+      const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
+      squares += std::pow(axis_distance(x, which).first, 2);
+      angles += s.digging_angle;
+    }
+    const auto n = double(t.samples.size());
+    EXPECT_LT(std::sqrt(squares / n), 0.001) << "tunnel " << which;
+    EXPECT_NEAR(angles / n, std::asin(-dirs[which][2]), 3 * pi / 180) << "tunnel " << which;
+    EXPECT_GT(t.samples.back().arc_length, 0.040) << "tunnel " << which;
+  }
+  EXPECT_TRUE(seen[0] && seen[1]);
+}
+
 TEST(TunnelDetection, DoesNotDependOnRowOrder) {
   Dig d = two_tunnels();
   TunnelParameters p;

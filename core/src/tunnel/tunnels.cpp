@@ -63,8 +63,36 @@ struct Cluster {
   Vector3d centre = Vector3d::Zero();
 };
 
-// Single-linkage groups at `link`, then Lloyd's k-means seeded at the groups' means.
+// Whether the straight line from a to b runs through dug space: every point on it (every
+// `step`) lies nearest to a grain that the ants removed, in any frame. Between two tunnels
+// dug side by side the line crosses the wall of grains left standing between them; inside
+// one tunnel it crosses grains removed in this frame or in others (ants do not clear a
+// front in one go), so a frame's removals are not split where they lie along one tunnel.
+// `all` holds every grain's centroid, in cells at least as large as |a − b|: a point of the
+// line is within |a − b| / 2 of a or b, so its nearest grain is in a neighbouring cell.
+bool through_dug_space(const Vector3d& a, const Vector3d& b, const PointGrid& all,
+                       const Excavation& excavation, double step) {
+  const auto points = static_cast<int>(std::ceil((b - a).norm() / step));
+  for (int k = 1; k < points; ++k) {
+    const Vector3d x = a + (b - a) * (double(k) / double(points));
+    double nearest = std::numeric_limits<double>::infinity();
+    bool dug = false;
+    all.near(x, [&](std::size_t r, const Vector3d& q) {
+      const double d = (q - x).squaredNorm();
+      if (d < nearest)
+        nearest = d, dug = excavation.removal_frame[r] >= 0;
+    });
+    if (!dug)
+      return false;
+  }
+  return true;
+}
+
+// Single-linkage groups of the frame's removed grains: linked when closer than `link` with
+// the line between them through dug space (two tunnels dug side by side stay apart). Then
+// Lloyd's k-means seeded at the groups' means.
 std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const GrainTable& grains,
+                                   const PointGrid& all, const Excavation& excavation,
                                    double link) {
   const std::size_t n = rows.size();
   std::vector<std::size_t> parent(n);
@@ -73,7 +101,9 @@ std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const G
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3d p = vec(grains.centroid[rows[i]]);
     grid.near(p, [&](std::size_t j, const Vector3d& q) {
-      if ((p - q).norm() <= link)
+      // From the earlier row (smaller id) to the later: the same line whatever the order.
+      if ((p - q).norm() <= link && find(parent, i) != find(parent, j) &&
+          through_dug_space(q, p, all, excavation, link / 14))
         parent[find(parent, i)] = find(parent, j);
     });
     grid.insert(i, p);
@@ -660,21 +690,29 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     }
   };
   const double track_link = p.track_link_mm * 1e-3;
+  const double cluster_link = p.cluster_link_mm * 1e-3;
+  PointGrid all_grains(cluster_link);
+  for (std::size_t r = 0; r < grains.size(); ++r)
+    all_grains.insert(r, vec(grains.centroid[r]));
   std::vector<Track> tracks;
   for (const auto& [frame, rows] : by_frame) {
-    const std::vector<Cluster> clusters = cluster_frame(rows, grains, p.cluster_link_mm * 1e-3);
+    const std::vector<Cluster> clusters =
+        cluster_frame(rows, grains, all_grains, excavation, cluster_link);
     rep.clusters += clusters.size();
     for (const Cluster& c : clusters) {
       std::size_t best = tracks.size();
       double best_distance = track_link;
       for (std::size_t t = 0; t < tracks.size(); ++t) {
         // Only the front continues a tunnel: a new tunnel may start near an old one's
-        // mouth without joining it (ants dig tunnels side by side from the surface).
+        // mouth without joining it (ants dig tunnels side by side from the surface). And
+        // only its earlier frames: a cluster of this frame is apart from the others by
+        // construction, so one that is near only them is a tunnel dug beside them.
         const std::int32_t since = p.front_frames > 0 ? tracks[t].front_since(p.front_frames)
                                                       : std::numeric_limits<std::int32_t>::min();
         tracks[t].members.near(c.centre, [&](std::size_t q_row, const Vector3d& q) {
           const double d = (q - c.centre).norm();
-          if (d <= best_distance && excavation.removal_frame[q_row] >= since)
+          if (d <= best_distance && excavation.removal_frame[q_row] >= since &&
+              excavation.removal_frame[q_row] < frame)
             best_distance = d, best = t;
         });
       }

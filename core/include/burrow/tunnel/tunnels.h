@@ -33,10 +33,13 @@ struct DetectionReport {
 /// surface (the highest grain centroid, removed or kept, within that distance
 /// horizontally) are surface clearing, not tunnels, and are left out (0 keeps them). Then
 /// per frame, the grains removed in it are clustered (k-means with k the
-/// number of single-linkage groups at `p.cluster_link_mm`, seeded at their means); frame
-/// by frame each cluster continues the tunnel whose front — its grains removed in its last
-/// `p.front_frames` active frames — holds a grain within `p.track_link_mm` of the cluster's
-/// centroid (the nearest such tunnel), or starts a new one; tunnels of fewer than
+/// number of single-linkage groups, seeded at their means: two grains are linked when they
+/// are within `p.cluster_link_mm` and every point of the line between them lies nearest to
+/// a grain removed in some frame, so that the wall left standing between two tunnels dug
+/// side by side keeps them apart); frame by frame each cluster continues the tunnel whose
+/// front — its grains removed in its last `p.front_frames` active frames before this one —
+/// holds a grain within `p.track_link_mm` of the cluster's centroid (the nearest such
+/// tunnel), or starts a new one; tunnels of fewer than
 /// `p.min_grains` grains are dropped. A tunnel's backbone is the longest path through the
 /// minimum spanning tree of its clusters' centroids, from its higher end (its principal
 /// axis when that is shorter than a knot spacing). A branch of that tree reaching at least
