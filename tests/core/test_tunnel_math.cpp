@@ -553,6 +553,18 @@ TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
     EXPECT_LT(std::sqrt(squares / n), 0.001) << "tunnel " << which;
     EXPECT_NEAR(angles / n, std::asin(-dirs[which][2]), 3 * pi / 180) << "tunnel " << which;
     EXPECT_GT(t.samples.back().arc_length, 0.040) << "tunnel " << which;
+    // The sections see only their own tunnel: the other one's grains, within the 9.2 mm
+    // reach of a section where the two converge, lie behind the wall.
+    double moment = 0, hull = 0, most = 0;
+    std::size_t sections = 0;
+    for (std::size_t i = t.samples.size() / 2; i < t.samples.size() * 9 / 10; ++i) {
+      moment += t.samples[i].moment_radius;
+      hull += t.samples[i].radius;
+      most = std::max(most, t.samples[i].radius);
+      ++sections;
+    }
+    EXPECT_NEAR(moment / double(sections), radius, 0.15 * radius) << "tunnel " << which;
+    EXPECT_LT(most, radius) << "tunnel " << which;
   }
   EXPECT_TRUE(seen[0] && seen[1]);
 }
@@ -780,6 +792,62 @@ TEST(TunnelStatistics, DistributionsAndGrainSizeSelection) {
   // Centroids only (imported removal data): no volumes, no test.
   std::fill(p.grains.volume.begin(), p.grains.volume.end(), 0.0);
   EXPECT_FALSE(tunnel_statistics(p).volumes_known);
+}
+
+}  // namespace
+}  // namespace burrow::tunnel
+
+#include "tunnel/dug_space.h"
+
+namespace burrow::tunnel {
+namespace {
+
+TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
+  // Random grains, a third removed, and query points inside and outside their bounding
+  // box: the grid's answer is the brute-force nearest grain's.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 0.02);
+  GrainTable grains;
+  grains.resize(3000);
+  Excavation excavation;
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    grains.id[r] = static_cast<std::uint32_t>(r + 1);
+    grains.centroid[r] = {u(rng), u(rng), 0.5 * u(rng)};
+    excavation.removal_frame.push_back(r % 3 == 0 ? 2 : -1);
+  }
+  const DugSpace dug(grains, excavation);
+  std::uniform_real_distribution<double> around(-0.01, 0.03);
+  int removed = 0;
+  for (int q = 0; q < 2000; ++q) {
+    const Eigen::Vector3d x(around(rng), around(rng), around(rng));
+    std::size_t nearest = 0;
+    for (std::size_t r = 1; r < grains.size(); ++r) {
+      const auto d = [&](std::size_t k) {
+        const Vec3& c = grains.centroid[k];
+        return (Eigen::Vector3d(c[0], c[1], c[2]) - x).squaredNorm();
+      };
+      if (d(r) < d(nearest))
+        nearest = r;
+    }
+    const bool expected = excavation.removal_frame[nearest] >= 0;
+    removed += expected ? 1 : 0;
+    ASSERT_EQ(dug.dug(x), expected) << "query " << q;
+  }
+  EXPECT_GT(removed, 300);  // both answers were tested
+  EXPECT_LT(removed, 1700);
+  // A line between two removed grains is dug only where no kept grain owns a point of it.
+  GrainTable row;
+  row.resize(3);
+  Excavation dig;
+  for (std::size_t r = 0; r < 3; ++r) {
+    row.id[r] = static_cast<std::uint32_t>(r + 1);
+    row.centroid[r] = {0.002 * double(r), 0, 0};
+  }
+  dig.removal_frame = {1, -1, 1};
+  const Eigen::Vector3d a(0, 0, 0), b(0.004, 0, 0);
+  EXPECT_FALSE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));
+  dig.removal_frame = {1, 3, 1};
+  EXPECT_TRUE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));
 }
 
 }  // namespace

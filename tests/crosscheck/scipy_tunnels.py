@@ -8,6 +8,9 @@ docs/algorithms.md gives) rebuilds each spline; Burrow's 300 samples must lie on
 numerical length (scipy.integrate.quad) must equal Burrow's, and at 25 samples per tunnel
 the cross section is recomputed with scipy.spatial.ConvexHull and NumPy (area centroid,
 mean distance by arc length integrated numerically) and compared with Burrow's radius.
+A section holds the removed centroids seen from its point through dug space: every point
+of the line to them, every 4·half/16, has a removed grain as its nearest grain
+(scipy.spatial.cKDTree over all grains, against Burrow's own grid).
 Prints the largest differences; exits 1 when one exceeds its tolerance.
 """
 import csv, json, sys
@@ -15,12 +18,23 @@ import numpy as np
 from scipy.interpolate import BSpline
 from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, cKDTree
 
 removals, voxel_mm, knots_file, tunnel_dir, half = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4], float(sys.argv[5])
 out = sys.argv[sys.argv.index("--json") + 1] if "--json" in sys.argv else None
 rows = list(csv.DictReader(open(removals)))
-removed = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows if int(r["removed_scan"]) >= 0]) * voxel_mm
+centroids = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in rows]) * voxel_mm
+gone = np.array([int(r["removed_scan"]) >= 0 for r in rows])
+removed = centroids[gone]
+tree = cKDTree(centroids)
+
+
+def seen_through_dug_space(p, q, step):
+    n = int(np.ceil(np.linalg.norm(q - p) / step))
+    if n < 2:
+        return True
+    points = p + np.outer(np.arange(1, n) / n, q - p)
+    return bool(gone[tree.query(points)[1]].all())
 
 
 def spline(knots):
@@ -70,6 +84,7 @@ for t in json.load(open(knots_file))["tunnels"]:
         tangent = d(r.x) / np.linalg.norm(d(r.x))
         near = removed[np.linalg.norm(removed - p, axis=1) <= 4 * half]
         near = near[np.abs((near - p) @ tangent) <= half]
+        near = np.array([q for q in near if seen_through_dug_space(p, q, 4 * half / 16)]).reshape(-1, 3)
         e1 = np.cross([0, 0, 1], tangent)
         e1 = e1 / np.linalg.norm(e1) if np.linalg.norm(e1) > 1e-9 else np.array([1.0, 0, 0])
         e2 = np.cross(tangent, e1)

@@ -12,6 +12,7 @@
 #include "burrow/error.h"
 #include "burrow/tunnel/cross_section.h"
 #include "burrow/tunnel/spline.h"
+#include "dug_space.h"
 
 namespace burrow::tunnel {
 
@@ -63,37 +64,13 @@ struct Cluster {
   Vector3d centre = Vector3d::Zero();
 };
 
-// Whether the straight line from a to b runs through dug space: every point on it (every
-// `step`) lies nearest to a grain that the ants removed, in any frame. Between two tunnels
-// dug side by side the line crosses the wall of grains left standing between them; inside
-// one tunnel it crosses grains removed in this frame or in others (ants do not clear a
-// front in one go), so a frame's removals are not split where they lie along one tunnel.
-// `all` holds every grain's centroid, in cells at least as large as |a − b|: a point of the
-// line is within |a − b| / 2 of a or b, so its nearest grain is in a neighbouring cell.
-bool through_dug_space(const Vector3d& a, const Vector3d& b, const PointGrid& all,
-                       const Excavation& excavation, double step) {
-  const auto points = static_cast<int>(std::ceil((b - a).norm() / step));
-  for (int k = 1; k < points; ++k) {
-    const Vector3d x = a + (b - a) * (double(k) / double(points));
-    double nearest = std::numeric_limits<double>::infinity();
-    bool dug = false;
-    all.near(x, [&](std::size_t r, const Vector3d& q) {
-      const double d = (q - x).squaredNorm();
-      if (d < nearest)
-        nearest = d, dug = excavation.removal_frame[r] >= 0;
-    });
-    if (!dug)
-      return false;
-  }
-  return true;
-}
-
 // Single-linkage groups of the frame's removed grains: linked when closer than `link` with
-// the line between them through dug space (two tunnels dug side by side stay apart). Then
-// Lloyd's k-means seeded at the groups' means.
+// the line between them through dug space (two tunnels dug side by side stay apart). Dug
+// space is what was removed in any frame, not only by this one: the ants do not clear a
+// front in one go, and a frame's removals along one tunnel are not to be split by grains
+// that go a frame later. Then Lloyd's k-means seeded at the groups' means.
 std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const GrainTable& grains,
-                                   const PointGrid& all, const Excavation& excavation,
-                                   double link) {
+                                   const DugSpace& dug, double link) {
   const std::size_t n = rows.size();
   std::vector<std::size_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -103,7 +80,7 @@ std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const G
     grid.near(p, [&](std::size_t j, const Vector3d& q) {
       // From the earlier row (smaller id) to the later: the same line whatever the order.
       if ((p - q).norm() <= link && find(parent, i) != find(parent, j) &&
-          through_dug_space(q, p, all, excavation, link / 14))
+          dug.line_is_dug(q, p, link / 14))
         parent[find(parent, i)] = find(parent, j);
     });
     grid.insert(i, p);
@@ -357,12 +334,14 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
   PointGrid removed_grid(reach);
   for (std::size_t k = 0; k < removed.size(); ++k)
     removed_grid.insert(k, vec(removed[k]));
+  const DugSpace dug_space(grains, excavation);
   std::vector<Vec3> near;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
-    const Vector3d o = vec(s.position);
+    const Vector3d o = vec(s.position), t = vec(s.tangent).normalized();
     removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
-      if ((q - o).norm() <= reach)
+      if ((q - o).norm() <= reach && std::abs((q - o).dot(t)) <= half &&
+          dug_space.line_is_dug(o, q, reach / 16))
         near.push_back(removed[k]);
     });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);
@@ -691,13 +670,10 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   };
   const double track_link = p.track_link_mm * 1e-3;
   const double cluster_link = p.cluster_link_mm * 1e-3;
-  PointGrid all_grains(cluster_link);
-  for (std::size_t r = 0; r < grains.size(); ++r)
-    all_grains.insert(r, vec(grains.centroid[r]));
+  const DugSpace dug(grains, excavation);
   std::vector<Track> tracks;
   for (const auto& [frame, rows] : by_frame) {
-    const std::vector<Cluster> clusters =
-        cluster_frame(rows, grains, all_grains, excavation, cluster_link);
+    const std::vector<Cluster> clusters = cluster_frame(rows, grains, dug, cluster_link);
     rep.clusters += clusters.size();
     for (const Cluster& c : clusters) {
       std::size_t best = tracks.size();

@@ -16,7 +16,10 @@ namespace burrow::tunnel {
 /// samples uniform in arc length with tangent and digging angle; at each, the cross section
 /// of the removed grains' initial centroids (removed by the last frame) within
 /// `p.cross_section_half_width_mm` of the normal plane and within four times that of the
-/// sample point (so that another tunnel crossing the plane does not count); and per frame
+/// sample point (so that another tunnel crossing the plane does not count), and seen from
+/// it through dug space — every point of the line between them nearest to a removed grain
+/// (so that a tunnel dug beside this one, behind the wall between them, does not count
+/// either); and per frame
 /// of `excavation`, the tunnel-surface grains: kept grains within `p.surface_distance_mm` of
 /// a grain removed by then that lies within four half-widths of the centreline.
 void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,

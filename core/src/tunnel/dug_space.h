@@ -1,0 +1,42 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "burrow/model/excavation.h"
+#include "burrow/model/grain_table.h"
+
+namespace burrow::tunnel {
+
+/// The space the ants dug, as the Voronoi cells of the grains they removed (in any frame):
+/// a point is dug when the grain nearest to it is a removed one. Two tunnels dug side by
+/// side are apart in it, since the grains left standing between them own the space there.
+/// Built once per grain table; queries are read-only (safe from several threads).
+class DugSpace {
+ public:
+  DugSpace(const GrainTable& grains, const Excavation& excavation);
+
+  /// Whether the grain nearest to x was removed (false without grains).
+  [[nodiscard]] bool dug(const Eigen::Vector3d& x) const;
+
+  /// Whether every point of the segment from a to b, at most `step` (m) apart, is dug
+  /// (the end points themselves are not tested).
+  [[nodiscard]] bool line_is_dug(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                 double step) const;
+
+ private:
+  // Cells of side cell_ over the grains' bounding box; the grains of cell c are
+  // rows_[offsets_[c] .. offsets_[c + 1]), with their centroids in points_.
+  std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return (k * dims_[1] + j) * dims_[0] + i;
+  }
+  double cell_ = 1;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  std::int64_t dims_[3] = {0, 0, 0};
+  std::vector<std::uint32_t> offsets_;
+  std::vector<Eigen::Vector3d> points_;
+  std::vector<char> removed_;
+};
+
+}  // namespace burrow::tunnel
