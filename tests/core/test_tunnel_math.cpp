@@ -797,7 +797,7 @@ TEST(TunnelStatistics, DistributionsAndGrainSizeSelection) {
 }  // namespace
 }  // namespace burrow::tunnel
 
-#include "tunnel/dug_space.h"
+#include "burrow/tunnel/dug_space.h"
 
 namespace burrow::tunnel {
 namespace {
@@ -819,12 +819,12 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
   std::uniform_real_distribution<double> around(-0.01, 0.03);
   int removed = 0;
   for (int q = 0; q < 2000; ++q) {
-    const Eigen::Vector3d x(around(rng), around(rng), around(rng));
+    const Vec3 x{around(rng), around(rng), around(rng)};
     std::size_t nearest = 0;
     for (std::size_t r = 1; r < grains.size(); ++r) {
       const auto d = [&](std::size_t k) {
         const Vec3& c = grains.centroid[k];
-        return (Eigen::Vector3d(c[0], c[1], c[2]) - x).squaredNorm();
+        return std::pow(c[0] - x[0], 2) + std::pow(c[1] - x[1], 2) + std::pow(c[2] - x[2], 2);
       };
       if (d(r) < d(nearest))
         nearest = r;
@@ -844,7 +844,7 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
     row.centroid[r] = {0.002 * double(r), 0, 0};
   }
   dig.removal_frame = {1, -1, 1};
-  const Eigen::Vector3d a(0, 0, 0), b(0.004, 0, 0);
+  const Vec3 a{0, 0, 0}, b{0.004, 0, 0};
   EXPECT_FALSE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));
   dig.removal_frame = {1, 3, 1};
   EXPECT_TRUE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));

@@ -1,4 +1,4 @@
-#include "dug_space.h"
+#include "burrow/tunnel/dug_space.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +10,17 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
   const std::size_t n = grains.size();
   if (n == 0)
     return;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+  constexpr double infinity = std::numeric_limits<double>::infinity();
+  Vec3 lo{infinity, infinity, infinity}, hi{-infinity, -infinity, -infinity};
   for (const Vec3& c : grains.centroid)
     for (int a = 0; a < 3; ++a)
       lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
   // About one grain per cell: the mean spacing over the bounding box, so that the nearest
   // grain is usually in the first ring of cells.
-  const Eigen::Vector3d extent = (hi - lo).cwiseMax(1e-9);
-  cell_ = std::max(std::cbrt(extent.prod() / double(n)), 1e-6);
+  Vec3 extent{};
+  for (int a = 0; a < 3; ++a)
+    extent[a] = std::max(hi[a] - lo[a], 1e-9);
+  cell_ = std::max(std::cbrt(extent[0] * extent[1] * extent[2] / double(n)), 1e-6);
   origin_ = lo;
   for (int a = 0; a < 3; ++a)
     dims_[a] = static_cast<std::int64_t>(extent[a] / cell_) + 1;
@@ -42,12 +44,12 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
   for (std::size_t r = 0; r < n; ++r) {
     const std::uint32_t at = fill[cell_of_row[r]]++;
     const Vec3& c = grains.centroid[r];
-    points_[at] = {c[0], c[1], c[2]};
+    points_[at] = c;
     removed_[at] = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
   }
 }
 
-bool DugSpace::dug(const Eigen::Vector3d& x) const {
+bool DugSpace::dug(const Vec3& x) const {
   if (points_.empty())
     return false;
   std::int64_t c[3];
@@ -69,7 +71,9 @@ bool DugSpace::dug(const Eigen::Vector3d& x) const {
             continue;
           const auto cell = static_cast<std::size_t>(index(i, j, k));
           for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
-            const double d = (points_[p] - x).squaredNorm();
+            const Vec3& q = points_[p];
+            const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
+                             (q[2] - x[2]) * (q[2] - x[2]);
             if (d < best)
               best = d, removed = removed_[p] != 0;
           }
@@ -83,11 +87,14 @@ bool DugSpace::dug(const Eigen::Vector3d& x) const {
   return removed;
 }
 
-bool DugSpace::line_is_dug(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double step) const {
-  const auto points = static_cast<int>(std::ceil((b - a).norm() / step));
-  for (int k = 1; k < points; ++k)
-    if (!dug(a + (b - a) * (double(k) / double(points))))
+bool DugSpace::line_is_dug(const Vec3& a, const Vec3& b, double step) const {
+  const double length = std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+  const auto points = static_cast<int>(std::ceil(length / step));
+  for (int k = 1; k < points; ++k) {
+    const double f = double(k) / double(points);
+    if (!dug({a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])}))
       return false;
+  }
   return true;
 }
 

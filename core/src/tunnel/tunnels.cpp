@@ -11,8 +11,8 @@
 
 #include "burrow/error.h"
 #include "burrow/tunnel/cross_section.h"
+#include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/spline.h"
-#include "dug_space.h"
 
 namespace burrow::tunnel {
 
@@ -21,6 +21,10 @@ namespace {
 using Eigen::Vector3d;
 
 Vector3d vec(const Vec3& v) {
+  return {v[0], v[1], v[2]};
+}
+
+Vec3 vec3(const Vector3d& v) {
   return {v[0], v[1], v[2]};
 }
 
@@ -80,7 +84,7 @@ std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const G
     grid.near(p, [&](std::size_t j, const Vector3d& q) {
       // From the earlier row (smaller id) to the later: the same line whatever the order.
       if ((p - q).norm() <= link && find(parent, i) != find(parent, j) &&
-          dug.line_is_dug(q, p, link / 14))
+          dug.line_is_dug(vec3(q), vec3(p), link / 14))
         parent[find(parent, i)] = find(parent, j);
     });
     grid.insert(i, p);
@@ -341,7 +345,7 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
     const Vector3d o = vec(s.position), t = vec(s.tangent).normalized();
     removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
       if ((q - o).norm() <= reach && std::abs((q - o).dot(t)) <= half &&
-          dug_space.line_is_dug(o, q, reach / 16))
+          dug_space.line_is_dug(s.position, vec3(q), reach / 16))
         near.push_back(removed[k]);
     });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);

@@ -80,7 +80,11 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
                                      vtkRenderer* renderer, int scan, const SectionPath& path,
                                      const std::string& colour_map, double force_scale,
                                      int label_font_px)
-    : project_(project), meshes_(meshes), renderer_(renderer), scan_(scan) {
+    : project_(project),
+      meshes_(meshes),
+      renderer_(renderer),
+      scan_(scan),
+      dug_space_(project.grains, project.excavation) {
   const GrainTable& g = project.grains;
   grain_radius_ = detail::median(g.equivalent_radius);
   for (std::size_t r = 0; r < g.size(); ++r) {
@@ -184,14 +188,16 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
   back_->SetNormal(-t[0], -t[1], -t[2]);
 
   // The section of this tunnel's removed grains so far: projected centroids, hull, radius.
-  // Only grains within the tunnel analysis's reach (four half-widths) of the centreline
-  // point count, so a neighbouring tunnel crossing the plane stays out.
+  // As in the tunnel analysis (tunnel::derive_tunnel): only grains within four half-widths
+  // of the centreline point, seen from it through dug space, count, so a neighbouring
+  // tunnel crossing the plane or dug beside this one stays out.
   const double reach_of_tunnel = 4 * half_width_;
   std::vector<tunnel::Point2> in_plane;
   for (const Vec3& x : removed_centroids) {
     const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
     const double u = dot(d, right), v = dot(d, up);
-    if (std::abs(dot(d, t)) <= half_width_ && std::hypot(u, v) <= reach_of_tunnel) {
+    if (std::abs(dot(d, t)) <= half_width_ && std::hypot(u, v) <= reach_of_tunnel &&
+        dug_space_.line_is_dug(s.position, x, reach_of_tunnel / 16)) {
       in_plane.push_back({u, v});
     }
   }

@@ -15,6 +15,7 @@
 #include "burrow/model/project.h"
 #include "burrow/scene/grain_meshes.h"
 #include "burrow/tunnel/cross_section.h"
+#include "burrow/tunnel/dug_space.h"
 
 class vtkActor;
 class vtkLookupTable;
@@ -68,6 +69,7 @@ class CrossSectionPanel {
   int scan_ = 0, next_ = -1;
   const SimulationFrame* simulation_ = nullptr;
   std::vector<std::uint8_t> present_;
+  tunnel::DugSpace dug_space_;  ///< a section sees its removed grains through it, as in core
   double grain_radius_ = 0, max_radius_ = 0, view_half_height_ = 0, slab_ = 0, half_width_ = 0;
   double force_scale_ = 1;
   vtkSmartPointer<vtkLookupTable> palette_, force_colours_;

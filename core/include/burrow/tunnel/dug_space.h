@@ -1,6 +1,5 @@
 #pragma once
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -12,18 +11,19 @@ namespace burrow::tunnel {
 /// The space the ants dug, as the Voronoi cells of the grains they removed (in any frame):
 /// a point is dug when the grain nearest to it is a removed one. Two tunnels dug side by
 /// side are apart in it, since the grains left standing between them own the space there.
-/// Built once per grain table; queries are read-only (safe from several threads).
+/// Built once per grain table; queries are read-only (safe from several threads). Used by
+/// the tunnel detection (clusters, cross sections) and by the cross-section views, so that
+/// both show the same section.
 class DugSpace {
  public:
   DugSpace(const GrainTable& grains, const Excavation& excavation);
 
   /// Whether the grain nearest to x was removed (false without grains).
-  [[nodiscard]] bool dug(const Eigen::Vector3d& x) const;
+  [[nodiscard]] bool dug(const Vec3& x) const;
 
   /// Whether every point of the segment from a to b, at most `step` (m) apart, is dug
   /// (the end points themselves are not tested).
-  [[nodiscard]] bool line_is_dug(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                 double step) const;
+  [[nodiscard]] bool line_is_dug(const Vec3& a, const Vec3& b, double step) const;
 
  private:
   // Cells of side cell_ over the grains' bounding box; the grains of cell c are
@@ -32,10 +32,10 @@ class DugSpace {
     return (k * dims_[1] + j) * dims_[0] + i;
   }
   double cell_ = 1;
-  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  Vec3 origin_{0, 0, 0};
   std::int64_t dims_[3] = {0, 0, 0};
   std::vector<std::uint32_t> offsets_;
-  std::vector<Eigen::Vector3d> points_;
+  std::vector<Vec3> points_;
   std::vector<char> removed_;
 };
 
