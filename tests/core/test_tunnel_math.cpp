@@ -848,6 +848,24 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
   EXPECT_FALSE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));
   dig.removal_frame = {1, 3, 1};
   EXPECT_TRUE(DugSpace(row, dig).line_is_dug(a, b, 0.0005));
+  // Grains on one plane, 20 cm across: a few cells a grain, not billions.
+  GrainTable flat;
+  flat.resize(4000);
+  Excavation flat_dig;
+  for (std::size_t r = 0; r < flat.size(); ++r) {
+    flat.id[r] = static_cast<std::uint32_t>(r + 1);
+    flat.centroid[r] = {0.2 * u(rng) / 0.02, 0.2 * u(rng) / 0.02, 0.01};
+    flat_dig.removal_frame.push_back(r % 2 == 0 ? 1 : -1);
+  }
+  const DugSpace plane(flat, flat_dig);
+  EXPECT_LE(plane.cell_count(), 8u * flat.size() + 64);
+  const Vec3 x{0.1, 0.1, 0.01};
+  std::size_t nearest = 0;
+  for (std::size_t r = 1; r < flat.size(); ++r)
+    if (std::hypot(flat.centroid[r][0] - x[0], flat.centroid[r][1] - x[1]) <
+        std::hypot(flat.centroid[nearest][0] - x[0], flat.centroid[nearest][1] - x[1]))
+      nearest = r;
+  EXPECT_EQ(plane.dug(x), flat_dig.removal_frame[nearest] >= 0);
 }
 
 }  // namespace

@@ -20,10 +20,17 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
   Vec3 extent{};
   for (int a = 0; a < 3; ++a)
     extent[a] = std::max(hi[a] - lo[a], 1e-9);
-  cell_ = std::max(std::cbrt(extent[0] * extent[1] * extent[2] / double(n)), 1e-6);
+  cell_ = std::max(std::cbrt(extent[0] * extent[1] * extent[2] / double(n)), 1e-9);
   origin_ = lo;
-  for (int a = 0; a < 3; ++a)
-    dims_[a] = static_cast<std::int64_t>(extent[a] / cell_) + 1;
+  // Grains spread over a plane or a line would make that spacing tiny and the cells
+  // countless: at most eight cells a grain.
+  for (;;) {
+    for (int a = 0; a < 3; ++a)
+      dims_[a] = static_cast<std::int64_t>(extent[a] / cell_) + 1;
+    if (double(dims_[0]) * double(dims_[1]) * double(dims_[2]) <= 8.0 * double(n) + 64)
+      break;
+    cell_ *= 1.25;
+  }
   const auto cell_of = [&](const Vec3& c, int a) {
     return std::clamp(static_cast<std::int64_t>((c[a] - origin_[a]) / cell_), std::int64_t{0},
                       dims_[a] - 1);

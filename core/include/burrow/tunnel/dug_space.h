@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -25,9 +26,14 @@ class DugSpace {
   /// (the end points themselves are not tested).
   [[nodiscard]] bool line_is_dug(const Vec3& a, const Vec3& b, double step) const;
 
+  /// Cells of its grid: at most eight a grain (plus 64), whatever the grains' spread.
+  [[nodiscard]] std::size_t cell_count() const {
+    return offsets_.empty() ? 0 : offsets_.size() - 1;
+  }
+
  private:
-  // Cells of side cell_ over the grains' bounding box; the grains of cell c are
-  // rows_[offsets_[c] .. offsets_[c + 1]), with their centroids in points_.
+  // Cells of side cell_ over the grains' bounding box; the centroids of cell c's grains are
+  // points_[offsets_[c] .. offsets_[c + 1]), and removed_ says which were removed.
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (k * dims_[1] + j) * dims_[0] + i;
   }
