@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -866,6 +867,8 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
         std::hypot(flat.centroid[nearest][0] - x[0], flat.centroid[nearest][1] - x[1]))
       nearest = r;
   EXPECT_EQ(plane.dug(x), flat_dig.removal_frame[nearest] >= 0);
+  flat.centroid[7][1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(DugSpace(flat, flat_dig), ParameterError);
 }
 
 }  // namespace

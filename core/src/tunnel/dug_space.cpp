@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "burrow/error.h"
 
 namespace burrow::tunnel {
 
@@ -12,9 +15,14 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
     return;
   constexpr double infinity = std::numeric_limits<double>::infinity();
   Vec3 lo{infinity, infinity, infinity}, hi{-infinity, -infinity, -infinity};
-  for (const Vec3& c : grains.centroid)
+  for (std::size_t r = 0; r < n; ++r) {
+    const Vec3& c = grains.centroid[r];
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+      throw ParameterError("grain " + std::to_string(grains.id[r]) +
+                           ": its centroid is not finite; expected a position in metres");
     for (int a = 0; a < 3; ++a)
       lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+  }
   // About one grain per cell: the mean spacing over the bounding box, so that the nearest
   // grain is usually in the first ring of cells.
   Vec3 extent{};

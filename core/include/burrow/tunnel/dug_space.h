@@ -17,6 +17,7 @@ namespace burrow::tunnel {
 /// both show the same section.
 class DugSpace {
  public:
+  /// Throws ParameterError when a centroid is NaN or infinite.
   DugSpace(const GrainTable& grains, const Excavation& excavation);
 
   /// Whether the grain nearest to x was removed (false without grains).
