@@ -461,28 +461,38 @@ TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
   EXPECT_GT(tunnels[0].samples[150].digging_angle, 80 * pi / 180);
 }
 
+// A bed of grains 2.2 mm apart (jittered by up to 0.3 mm) up to z = 60 mm, 32 grains in x,
+// `columns` in y and 28 in z, over frames 0–5; `frame_of(centroid)` says when each goes
+// (−1 never).
+template <typename FrameOf>
+Dig grain_bed(int columns, std::uint64_t seed, FrameOf frame_of) {
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
+  const double spacing = 0.0022;
+  for (int i = 0; i <= 31; ++i)
+    for (int j = 0; j < columns; ++j)
+      for (int k = 0; k <= 27; ++k) {
+        const Eigen::Vector3d c(spacing * i + jitter(rng), spacing * j + jitter(rng),
+                                0.060 - spacing * k + jitter(rng));
+        centroid.push_back({c[0], c[1], c[2]});
+        frame.push_back(frame_of(c));
+      }
+  return dig_of(centroid, frame, 5);
+}
+
 TEST(TunnelDetection, ATunnelCutByTheSurfaceLayerKeepsItsAngleAtTheTop) {
   // A bed of grains 2.2 mm apart up to z = 60 mm, and a straight tunnel of radius 3 mm dug
   // from the surface at 35° over five frames. The 3 mm surface layer takes the upper part
   // of the tunnel's first sections; what is left of them lies below the axis, which bends
   // a fit to their means flat at the top. Horizontal slabs below the cut are whole.
-  std::vector<Vec3> centroid;
-  std::vector<std::int32_t> frame;
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
-  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003, spacing = 0.0022;
+  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003;
   const Eigen::Vector3d mouth(0.010, 0.015, 0.060), dir(std::cos(angle), 0, -std::sin(angle));
-  for (int i = 0; i <= 31; ++i)
-    for (int j = 0; j <= 13; ++j)
-      for (int k = 0; k <= 27; ++k) {
-        const Eigen::Vector3d c(spacing * i + jitter(rng), spacing * j + jitter(rng),
-                                0.060 - spacing * k + jitter(rng));
-        const double s = std::clamp((c - mouth).dot(dir), 0.0, length);
-        const bool dug = (c - mouth - s * dir).norm() <= radius;
-        centroid.push_back({c[0], c[1], c[2]});
-        frame.push_back(dug ? 1 + static_cast<int>(s / 0.010) : -1);
-      }
-  const Dig d = dig_of(centroid, frame, 5);
+  const Dig d = grain_bed(14, 3, [&](const Eigen::Vector3d& c) {
+    const double s = std::clamp((c - mouth).dot(dir), 0.0, length);
+    return (c - mouth - s * dir).norm() <= radius ? 1 + static_cast<int>(s / 0.010) : -1;
+  });
   DetectionReport report;
   const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {}, &report);
   EXPECT_GT(report.surface_clearing, 0u);
@@ -509,11 +519,7 @@ TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
   // their axes are 8 mm apart at the bottom. Their removed grains there come within 2 mm
   // of each other, well inside the 7 mm cluster link, but a wall of grains that are never
   // removed stands between them.
-  std::vector<Vec3> centroid;
-  std::vector<std::int32_t> frame;
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
-  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003, spacing = 0.0022;
+  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003;
   const Eigen::Vector3d mouths[2] = {{0.010, 0.011, 0.060}, {0.010, 0.025, 0.060}};
   const Eigen::Vector3d dirs[2] = {
       {std::cos(angle), 0, -std::sin(angle)},
@@ -522,19 +528,13 @@ TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
     const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
     return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
   };
-  for (int i = 0; i <= 31; ++i)
-    for (int j = 0; j <= 14; ++j)
-      for (int k = 0; k <= 27; ++k) {
-        const Eigen::Vector3d c(spacing * i + jitter(rng), spacing * j + jitter(rng),
-                                0.060 - spacing * k + jitter(rng));
-        std::int32_t f = -1;
-        for (int t = 0; t < 2; ++t)
-          if (const auto [d, s] = axis_distance(c, t); d <= radius)
-            f = 1 + static_cast<int>(s / 0.010);
-        centroid.push_back({c[0], c[1], c[2]});
-        frame.push_back(f);
-      }
-  const Dig d = dig_of(centroid, frame, 5);
+  const Dig d = grain_bed(15, 5, [&](const Eigen::Vector3d& c) {
+    std::int32_t f = -1;
+    for (int t = 0; t < 2; ++t)
+      if (const auto [distance, s] = axis_distance(c, t); distance <= radius)
+        f = 1 + static_cast<int>(s / 0.010);
+    return f;
+  });
   const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
   ASSERT_EQ(tunnels.size(), 2u);
   bool seen[2] = {false, false};
