@@ -323,22 +323,28 @@ TEST(TunnelDetection, FindsSeparateStraightTunnelsWithTheirAngles) {
   }
 }
 
+// A V of two straight tubes of radius 2.5 mm, `count` grains each: `arm` (m) down at
+// `angle` from (20, 50, 60) mm over frames 1–3, then as far back up at `angle` from that
+// bottom over frames 4–6, a frame every `per_frame` (m) of arm.
+Dig v_dig(double angle, double arm, int count, double per_frame, std::uint64_t seed) {
+  std::vector<Vec3> centroid;
+  std::vector<std::int32_t> frame;
+  std::mt19937_64 rng(seed);
+  const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d start_b = start_a + arm * dir_a, dir_b(std::cos(angle), 0, std::sin(angle));
+  add_tube(centroid, frame, start_a, dir_a, arm, count, 0.0025, rng,
+           [&](double s) { return 1 + static_cast<int>(s / per_frame); });
+  add_tube(centroid, frame, start_b, dir_b, arm, count, 0.0025, rng,
+           [&](double s) { return 4 + static_cast<int>(s / per_frame); });
+  return dig_of(centroid, frame, 6);
+}
+
 TEST(TunnelDetection, ADigThatClimbsBackToTheSurfaceIsTwoTunnelsFromIt) {
   // Removals that run 35 mm down at 40° over frames 1–3, then from that bottom 35 mm back
   // up at 40° to the surface over frames 4–6: one track whose centreline is a V. Ants dig
   // down, so these are two tunnels from their own mouths that meet at the bottom.
-  std::vector<Vec3> centroid;
-  std::vector<std::int32_t> frame;
-  std::mt19937_64 rng(11);
   const double angle = 40 * pi / 180;
-  const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
-  const Eigen::Vector3d start_b = start_a + 0.035 * dir_a,
-                        dir_b(std::cos(angle), 0, std::sin(angle));
-  add_tube(centroid, frame, start_a, dir_a, 0.035, 350, 0.0025, rng,
-           [](double s) { return 1 + static_cast<int>(s / 0.0117); });
-  add_tube(centroid, frame, start_b, dir_b, 0.035, 350, 0.0025, rng,
-           [](double s) { return 4 + static_cast<int>(s / 0.0117); });
-  const Dig d = dig_of(centroid, frame, 6);
+  const Dig d = v_dig(angle, 0.035, 350, 0.0117, 11);
   TunnelParameters p;
   p.surface_layer_mm = 0;
   const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
@@ -366,18 +372,7 @@ TEST(TunnelDetection, TwoTunnelsWhoseBottomsMeetAShallowWayDownAreCutApart) {
   // and the clusters' centres (a third of an arm each) climb 11 mm from the lowest (synthetic
   // demo seed 8's two tunnels met like this and came out as one V). A climb of
   // `tunnel.min_climb_mm` (10 mm) cuts it; with 15 mm it stays one tunnel.
-  std::vector<Vec3> centroid;
-  std::vector<std::int32_t> frame;
-  std::mt19937_64 rng(13);
-  const double angle = 37 * pi / 180;
-  const Eigen::Vector3d start_a(0.020, 0.050, 0.060), dir_a(std::cos(angle), 0, -std::sin(angle));
-  const Eigen::Vector3d start_b = start_a + 0.028 * dir_a,
-                        dir_b(std::cos(angle), 0, std::sin(angle));
-  add_tube(centroid, frame, start_a, dir_a, 0.028, 280, 0.0025, rng,
-           [](double s) { return 1 + static_cast<int>(s / 0.0094); });
-  add_tube(centroid, frame, start_b, dir_b, 0.028, 280, 0.0025, rng,
-           [](double s) { return 4 + static_cast<int>(s / 0.0094); });
-  const Dig d = dig_of(centroid, frame, 6);
+  const Dig d = v_dig(37 * pi / 180, 0.028, 280, 0.0094, 13);
   TunnelParameters p;
   p.surface_layer_mm = 0;
   const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);

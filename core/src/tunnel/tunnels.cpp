@@ -318,10 +318,10 @@ std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, do
   return lines;
 }
 
-}  // namespace
-
-void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
-                   const TunnelParameters& p) {
+// derive_tunnel, with the dug space of `grains` and `excavation` built once by the caller
+// (detect_tunnels derives every tunnel it finds).
+void derive_in(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
+               const TunnelParameters& p, const DugSpace& dug_space) {
   if (tunnel.knots.size() < 4)
     throw ParameterError("tunnel " + std::to_string(tunnel.id) + ": " +
                          std::to_string(tunnel.knots.size()) + " knots; at least 4 expected");
@@ -338,11 +338,12 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
   PointGrid removed_grid(reach);
   for (std::size_t k = 0; k < removed.size(); ++k)
     removed_grid.insert(k, vec(removed[k]));
-  const DugSpace dug_space(grains, excavation);
   std::vector<Vec3> near;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
     const Vector3d o = vec(s.position), t = vec(s.tangent).normalized();
+    // The section's slab is tested here too (cross_section tests it again) so that only
+    // its grains pay for the dug-space test, the costly one.
     removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
       if ((q - o).norm() <= reach && std::abs((q - o).dot(t)) <= half &&
           dug_space.line_is_dug(s.position, vec3(q), reach / 16))
@@ -409,6 +410,13 @@ void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& e
     });
     s.surface_grain_count = count;
   }
+}
+
+}  // namespace
+
+void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
+                   const TunnelParameters& p) {
+  derive_in(tunnel, grains, excavation, p, DugSpace(grains, excavation));
 }
 
 namespace {
@@ -784,7 +792,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     Tunnel tunnel;
     tunnel.id = static_cast<std::int32_t>(tunnels.size() + 1);
     tunnel.knots = std::move(b.knots);
-    derive_tunnel(tunnel, grains, excavation, p);
+    derive_in(tunnel, grains, excavation, p, dug);
     tunnels.push_back(std::move(tunnel));
   }
   return tunnels;
