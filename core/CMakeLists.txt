@@ -45,6 +45,7 @@ add_library(burrow_core SHARED
   src/tunnel/spline.cpp
   src/tunnel/cross_section.cpp
   src/tunnel/tunnels.cpp
+  src/tunnel/centrelines.cpp
   src/tunnel/dug_space.cpp
   src/tunnel/straight_segments.cpp
   src/tunnel/camera_path.cpp

@@ -25,6 +25,7 @@ add_executable(burrow_core_tests
   test_avatar.cpp
   test_avatar_io.cpp
   test_tunnel_math.cpp
+  test_tunnel_centrelines.cpp
   test_removal_import.cpp
   test_track.cpp
   test_dem.cpp

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
 #include "burrow/error.h"
+#include "burrow/tunnel/centrelines.h"
 #include "burrow/tunnel/cross_section.h"
 #include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/spline.h"
@@ -174,148 +176,6 @@ double distance_to(const std::vector<Vector3d>& line, const Vector3d& p) {
     best = std::min(best, (line[k] + t * d - p).norm());
   }
   return best;
-}
-
-// The centrelines of a cloud of cluster centres, through their Euclidean minimum spanning
-// tree. The first is the longest path, from its higher end (one tunnel: its length).
-// Then, while a node lies at least `min_branch` (along the tree) from every centreline so
-// far, the path to the farthest such node is one more: from where it leaves the others
-// (a branch), or from its own first node off them when it leaves them within `min_branch`
-// of the highest node (a second tunnel dug from a nearby mouth, which the tree joined to
-// the first near the surface). Shorter side branches are dropped. A centreline that climbs again by
-// `min_climb` after its lowest node is cut there into two, each from its top.
-std::vector<std::vector<Vector3d>> spines(const std::vector<Vector3d>& nodes, double min_branch,
-                                          double min_climb) {
-  const std::size_t n = nodes.size();
-  if (n <= 2) {
-    std::vector<Vector3d> out = nodes;
-    if (n == 2 && out[1][2] > out[0][2])
-      std::swap(out[0], out[1]);
-    return {out};
-  }
-  // Prim's algorithm, O(n²): n is the number of clusters (hundreds).
-  std::vector<double> best(n, std::numeric_limits<double>::infinity());
-  std::vector<std::size_t> from(n, n);
-  std::vector<char> in(n, 0);
-  std::vector<std::vector<std::pair<std::size_t, double>>> adjacent(n);
-  best[0] = 0;
-  for (std::size_t added = 0; added < n; ++added) {
-    std::size_t u = n;
-    for (std::size_t v = 0; v < n; ++v)
-      if (!in[v] && (u == n || best[v] < best[u]))
-        u = v;
-    in[u] = 1;
-    if (from[u] != n) {
-      adjacent[u].push_back({from[u], best[u]});
-      adjacent[from[u]].push_back({u, best[u]});
-    }
-    for (std::size_t v = 0; v < n; ++v) {
-      const double d = (nodes[u] - nodes[v]).norm();
-      if (!in[v] && d < best[v])
-        best[v] = d, from[v] = u;
-    }
-  }
-  // Tree distances from a set of sources, with the way back in `parent`.
-  auto walk = [&](const std::vector<std::size_t>& sources, std::vector<std::size_t>& parent) {
-    std::vector<double> distance(n, -1);
-    parent.assign(n, n);
-    std::vector<std::size_t> stack = sources;
-    for (const std::size_t s : sources)
-      distance[s] = 0;
-    while (!stack.empty()) {
-      const std::size_t u = stack.back();
-      stack.pop_back();
-      for (const auto& [v, w] : adjacent[u])
-        if (distance[v] < 0) {
-          distance[v] = distance[u] + w;
-          parent[v] = u;
-          stack.push_back(v);
-        }
-    }
-    return distance;
-  };
-  auto farthest = [](const std::vector<double>& distance) {
-    return static_cast<std::size_t>(std::max_element(distance.begin(), distance.end()) -
-                                    distance.begin());
-  };
-  const auto top = static_cast<std::size_t>(
-      std::max_element(nodes.begin(), nodes.end(),
-                       [](const Vector3d& p, const Vector3d& q) { return p[2] < q[2]; }) -
-      nodes.begin());
-  std::vector<std::size_t> parent;
-  const std::size_t a = farthest(walk({0}, parent));
-  std::size_t b = farthest(walk({a}, parent));
-  // The longest path, unless the highest node (the mouth) lies far from both its ends —
-  // two tunnels from nearby mouths make such a path from one bottom to the other; then
-  // the first centreline runs from the highest node to the node farthest from it.
-  const std::size_t higher = nodes[a][2] > nodes[b][2] ? a : b;
-  std::vector<std::size_t> from_top;
-  const std::vector<double> depth = walk({top}, from_top);
-  if (depth[higher] > min_branch) {
-    b = farthest(depth);
-    parent = from_top;
-  }
-  std::vector<std::vector<Vector3d>> out(1);
-  std::vector<std::size_t> on_paths;
-  for (std::size_t v = b; v != n; v = parent[v]) {
-    out[0].push_back(nodes[v]);
-    on_paths.push_back(v);
-  }
-  if (out[0].back()[2] > out[0].front()[2])
-    std::reverse(out[0].begin(), out[0].end());
-  for (;;) {
-    std::vector<std::size_t> back;
-    const std::vector<double> away = walk(on_paths, back);
-    const std::size_t leaf = farthest(away);
-    if (away[leaf] < min_branch)
-      break;
-    // The branch leaves the centrelines at `junction`. Near the top it is a tunnel of its
-    // own, dug from a nearby mouth: it starts at its own first node, since the junction's
-    // grains are the other tunnel's (a path from the shared top pulls its upper part over
-    // to the other mouth). Deeper down it is a branch, from the junction.
-    std::size_t junction = leaf;
-    while (back[junction] != n)
-      junction = back[junction];
-    const bool own_mouth = depth[junction] <= min_branch;
-    std::vector<Vector3d> path;
-    for (std::size_t v = leaf; v != n && !(own_mouth && v == junction); v = back[v]) {
-      path.push_back(nodes[v]);
-      on_paths.push_back(v);
-    }
-    std::reverse(path.begin(), path.end());  // from its first node (or the junction) to the leaf
-    out.push_back(std::move(path));
-  }
-  // A centreline that goes down and then climbs again by `min_climb` is two tunnels dug
-  // from the surface whose bottoms the tree joined (ants dig down): each runs from its own
-  // top to the lowest node.
-  std::vector<std::vector<Vector3d>> lines;
-  for (std::vector<Vector3d>& line : out) {
-    const auto low = std::min_element(line.begin(), line.end(),
-                                      [](const auto& p, const auto& q) { return p[2] < q[2]; });
-    const double climb = std::min(line.front()[2], line.back()[2]) - (*low)[2];
-    if (low == line.begin() || low + 1 == line.end() || climb < min_climb) {
-      lines.push_back(std::move(line));
-      continue;
-    }
-    // Cut the longest link among the nodes near the bottom — where the tree jumped from
-    // one tunnel's bottom to the other's — or else at the lowest node itself.
-    const auto m = static_cast<std::size_t>(low - line.begin());
-    std::size_t cut = m;
-    double longest = -1;
-    for (std::size_t k = 1; k + 2 < line.size(); ++k) {
-      const double band = (*low)[2] + 0.25 * climb;
-      const double length = (line[k + 1] - line[k]).norm();
-      if (line[k][2] <= band && line[k + 1][2] <= band && length > longest)
-        longest = length, cut = k;
-    }
-    const auto split = line.begin() + static_cast<std::ptrdiff_t>(cut);
-    std::vector<Vector3d> first(line.begin(), split + 1);
-    std::vector<Vector3d> second(longest >= 0 ? split + 1 : split, line.end());
-    std::reverse(second.begin(), second.end());
-    lines.push_back(std::move(first));
-    lines.push_back(std::move(second));
-  }
-  return lines;
 }
 
 // derive_tunnel, with the dug space of `grains` and `excavation` built once by the caller
@@ -724,6 +584,9 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     std::size_t track = 0;    // the track it was split from
     std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
   };
+  const CentrelineRules rules{p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3,
+                              p.junction_look_mm * 1e-3,
+                              std::cos(p.junction_max_turn_deg * std::numbers::pi / 180)};
   std::vector<Branch> branches;
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     Track& track = tracks[t];
@@ -731,8 +594,15 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       rep.unassigned += track.rows.size();
       continue;
     }
-    const std::vector<std::vector<Vector3d>> lines =
-        spines(track.backbone, p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3);
+    std::vector<Vec3> centres;
+    for (const Vector3d& c : track.backbone)
+      centres.push_back(vec3(c));
+    std::vector<std::vector<Vector3d>> lines;
+    for (const std::vector<Vec3>& line : tree_centrelines(centres, rules)) {
+      lines.emplace_back();
+      for (const Vec3& x : line)
+        lines.back().push_back(vec(x));
+    }
     if (lines.size() == 1) {
       branches.push_back({track.rows, lines[0], t, {}});
       continue;

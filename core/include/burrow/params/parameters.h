@@ -71,6 +71,10 @@ struct TunnelParameters {
   /// A centreline that climbs again by this much after its lowest point is two tunnels dug
   /// down from the surface whose bottoms met.
   double min_climb_mm = 10;
+  /// At a junction of a tunnel's tree, the arms' directions are taken over this length.
+  double junction_look_mm = 10;
+  /// A branch goes on across a centreline into an arm that turns less than this from it.
+  double junction_max_turn_deg = 60;
   double knot_spacing_mm = 5;   ///< about one knot per this length of tunnel (at least 4)
   std::int64_t min_grains = 6;  ///< fewer removed grains do not make a tunnel
   double smoothing = 0.1;       ///< P-spline penalty of the fit, relative (0: least squares)
@@ -284,6 +288,17 @@ void visit_parameters(P& p, Visitor&& visit) {
                       "two tunnels dug down from the surface whose bottoms met",
                       0, inf},
         t.min_climb_mm);
+  visit(ParameterSpec{"tunnel.junction_look_mm", "mm",
+                      "at a junction of a tunnel's tree, the arms' directions are taken over "
+                      "this length of each (a centreline goes on along the straightest)",
+                      1e-3, inf},
+        t.junction_look_mm);
+  visit(ParameterSpec{"tunnel.junction_max_turn_deg", "deg",
+                      "a branch goes on across a centreline into an arm leaving it nearby "
+                      "when that arm turns less than this from the branch (two tunnels that "
+                      "cross)",
+                      0, 180},
+        t.junction_max_turn_deg);
   visit(ParameterSpec{"tunnel.knot_spacing_mm", "mm", "about one knot per this length of tunnel",
                       1e-3, inf},
         t.knot_spacing_mm);

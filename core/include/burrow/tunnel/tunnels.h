@@ -43,14 +43,12 @@ struct DetectionReport {
 /// front — its grains removed in its last `p.front_frames` active frames before this one —
 /// holds a grain within `p.track_link_mm` of the cluster's centroid (the nearest such
 /// tunnel), or starts a new one; tunnels of fewer than
-/// `p.min_grains` grains are dropped. A tunnel's backbone is the longest path through the
-/// minimum spanning tree of its clusters' centroids, from its higher end (its principal
-/// axis when that is shorter than a knot spacing). A branch of that tree reaching at least
-/// `p.min_branch_mm` from the backbones so far becomes a tunnel of its own: from the
-/// junction when it leaves them deeper than `p.min_branch_mm` below the tree's highest
-/// node, otherwise from its own first node (a second tunnel dug from a nearby mouth). A
-/// centreline that climbs again by `p.min_climb_mm` after its lowest node is cut into two,
-/// each from its top (two tunnels whose bottoms met). Each
+/// `p.min_grains` grains are dropped. A track's backbones are the centrelines of the
+/// minimum spanning tree of its clusters' centroids (`tree_centrelines`, with
+/// `p.min_branch_mm`, `p.min_climb_mm`, `p.junction_look_mm` and
+/// `p.junction_max_turn_deg`): from the higher end of its longest path straight on at every
+/// junction, then its branches, a branch going on across a centreline where a tunnel
+/// crossed it (a backbone is its principal axis when shorter than a knot spacing). Each
 /// grain goes with the backbones nearest it (all of them where equally near). A tunnel's
 /// grains are ordered by their projection onto its backbone, averaged in bins of that
 /// parameter (three per knot span, at least two per knot; where the surface layer cuts the
