@@ -457,10 +457,10 @@ TEST(TunnelDetection, SurfaceLayerIsClearingNotTunnel) {
 }
 
 // A bed of grains 2.2 mm apart (jittered by up to 0.3 mm) up to z = 60 mm, 32 grains in x,
-// `columns` in y and 28 in z, over frames 0–5; `frame_of(centroid)` says when each goes
-// (−1 never).
+// `columns` in y and 28 in z, over frames 0–`last_frame`; `frame_of(centroid)` says when
+// each goes (−1 never).
 template <typename FrameOf>
-Dig grain_bed(int columns, std::uint64_t seed, FrameOf frame_of) {
+Dig grain_bed(int columns, std::uint64_t seed, FrameOf frame_of, int last_frame = 5) {
   std::vector<Vec3> centroid;
   std::vector<std::int32_t> frame;
   std::mt19937_64 rng(seed);
@@ -474,7 +474,7 @@ Dig grain_bed(int columns, std::uint64_t seed, FrameOf frame_of) {
         centroid.push_back({c[0], c[1], c[2]});
         frame.push_back(frame_of(c));
       }
-  return dig_of(centroid, frame, 5);
+  return dig_of(centroid, frame, last_frame);
 }
 
 TEST(TunnelDetection, ATunnelCutByTheSurfaceLayerKeepsItsAngleAtTheTop) {
@@ -561,6 +561,57 @@ TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
     }
     EXPECT_NEAR(moment / double(sections), radius, 0.15 * radius) << "tunnel " << which;
     EXPECT_LT(most, radius) << "tunnel " << which;
+  }
+  EXPECT_TRUE(seen[0] && seen[1]);
+}
+
+TEST(TunnelDetection, ATunnelThatMeetsAnothersFrontAndGoesOnIsOneTunnel) {
+  // Two straight tunnels of radius 3 mm dug at 35° from mouths 25 mm apart, 6 mm a frame
+  // over frames 1–10: P toward +x, Q toward +x and −y, so that both fronts reach the same
+  // place M, 27 mm along each, in frame 5. That frame's removals there are one cluster,
+  // which goes to one of the two tracks, and Q's next ones go on from it: Q's lower part is
+  // a branch of P's track, its upper part a track of its own ending 6 mm before M.
+  const double angle = 35 * pi / 180, length = 0.060, radius = 0.003, meet = 0.027;
+  const Eigen::Vector3d p_dir(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d q_dir(std::cos(angle) * 0.5, -std::cos(angle) * std::sqrt(0.75),
+                              -std::sin(angle));
+  const Eigen::Vector3d p_mouth(0.008, 0.027, 0.060);
+  const Eigen::Vector3d m = p_mouth + meet * p_dir;
+  const Eigen::Vector3d mouths[2] = {p_mouth, m - meet * q_dir};
+  const Eigen::Vector3d dirs[2] = {p_dir, q_dir};
+  ASSERT_GT((mouths[1] - mouths[0]).norm(), 0.020);
+  const auto axis_distance = [&](const Eigen::Vector3d& c, int t) {
+    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
+    return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
+  };
+  const Dig d = grain_bed(
+      25, 9,
+      [&](const Eigen::Vector3d& c) {
+        std::int32_t f = -1;
+        for (int t = 0; t < 2; ++t)
+          if (const auto [distance, s] = axis_distance(c, t); distance <= radius) {
+            const auto at = std::min(10, 1 + static_cast<int>(s / 0.006));
+            f = f < 0 ? at : std::min(f, at);
+          }
+        return f;
+      },
+      10);
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
+  ASSERT_EQ(tunnels.size(), 2u);
+  bool seen[2] = {false, false};
+  for (const Tunnel& t : tunnels) {
+    // Each runs along one of the axes, the whole way: the far ends tell them apart.
+    const Vec3& end = t.samples.back().position;
+    const Eigen::Vector3d e(end[0], end[1], end[2]);
+    const int which = axis_distance(e, 0).first < axis_distance(e, 1).first ? 0 : 1;
+    seen[which] = true;
+    double squares = 0;
+    for (const TunnelSample& s : t.samples) {
+      const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
+      squares += std::pow(axis_distance(x, which).first, 2);
+    }
+    EXPECT_LT(std::sqrt(squares / double(t.samples.size())), 0.0012) << "tunnel " << which;
+    EXPECT_GT(t.samples.back().arc_length, 0.045) << "tunnel " << which;
   }
   EXPECT_TRUE(seen[0] && seen[1]);
 }

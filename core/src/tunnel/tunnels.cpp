@@ -477,6 +477,81 @@ std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vect
   return fit_spline(centres, knot_count, std::span<const double>(centre_parameters), smoothing);
 }
 
+// A tunnel of a track: its grains and centreline, before and after the fit.
+struct Branch {
+  std::vector<std::size_t> rows;
+  std::vector<Vector3d> line;
+  std::size_t track = 0;    // the track it was split from
+  std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
+};
+
+// The direction a polyline leaves its first point in, over `look` of it (or all of it).
+Vector3d leaving_direction(const std::vector<Vector3d>& line, double look) {
+  double walked = 0;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    walked += (line[k] - line[k - 1]).norm();
+    if (walked >= look)
+      return (line[k] - line.front()).normalized();
+  }
+  return (line.back() - line.front()).normalized();
+}
+
+// Where a tunnel meets another's front in the same frames, the clusters there hold both, go
+// to one track, and the tunnel's next clusters go on from them: it goes on as a branch of
+// that track, and its upper part is a centreline of its own track that ends before the
+// meeting. A branch that starts on another centreline of its track (at a junction: the very
+// point) is joined to the nearest centreline of another track that ends free (not at a
+// junction) within `max_gap` of the branch's first point off the junction, arriving in a
+// direction from which both the branch and the step to it turn less than the rules allow.
+// `max_gap` is twice the track link: the upper part's last cluster was within it of the
+// meeting, and so was the branch's first. The joined tunnel keeps the branch's track.
+void join_across_tracks(std::vector<Branch>& branches, const CentrelineRules& rules,
+                        double max_gap) {
+  const auto on_another = [&](std::size_t self, const Vector3d& x) {
+    for (std::size_t k = 0; k < branches.size(); ++k)
+      if (k != self && branches[k].track == branches[self].track &&
+          std::find(branches[k].line.begin(), branches[k].line.end(), x) != branches[k].line.end())
+        return true;
+    return false;
+  };
+  std::vector<char> joined(branches.size(), 0);
+  for (std::size_t b = 0; b < branches.size(); ++b) {
+    Branch& branch = branches[b];
+    if (joined[b] || branch.line.size() < 2 || !on_another(b, branch.line.front()))
+      continue;
+    const Vector3d leaving = leaving_direction(branch.line, rules.look);
+    std::size_t upper = branches.size();
+    double nearest = max_gap;
+    for (std::size_t u = 0; u < branches.size(); ++u) {
+      const std::vector<Vector3d>& line = branches[u].line;
+      if (u == b || joined[u] || branches[u].track == branch.track || line.size() < 2 ||
+          on_another(u, line.back()))
+        continue;
+      const std::vector<Vector3d> reversed(line.rbegin(), line.rend());
+      const Vector3d arriving = -leaving_direction(reversed, rules.look);
+      const Vector3d bridge = branch.line[1] - line.back();
+      const double gap = bridge.norm();
+      if (gap <= nearest && arriving.dot(leaving) >= rules.max_turn_cos &&
+          arriving.dot(bridge / gap) >= rules.max_turn_cos)
+        nearest = gap, upper = u;
+    }
+    if (upper == branches.size())
+      continue;
+    std::vector<Vector3d> line = branches[upper].line;
+    line.insert(line.end(), branch.line.begin(), branch.line.end());
+    branch.line = std::move(line);
+    branch.rows.insert(branch.rows.end(), branches[upper].rows.begin(), branches[upper].rows.end());
+    std::sort(branch.rows.begin(), branch.rows.end());
+    branch.rows.erase(std::unique(branch.rows.begin(), branch.rows.end()), branch.rows.end());
+    joined[upper] = 1;
+  }
+  std::vector<Branch> kept;
+  for (std::size_t k = 0; k < branches.size(); ++k)
+    if (!joined[k])
+      kept.push_back(std::move(branches[k]));
+  branches = std::move(kept);
+}
+
 }  // namespace
 
 std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& excavation,
@@ -578,12 +653,6 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   }
   const double spacing = p.knot_spacing_mm * 1e-3;
   const auto min_rows = static_cast<std::size_t>(std::max<std::int64_t>(p.min_grains, 4));
-  struct Branch {
-    std::vector<std::size_t> rows;
-    std::vector<Vector3d> line;
-    std::size_t track = 0;    // the track it was split from
-    std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
-  };
   const CentrelineRules rules{p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3,
                               p.junction_look_mm * 1e-3,
                               std::cos(p.junction_max_turn_deg * std::numbers::pi / 180)};
@@ -615,6 +684,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       if (b.rows.size() >= min_rows)
         branches.push_back(std::move(b));
   }
+  join_across_tracks(branches, rules, 2 * track_link);
   for (Branch& b : branches)
     b.knots = fit_centreline(b.rows, b.line, grains, cut_height, spacing, p.smoothing);
   // Branches split from one track: each grain goes to the fitted centreline nearest it and

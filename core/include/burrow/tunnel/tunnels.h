@@ -48,8 +48,12 @@ struct DetectionReport {
 /// `p.min_branch_mm`, `p.min_climb_mm`, `p.junction_look_mm` and
 /// `p.junction_max_turn_deg`): from the higher end of its longest path straight on at every
 /// junction, then its branches, a branch going on across a centreline where a tunnel
-/// crossed it (a backbone is its principal axis when shorter than a knot spacing). Each
-/// grain goes with the backbones nearest it (all of them where equally near). A tunnel's
+/// crossed it (a backbone is its principal axis when shorter than a knot spacing). A
+/// branch that starts at a junction is joined to another track's backbone that ends freely
+/// within twice `p.track_link_mm` of it and arrives its way (within
+/// `p.junction_max_turn_deg`): a tunnel that met another's front and went on in its track.
+/// Each grain goes with the backbones of its track nearest it (all of them where equally
+/// near). A tunnel's
 /// grains are ordered by their projection onto its backbone, averaged in bins of that
 /// parameter (three per knot span, at least two per knot; where the surface layer cuts the
 /// first sections, in horizontal slabs below the cut instead), and a smoothed spline with
