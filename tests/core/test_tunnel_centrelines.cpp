@@ -120,5 +120,24 @@ TEST(TreeCentrelines, ABranchOffAStraightTunnelStaysABranchFromItsJunction) {
   EXPECT_LT((start - junction).norm(), 0.004);
 }
 
+TEST(TreeCentrelines, WithNoLeastBranchEveryPointIsOnACentrelineAndItEnds) {
+  // min_branch 0: every side twig is a branch of its own, until none is left.
+  const Eigen::Vector3d junction(0.030, 0.030, 0.040);
+  const std::vector<Line> truth = {{junction, unit_down(35, 0), -0.020, 0.020},
+                                   {junction, unit_down(50, 120), 0.003, 0.012},
+                                   {junction, unit_down(20, 240), 0.003, 0.009}};
+  const std::vector<Vec3> nodes = centres_along(truth, 0.003, 5);
+  CentrelineRules rules;
+  rules.min_branch = 0;
+  const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, rules);
+  EXPECT_GE(lines.size(), 3u);
+  for (const Vec3& x : nodes) {
+    bool on = false;
+    for (const std::vector<Vec3>& line : lines)
+      on = on || std::find(line.begin(), line.end(), x) != line.end();
+    EXPECT_TRUE(on);
+  }
+}
+
 }  // namespace
 }  // namespace burrow::tunnel

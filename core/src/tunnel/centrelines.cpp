@@ -196,7 +196,7 @@ std::vector<std::vector<Vec3>> tree_centrelines(std::span<const Vec3> points,
     std::vector<std::size_t> back;
     const std::vector<double> away = walk(on_paths, back);
     const std::size_t leaf = farthest(away);
-    if (away[leaf] < rules.min_branch)
+    if (away[leaf] < rules.min_branch || !(away[leaf] > 0))  // every point on one already
       break;
     // The branch leaves the centrelines at `junction`. Near the top it is a tunnel of its
     // own, dug from a nearby mouth: it starts at its own first node, since the junction's
