@@ -570,7 +570,9 @@ TEST(TunnelDetection, ATunnelThatMeetsAnothersFrontAndGoesOnIsOneTunnel) {
   // over frames 1–10: P toward +x, Q toward +x and −y, so that both fronts reach the same
   // place M, 27 mm along each, in frame 5. That frame's removals there are one cluster,
   // which goes to one of the two tracks, and Q's next ones go on from it: Q's lower part is
-  // a branch of P's track, its upper part a track of its own ending 6 mm before M.
+  // a branch of P's track, its upper part a track of its own that ends short of M (12 mm
+  // here, its last clusters having gone to P's track too). Without joining the two, three
+  // tunnels come out.
   const double angle = 35 * pi / 180, length = 0.060, radius = 0.003, meet = 0.027;
   const Eigen::Vector3d p_dir(std::cos(angle), 0, -std::sin(angle));
   const Eigen::Vector3d q_dir(std::cos(angle) * 0.5, -std::cos(angle) * std::sqrt(0.75),
