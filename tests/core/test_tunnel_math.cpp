@@ -919,5 +919,17 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
   EXPECT_THROW(DugSpace(flat, flat_dig), ParameterError);
 }
 
+TEST(TunnelDetection, RefusesANonFiniteCentroidNamingTheGrain) {
+  // Before any grid sees it (the surface layer's, the clusters'), with the grain's id.
+  Dig d = two_tunnels();
+  d.grains.centroid[41][2] = std::numeric_limits<double>::infinity();
+  try {
+    (void)detect_tunnels(d.grains, d.excavation, {});
+    FAIL() << "no error";
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("grain 42"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace burrow::tunnel

@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cassert>
+#include <cmath>
 #include <limits>
 
 namespace burrow::tunnel {
@@ -22,8 +24,10 @@ std::vector<std::vector<Vec3>> tree_centrelines(std::span<const Vec3> points,
     return {out};
   }
   std::vector<Vector3d> nodes;
-  for (const Vec3& p : points)
+  for (const Vec3& p : points) {
+    assert(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
     nodes.emplace_back(p[0], p[1], p[2]);
+  }
   // Prim's algorithm, O(n²): n is the number of clusters (hundreds).
   std::vector<double> best(n, std::numeric_limits<double>::infinity());
   std::vector<std::size_t> from(n, n);

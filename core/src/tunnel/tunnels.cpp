@@ -560,6 +560,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     throw ParameterError("tunnels: " + std::to_string(excavation.removal_frame.size()) +
                          " removal frames for " + std::to_string(grains.size()) +
                          " grains; run burrow-cli track or import removal data first");
+  // Built first: it refuses a non-finite centroid, naming the grain, before any grid sees it.
+  const DugSpace dug(grains, excavation);
   DetectionReport local;
   DetectionReport& rep = report != nullptr ? *report : local;
   rep = {};
@@ -617,7 +619,6 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   };
   const double track_link = p.track_link_mm * 1e-3;
   const double cluster_link = p.cluster_link_mm * 1e-3;
-  const DugSpace dug(grains, excavation);
   std::vector<Track> tracks;
   for (const auto& [frame, rows] : by_frame) {
     const std::vector<Cluster> clusters = cluster_frame(rows, grains, dug, cluster_link);

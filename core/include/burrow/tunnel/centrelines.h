@@ -41,6 +41,7 @@ struct CentrelineRules {
 /// - A centreline that climbs again by `min_climb` after its lowest point is cut there
 ///   into two, each from its top (two tunnels dug down whose bottoms met).
 ///
+/// `points` must be finite (`detect_tunnels` refuses non-finite centroids before this).
 /// Deterministic for a given order of `points`.
 [[nodiscard]] std::vector<std::vector<Vec3>> tree_centrelines(std::span<const Vec3> points,
                                                               const CentrelineRules& rules);
