@@ -82,7 +82,7 @@ TEST(TreeCentrelines, TwoTunnelsThatCrossAreEachStraightThroughTheCrossing) {
                                    {x, unit_down(40, 90), -0.020, 0.035}};
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     const std::vector<Vec3> nodes = centres_along(truth, 0.003, seed);
-    const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, CentrelineRules{});
+    const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, centreline_rules({}));
     ASSERT_EQ(lines.size(), 2u) << "seed " << seed;
     bool seen[2] = {false, false};
     for (const std::vector<Vec3>& line : lines) {
@@ -107,7 +107,7 @@ TEST(TreeCentrelines, ABranchOffAStraightTunnelStaysABranchFromItsJunction) {
   const std::vector<Line> truth = {{mouth, main_dir, 0, 0.060},
                                    {junction, unit_down(45, 70), 0.003, 0.025}};
   const std::vector<Vec3> nodes = centres_along(truth, 0.003, 4);
-  const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, CentrelineRules{});
+  const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, centreline_rules({}));
   ASSERT_EQ(lines.size(), 2u);
   const auto [first, first_worst] = followed(truth, lines[0]);
   EXPECT_EQ(first, 0u);
@@ -127,8 +127,9 @@ TEST(TreeCentrelines, WithNoLeastBranchEveryPointIsOnACentrelineAndItEnds) {
                                    {junction, unit_down(50, 120), 0.003, 0.012},
                                    {junction, unit_down(20, 240), 0.003, 0.009}};
   const std::vector<Vec3> nodes = centres_along(truth, 0.003, 5);
-  CentrelineRules rules;
-  rules.min_branch = 0;
+  TunnelParameters p;
+  p.min_branch_mm = 0;
+  const CentrelineRules rules = centreline_rules(p);
   const std::vector<std::vector<Vec3>> lines = tree_centrelines(nodes, rules);
   EXPECT_GE(lines.size(), 3u);
   for (const Vec3& x : nodes) {

@@ -9,10 +9,16 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace burrow::tunnel {
 
 using Eigen::Vector3d;
+
+CentrelineRules centreline_rules(const TunnelParameters& p) {
+  return {p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3, p.junction_look_mm * 1e-3,
+          std::cos(p.junction_max_turn_deg * std::numbers::pi / 180)};
+}
 
 std::vector<std::vector<Vec3>> tree_centrelines(std::span<const Vec3> points,
                                                 const CentrelineRules& rules) {

@@ -4,9 +4,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
@@ -485,15 +485,17 @@ struct Branch {
   std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
 };
 
-// The direction a polyline leaves its first point in, over `look` of it (or all of it).
-Vector3d leaving_direction(const std::vector<Vector3d>& line, double look) {
+// The direction a polyline leaves its first point in, over `look` of it (or all of it);
+// with reverse iterators, the opposite of the one it arrives at its last point in.
+template <typename It>
+Vector3d leaving_direction(It first, It last, double look) {
   double walked = 0;
-  for (std::size_t k = 1; k < line.size(); ++k) {
-    walked += (line[k] - line[k - 1]).norm();
+  for (It k = std::next(first); k != last; ++k) {
+    walked += (*k - *std::prev(k)).norm();
     if (walked >= look)
-      return (line[k] - line.front()).normalized();
+      return (*k - *first).normalized();
   }
-  return (line.back() - line.front()).normalized();
+  return (*std::prev(last) - *first).normalized();
 }
 
 // Where a tunnel meets another's front in the same frames, the clusters there hold both, go
@@ -507,6 +509,7 @@ Vector3d leaving_direction(const std::vector<Vector3d>& line, double look) {
 // meeting, and so was the branch's first. The joined tunnel keeps the branch's track.
 void join_across_tracks(std::vector<Branch>& branches, const CentrelineRules& rules,
                         double max_gap) {
+  // Whether x is a point of another centreline of branch `self`'s track.
   const auto on_another = [&](std::size_t self, const Vector3d& x) {
     for (std::size_t k = 0; k < branches.size(); ++k)
       if (k != self && branches[k].track == branches[self].track &&
@@ -514,28 +517,33 @@ void join_across_tracks(std::vector<Branch>& branches, const CentrelineRules& ru
         return true;
     return false;
   };
-  std::vector<char> joined(branches.size(), 0);
-  for (std::size_t b = 0; b < branches.size(); ++b) {
+  const std::size_t n = branches.size();
+  std::vector<char> from_junction(n, 0), free_end(n, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    if (branches[k].line.size() >= 2) {
+      from_junction[k] = on_another(k, branches[k].line.front());
+      free_end[k] = !on_another(k, branches[k].line.back());
+    }
+  std::vector<char> joined(n, 0);
+  for (std::size_t b = 0; b < n; ++b) {
     Branch& branch = branches[b];
-    if (joined[b] || branch.line.size() < 2 || !on_another(b, branch.line.front()))
+    if (joined[b] || !from_junction[b])
       continue;
-    const Vector3d leaving = leaving_direction(branch.line, rules.look);
-    std::size_t upper = branches.size();
+    const Vector3d leaving = leaving_direction(branch.line.begin(), branch.line.end(), rules.look);
+    std::size_t upper = n;
     double nearest = max_gap;
-    for (std::size_t u = 0; u < branches.size(); ++u) {
+    for (std::size_t u = 0; u < n; ++u) {
       const std::vector<Vector3d>& line = branches[u].line;
-      if (u == b || joined[u] || branches[u].track == branch.track || line.size() < 2 ||
-          on_another(u, line.back()))
+      if (u == b || joined[u] || !free_end[u] || branches[u].track == branch.track)
         continue;
-      const std::vector<Vector3d> reversed(line.rbegin(), line.rend());
-      const Vector3d arriving = -leaving_direction(reversed, rules.look);
+      const Vector3d arriving = -leaving_direction(line.rbegin(), line.rend(), rules.look);
       const Vector3d bridge = branch.line[1] - line.back();
       const double gap = bridge.norm();
       if (gap <= nearest && arriving.dot(leaving) >= rules.max_turn_cos &&
           arriving.dot(bridge / gap) >= rules.max_turn_cos)
         nearest = gap, upper = u;
     }
-    if (upper == branches.size())
+    if (upper == n)
       continue;
     std::vector<Vector3d> line = branches[upper].line;
     line.insert(line.end(), branch.line.begin(), branch.line.end());
@@ -546,7 +554,7 @@ void join_across_tracks(std::vector<Branch>& branches, const CentrelineRules& ru
     joined[upper] = 1;
   }
   std::vector<Branch> kept;
-  for (std::size_t k = 0; k < branches.size(); ++k)
+  for (std::size_t k = 0; k < n; ++k)
     if (!joined[k])
       kept.push_back(std::move(branches[k]));
   branches = std::move(kept);
@@ -606,7 +614,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   }
   struct Track {
     std::vector<std::size_t> rows;
-    std::vector<Vector3d> backbone;
+    std::vector<Vec3> backbone;  // its clusters' centres, in frame order
     PointGrid members;
     std::vector<std::int32_t> frames;  // distinct frames in which it grew, ascending
     explicit Track(double cell) : members(cell) {}
@@ -647,16 +655,14 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
         track.rows.push_back(r);
         track.members.insert(r, vec(grains.centroid[r]));
       }
-      track.backbone.push_back(c.centre);
+      track.backbone.push_back(vec3(c.centre));
       if (track.frames.empty() || track.frames.back() != frame)
         track.frames.push_back(frame);
     }
   }
   const double spacing = p.knot_spacing_mm * 1e-3;
   const auto min_rows = static_cast<std::size_t>(std::max<std::int64_t>(p.min_grains, 4));
-  const CentrelineRules rules{p.min_branch_mm * 1e-3, p.min_climb_mm * 1e-3,
-                              p.junction_look_mm * 1e-3,
-                              std::cos(p.junction_max_turn_deg * std::numbers::pi / 180)};
+  const CentrelineRules rules = centreline_rules(p);
   std::vector<Branch> branches;
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     Track& track = tracks[t];
@@ -664,11 +670,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       rep.unassigned += track.rows.size();
       continue;
     }
-    std::vector<Vec3> centres;
-    for (const Vector3d& c : track.backbone)
-      centres.push_back(vec3(c));
     std::vector<std::vector<Vector3d>> lines;
-    for (const std::vector<Vec3>& line : tree_centrelines(centres, rules)) {
+    for (const std::vector<Vec3>& line : tree_centrelines(track.backbone, rules)) {
       lines.emplace_back();
       for (const Vec3& x : line)
         lines.back().push_back(vec(x));

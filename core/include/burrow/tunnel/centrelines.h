@@ -6,18 +6,24 @@
 #include <vector>
 
 #include "burrow/model/types.h"
+#include "burrow/params/parameters.h"
 
 namespace burrow::tunnel {
 
-/// How `tree_centrelines` reads a tree (lengths in m).
+/// How `tree_centrelines` reads a tree (lengths in m); `centreline_rules` gives them from
+/// the tunnel parameters.
 struct CentrelineRules {
-  double min_branch = 0.015;  ///< a branch this long is a tunnel of its own
-  double min_climb = 0.010;   ///< a centreline climbing again by this much is two tunnels
-  double look = 0.010;        ///< directions at a junction are taken over this length of each arm
+  double min_branch = 0;  ///< a branch this long is a tunnel of its own
+  double min_climb = 0;   ///< a centreline climbing again by this much is two tunnels
+  double look = 0;        ///< directions at a junction are taken over this length of each arm
   /// A branch goes on across a centreline into an arm that turns less than this from it
   /// (the cosine of the largest turn).
-  double max_turn_cos = 0.5;
+  double max_turn_cos = 1;
 };
+
+/// The rules of `p.min_branch_mm`, `p.min_climb_mm`, `p.junction_look_mm` and
+/// `p.junction_max_turn_deg`.
+[[nodiscard]] CentrelineRules centreline_rules(const TunnelParameters& p);
 
 /// The centrelines of one track's cluster centres (`points`, in frame order), through
 /// their Euclidean minimum spanning tree; each is a path of the points.
