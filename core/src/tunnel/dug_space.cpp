@@ -113,4 +113,12 @@ bool DugSpace::line_is_dug(const Vec3& a, const Vec3& b, double step) const {
   return true;
 }
 
+bool DugSpace::in_section(const Vec3& point, const Vec3& tangent, const Vec3& x, double half_width,
+                          double reach) const {
+  const double d[3] = {x[0] - point[0], x[1] - point[1], x[2] - point[2]};
+  // The slab and the reach first: they are cheap, the dug-space test is not.
+  return std::abs(d[0] * tangent[0] + d[1] * tangent[1] + d[2] * tangent[2]) <= half_width &&
+         std::hypot(d[0], d[1], d[2]) <= reach && line_is_dug(point, x, reach / 16);
+}
+
 }  // namespace burrow::tunnel

@@ -201,12 +201,9 @@ void derive_in(Tunnel& tunnel, const GrainTable& grains, const Excavation& excav
   std::vector<Vec3> near;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
-    const Vector3d o = vec(s.position), t = vec(s.tangent).normalized();
-    // The section's slab is tested here too (cross_section tests it again) so that only
-    // its grains pay for the dug-space test, the costly one.
-    removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
-      if ((q - o).norm() <= reach && std::abs((q - o).dot(t)) <= half &&
-          dug_space.line_is_dug(s.position, vec3(q), reach / 16))
+    const Vec3 t = vec3(vec(s.tangent).normalized());
+    removed_grid.near(vec(s.position), [&](std::size_t k, const Vector3d& q) {
+      if (dug_space.in_section(s.position, t, vec3(q), half, reach))
         near.push_back(removed[k]);
     });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);

@@ -188,17 +188,15 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
   back_->SetNormal(-t[0], -t[1], -t[2]);
 
   // The section of this tunnel's removed grains so far: projected centroids, hull, radius.
-  // As in the tunnel analysis (tunnel::derive_tunnel): only grains within four half-widths
-  // of the centreline point, seen from it through dug space, count, so a neighbouring
-  // tunnel crossing the plane or dug beside this one stays out.
+  // By the tunnel analysis's own test (tunnel::DugSpace::in_section): only grains within
+  // four half-widths of the centreline point, seen from it through dug space, count, so a
+  // neighbouring tunnel crossing the plane or dug beside this one stays out.
   const double reach_of_tunnel = 4 * half_width_;
   std::vector<tunnel::Point2> in_plane;
   for (const Vec3& x : removed_centroids) {
-    const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
-    const double u = dot(d, right), v = dot(d, up);
-    if (std::abs(dot(d, t)) <= half_width_ && std::hypot(u, v) <= reach_of_tunnel &&
-        dug_space_.line_is_dug(s.position, x, reach_of_tunnel / 16)) {
-      in_plane.push_back({u, v});
+    if (dug_space_.in_section(s.position, t, x, half_width_, reach_of_tunnel)) {
+      const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
+      in_plane.push_back({dot(d, right), dot(d, up)});
     }
   }
   const auto to_world = [&](const tunnel::Point2& q) {

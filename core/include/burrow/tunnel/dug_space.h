@@ -27,6 +27,14 @@ class DugSpace {
   /// (the end points themselves are not tested).
   [[nodiscard]] bool line_is_dug(const Vec3& a, const Vec3& b, double step) const;
 
+  /// Whether a removed grain at `x` belongs to the cross section at `point` with unit
+  /// normal `tangent`: within `half_width` of that plane and `reach` of the point (m), and
+  /// seen from the point through dug space (tested every reach/16), so that another
+  /// tunnel's grains behind the wall between the two stay out. The tunnel analysis and the
+  /// cross-section views take their sections' grains by this one test.
+  [[nodiscard]] bool in_section(const Vec3& point, const Vec3& tangent, const Vec3& x,
+                                double half_width, double reach) const;
+
   /// Cells of its grid: at most eight a grain (plus 64), whatever the grains' spread.
   [[nodiscard]] std::size_t cell_count() const {
     return offsets_.empty() ? 0 : offsets_.size() - 1;
