@@ -57,6 +57,7 @@ nlohmann::json to_json(const analysis::TunnelMetrics& m) {
           {"digging_angle_error_deg", m.digging_angle_error_deg},
           {"radius_error", m.radius_error},
           {"moment_radius_error", m.moment_radius_error},
+          {"wall_radius_error", m.wall_radius_error},
           {"degenerate_sections", m.degenerate_sections}};
 }
 

@@ -32,6 +32,7 @@ nlohmann::json tunnels_json(const Project& p) {
                         {"digging_angle_deg", s.digging_angle * 180 / std::numbers::pi},
                         {"radius_mm", s.radius * 1e3},
                         {"moment_radius_mm", s.moment_radius * 1e3},
+                        {"wall_radius_mm", s.wall_radius * 1e3},
                         {"surface_grains", s.surface_grain_count},
                         {"aspect_ratio", s.aspect_ratio}});
     nlohmann::json segments = nlohmann::json::array();
@@ -78,6 +79,7 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
                        {"digging_angle_deg", distribution_json(t.digging_angle, deg)},
                        {"radius_mm", distribution_json(t.radius, 1e3)},
                        {"moment_radius_mm", distribution_json(t.moment_radius, 1e3)},
+                       {"wall_radius_mm", distribution_json(t.wall_radius, 1e3)},
                        {"segment_angles_deg", angles}});
   }
   nlohmann::json ks = nullptr;
@@ -94,6 +96,7 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
           {"digging_angle_deg", distribution_json(s.digging_angle, deg)},
           {"radius_mm", distribution_json(s.radius, 1e3)},
           {"moment_radius_mm", distribution_json(s.moment_radius, 1e3)},
+          {"wall_radius_mm", distribution_json(s.wall_radius, 1e3)},
           {"tunnels", tunnels}};
 }
 

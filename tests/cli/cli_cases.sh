@@ -505,9 +505,9 @@ for t in d["tunnels"]:
     assert t["length_mm"] > 0 and len(t["knots_mm"]) >= 4 and len(t["points"]) == 300, t["id"]
     for p in t["points"]:
         assert set(p) == {"s_mm", "x", "y", "z", "digging_angle_deg", "radius_mm", "aspect_ratio",
-                          "moment_radius_mm", "surface_grains"}
+                          "moment_radius_mm", "wall_radius_mm", "surface_grains"}
         assert 0 <= p["digging_angle_deg"] <= 90 and p["radius_mm"] >= 0 and p["aspect_ratio"] >= 1
-        assert p["moment_radius_mm"] >= 0 and p["surface_grains"] >= 0
+        assert p["moment_radius_mm"] >= 0 and p["wall_radius_mm"] >= 0 and p["surface_grains"] >= 0
     # Straight stretches tile the tunnel.
     seg = t["segments"]
     assert seg and seg[0]["start_mm"] == 0 and abs(seg[-1]["end_mm"] - t["length_mm"]) < 1e-6, seg
@@ -540,13 +540,13 @@ assert k[0]["id"] == 1 and k[0]["knots_mm"][2] == [40, 40, 80], k[0]
 rows = list(csv.DictReader(open("tunnel-tables/tunnel_1.csv")))
 assert len(rows) == 300 and float(rows[0]["s_mm"]) == 0, len(rows)
 assert set(rows[0]) == {"s_mm", "x_mm", "y_mm", "z_mm", "digging_angle_deg", "radius_mm", "aspect_ratio",
-                        "moment_radius_mm", "surface_grains"}
+                        "moment_radius_mm", "surface_grains", "wall_radius_mm"}
 import xml.etree.ElementTree as ET
 piece = ET.parse("tunnels.vtp").getroot().find("PolyData/Piece")
 assert int(piece.get("NumberOfLines")) == len(k) and int(piece.get("NumberOfVerts")) == sum(len(t["knots_mm"]) for t in k)
 assert int(piece.get("NumberOfPoints")) == 300 * len(k) + int(piece.get("NumberOfVerts"))
 names = {a.get("Name") for a in piece.find("PointData")}
-assert {"tunnel_id", "is_knot", "digging_angle_deg", "radius_m", "moment_radius_m"} <= names, names
+assert {"tunnel_id", "is_knot", "digging_angle_deg", "radius_m", "moment_radius_m", "wall_radius_m"} <= names, names
 PY
     expect_error 1 "give one of --lsdem" "$cli" import --voxel-size 0.14 --out x.burrow -q
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q

@@ -119,8 +119,8 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   tunnel.id = 4;
   tunnel.locked = true;
   tunnel.knots = {v3(), v3(), v3()};
-  tunnel.samples = {{0, v3(), v3(), 0.5, 0.002, 1.5, 0.0021, 3},
-                    {0.01, v3(), v3(), 0.7, 0.003, 2.5, 0.0032, 0}};
+  tunnel.samples = {{0, v3(), v3(), 0.5, 0.002, 1.5, 0.0021, 0.0024, 3},
+                    {0.01, v3(), v3(), 0.7, 0.003, 2.5, 0.0032, 0.0035, 0}};
   // Straight stretches are derived from the samples when a project is read.
   tunnel.segments =
       tunnel::straight_segments(tunnel.samples, p.parameters.tunnel.straight_tolerance_mm * 1e-3,

@@ -1,10 +1,12 @@
 // Checks with known answers for the tunnel analysis (notes/science.md): the two-sample
-// Kolmogorov–Smirnov test, the spline of the tunnel knots and the digging angle.
+// Kolmogorov–Smirnov test, the spline of the tunnel knots, the digging angle, the
+// cross sections and the wall radius.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -227,6 +229,7 @@ TEST(CrossSection, ProjectsOnlyPointsNearThePlane) {
 }  // namespace
 }  // namespace burrow::tunnel
 
+#include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/tunnels.h"
 
 namespace burrow::tunnel {
@@ -506,6 +509,62 @@ TEST(TunnelDetection, ATunnelCutByTheSurfaceLayerKeepsItsAngleAtTheTop) {
   const double s = std::clamp((x - mouth).dot(dir), 0.0, length);
   EXPECT_LT((x - mouth - s * dir).norm(), 0.001);
   EXPECT_GT(first[2], 0.060 - 0.003 - 0.004);
+}
+
+TEST(TunnelDetection, TheWallRadiusOfAStraightTubeIsItsRadiusEvenWithFewKeptGrains) {
+  // The tube of the test above: grains within 3 mm of the axis are removed. The sections'
+  // hull lies inside the outermost removed centroids, below R; the wall between the removed
+  // grains and the kept ones stands at R. A table that holds only one kept grain in eight
+  // (as the authors' public data holds one in seven) counts each of them eight times.
+  const double angle = 35 * pi / 180, length = 0.050, radius = 0.003;
+  const Eigen::Vector3d mouth(0.010, 0.015, 0.060), dir(std::cos(angle), 0, -std::sin(angle));
+  const auto frame_of = [&](const Eigen::Vector3d& c) {
+    const double s = std::clamp((c - mouth).dot(dir), 0.0, length);
+    return (c - mouth - s * dir).norm() <= radius ? 1 + static_cast<int>(s / 0.010) : -1;
+  };
+  const Dig full = grain_bed(14, 3, frame_of);
+  const Dig sparse = [&] {  // every grain removed, and one kept grain in eight at random
+    std::mt19937_64 rng(17);
+    std::bernoulli_distribution keep(1.0 / 8);
+    std::vector<Vec3> centroid;
+    std::vector<std::int32_t> frame;
+    for (std::size_t r = 0; r < full.grains.size(); ++r)
+      if (const bool kept = keep(rng); full.excavation.removal_frame[r] >= 0 || kept) {
+        centroid.push_back(full.grains.centroid[r]);
+        frame.push_back(full.excavation.removal_frame[r]);
+      }
+    return dig_of(centroid, frame, 5);
+  }();
+  EXPECT_NEAR(DugSpace(full.grains, full.excavation).kept_grain_weight(), 1, 0.2);
+  EXPECT_NEAR(DugSpace(sparse.grains, sparse.excavation).kept_grain_weight(), 8, 2);
+  // The mean wall and hull radii away from both ends: the surface layer cuts the top, and
+  // the last sections hold the tunnel's rounded end.
+  const auto radii = [](const Dig& d, double kept_grain_weight) {
+    TunnelParameters p;
+    p.kept_grain_weight = kept_grain_weight;
+    const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, p);
+    EXPECT_EQ(tunnels.size(), 1u);
+    double wall = 0, hull = 0;
+    std::size_t sections = 0;
+    if (tunnels.empty())
+      return std::pair{wall, hull};
+    const Tunnel& t = tunnels[0];
+    for (std::size_t i = t.samples.size() / 4; i < t.samples.size() * 3 / 4; ++i) {
+      EXPECT_GT(t.samples[i].wall_radius, 0) << "sample " << i;
+      wall += t.samples[i].wall_radius;
+      hull += t.samples[i].radius;
+      ++sections;
+    }
+    return std::pair{wall / double(sections), hull / double(sections)};
+  };
+  const auto [full_wall, full_hull] = radii(full, 0);
+  const auto [sparse_wall, sparse_hull] = radii(sparse, 0);
+  EXPECT_NEAR(full_wall, radius, 0.05 * radius);
+  EXPECT_LT(full_hull, 0.85 * radius);
+  // Sparse, some sections have no kept grain near the wall, which then stands a margin
+  // beyond the outermost removed grain: 3.30 mm here (3.34 mm counting each kept grain once).
+  EXPECT_NEAR(sparse_wall, radius, 0.12 * radius);
+  EXPECT_LT(sparse_hull, 0.85 * radius);
 }
 
 TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
@@ -846,7 +905,7 @@ TEST(TunnelStatistics, DistributionsAndGrainSizeSelection) {
 }  // namespace
 }  // namespace burrow::tunnel
 
-#include "burrow/tunnel/dug_space.h"
+#include "burrow/tunnel/wall_radius.h"
 
 namespace burrow::tunnel {
 namespace {
@@ -917,6 +976,90 @@ TEST(DugSpace, APointIsDugWhenItsNearestGrainWasRemoved) {
   EXPECT_EQ(plane.dug(x), flat_dig.removal_frame[nearest] >= 0);
   flat.centroid[7][1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(DugSpace(flat, flat_dig), ParameterError);
+}
+
+TEST(DugSpace, KeptGrainWeightIsOneForAWholeTableAndTheThinningOtherwise) {
+  // A cubic lattice 1 mm apart, its lower half removed. Whole, every ball about a grain
+  // inside holds the same number of grains: the kept ones fall by exactly one for each
+  // removed one more, and the weight is 1. Keeping one kept grain in w at random gives
+  // about w. The rows' order changes nothing.
+  const auto lattice = [](double keep_one_in) {
+    std::mt19937_64 rng(23);
+    std::bernoulli_distribution keep(1 / keep_one_in);
+    std::vector<Vec3> centroid;
+    std::vector<std::int32_t> frame;
+    for (int i = 0; i < 30; ++i)
+      for (int j = 0; j < 30; ++j)
+        for (int k = 0; k < 30; ++k) {
+          const bool removed = k < 15;
+          if (const bool kept = keep(rng); !removed && !kept)
+            continue;
+          centroid.push_back({0.001 * i, 0.001 * j, 0.001 * k});
+          frame.push_back(removed ? 1 : -1);
+        }
+    return dig_of(centroid, frame, 1);
+  };
+  const Dig whole = lattice(1);
+  // (Up to the grains at exactly the balls' radius, which rounding puts in or out.)
+  EXPECT_NEAR(DugSpace(whole.grains, whole.excavation).kept_grain_weight(), 1, 0.02);
+  for (const double w : {3.0, 7.0}) {
+    const Dig thin = lattice(w);
+    const double estimate = DugSpace(thin.grains, thin.excavation).kept_grain_weight();
+    EXPECT_NEAR(estimate, w, 0.2 * w) << "one in " << w;
+    Dig reversed = thin;
+    const std::size_t n = thin.grains.size();
+    for (std::size_t r = 0; r < n; ++r) {
+      reversed.grains.centroid[r] = thin.grains.centroid[n - 1 - r];
+      reversed.excavation.removal_frame[r] = thin.excavation.removal_frame[n - 1 - r];
+    }
+    EXPECT_EQ(DugSpace(reversed.grains, reversed.excavation).kept_grain_weight(), estimate);
+  }
+  // Fewer than two removed grains, or none kept: nothing to measure.
+  const Dig one = dig_of({{0, 0, 0}, {0.001, 0, 0}, {0.002, 0, 0}}, {1, -1, -1}, 1);
+  EXPECT_EQ(DugSpace(one.grains, one.excavation).kept_grain_weight(), 1);
+  const Dig none = dig_of({{0, 0, 0}, {0.001, 0, 0}, {0.002, 0, 0}}, {1, 1, 1}, 1);
+  EXPECT_EQ(DugSpace(none.grains, none.excavation).kept_grain_weight(), 1);
+}
+
+TEST(WallRadius, SeparatesTheRemovedFromTheKeptAtKnownRadii) {
+  const std::vector<double> inside{1, 2, 3}, outside{4, 5};
+  // The hinges meet at 3.5: 3 + 0.5 inside, 4 − 0.5 outside.
+  EXPECT_NEAR(wall_radius(inside, outside, 0.5), 3.5, 1e-12);
+  // Without a margin E is zero on all of [3, 4]: the middle.
+  EXPECT_NEAR(wall_radius(inside, outside, 0), 3.5, 1e-12);
+  // Mixed sets: removed at 4 beyond kept at 3. On [3, 4] E'/2 = −(4 − ρ) + w (ρ − 3).
+  const std::vector<double> mixed_in{1, 4}, mixed_out{3};
+  EXPECT_NEAR(wall_radius(mixed_in, mixed_out, 0), 3.5, 1e-12);
+  EXPECT_NEAR(wall_radius(mixed_in, mixed_out, 0, 3), 3.25, 1e-12);
+  // Either side empty: no wall.
+  EXPECT_EQ(wall_radius(inside, {}, 0.5), 0);
+  EXPECT_EQ(wall_radius({}, outside, 0.5), 0);
+  // Random sets against a brute-force search over E, in any order.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<double> in, out;
+    const int n_in = 1 + trial % 7, n_out = 1 + trial % 5;
+    for (int i = 0; i < n_in; ++i)
+      in.push_back(4 * u(rng));
+    for (int i = 0; i < n_out; ++i)
+      out.push_back(2 + 4 * u(rng));
+    const double margin = 0.5 * u(rng), weight = 1 + 6 * u(rng);
+    const auto energy = [&](double rho) {
+      double e = 0;
+      for (const double d : in)
+        e += std::pow(std::max(0.0, d - rho + margin), 2);
+      for (const double d : out)
+        e += weight * std::pow(std::max(0.0, rho + margin - d), 2);
+      return e;
+    };
+    const double rho = wall_radius(in, out, margin, weight);
+    for (int k = 0; k <= 8000; ++k)
+      ASSERT_LE(energy(rho), energy(0.001 * k) + 1e-12) << "trial " << trial << " rho " << rho;
+    std::reverse(in.begin(), in.end());
+    std::rotate(out.begin(), out.begin() + 1, out.end());
+    ASSERT_NEAR(wall_radius(in, out, margin, weight), rho, 1e-12) << "trial " << trial;
+  }
 }
 
 TEST(TunnelDetection, RefusesANonFiniteCentroidNamingTheGrain) {

@@ -292,7 +292,8 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
   m.truth_tunnels = truth.tunnels.size();
   m.project_tunnels = tunnels.size();
   std::vector<bool> used(tunnels.size(), false);
-  double rms_sum = 0, angle_sum = 0, radius_sum = 0, moment_sum = 0, degenerate_sum = 0;
+  double rms_sum = 0, angle_sum = 0, radius_sum = 0, moment_sum = 0, wall_sum = 0,
+         degenerate_sum = 0;
   std::size_t angle_samples = 0;
   for (const synth::TunnelTruth& tt : truth.tunnels) {
     double best_rms = std::numeric_limits<double>::infinity();
@@ -314,8 +315,8 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
     used[best] = true;
     ++m.found;
     rms_sum += best_rms;
-    double radius = 0, moment = 0;
-    std::size_t hulls = 0, moments = 0;
+    double radius = 0, moment = 0, wall = 0;
+    std::size_t hulls = 0, moments = 0, walls = 0;
     for (const auto& s : tunnels[best].samples) {
       const auto segment = distance_to_polyline(tt.vertices, s.position).second;
       angle_sum += std::abs(s.digging_angle - tt.segment_digging_angles[segment]);
@@ -328,6 +329,10 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
         moment += s.moment_radius;
         ++moments;
       }
+      if (s.wall_radius > 0) {
+        wall += s.wall_radius;
+        ++walls;
+      }
     }
     const auto samples = double(tunnels[best].samples.size());
     degenerate_sum += 1 - double(hulls) / samples;
@@ -335,6 +340,7 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
         std::abs(radius / double(std::max<std::size_t>(1, hulls)) - tt.radius) / tt.radius;
     moment_sum +=
         std::abs(moment / double(std::max<std::size_t>(1, moments)) - tt.radius) / tt.radius;
+    wall_sum += std::abs(wall / double(std::max<std::size_t>(1, walls)) - tt.radius) / tt.radius;
   }
   for (bool u : used)
     m.invented += u ? 0 : 1;
@@ -342,6 +348,7 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
     m.centreline_rms_mm = rms_sum / double(m.found) * 1e3;
     m.radius_error = radius_sum / double(m.found);
     m.moment_radius_error = moment_sum / double(m.found);
+    m.wall_radius_error = wall_sum / double(m.found);
     m.degenerate_sections = degenerate_sum / double(m.found);
   }
   if (angle_samples > 0)

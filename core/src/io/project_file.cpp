@@ -209,7 +209,7 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
     h5::write_attribute(ctx, g.get(), "locked", std::int64_t{t.locked ? 1 : 0});
     h5::write(ctx, g.get(), "knots_m", t.knots);
     std::vector<double> s(t.samples.size()), angle(s.size()), radius(s.size()), aspect(s.size()),
-        moment(s.size());
+        moment(s.size()), wall(s.size());
     std::vector<std::uint32_t> surface(s.size());
     std::vector<Vec3> position(s.size()), tangent(s.size());
     for (std::size_t k = 0; k < s.size(); ++k) {
@@ -221,6 +221,7 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
       radius[k] = p.radius;
       aspect[k] = p.aspect_ratio;
       moment[k] = p.moment_radius;
+      wall[k] = p.wall_radius;
       surface[k] = p.surface_grain_count;
     }
     h5::write(ctx, g.get(), "arc_length_m", s);
@@ -230,6 +231,7 @@ void write_tunnels(const Context& ctx, hid_t file, const std::vector<Tunnel>& tu
     h5::write(ctx, g.get(), "radius_m", radius);
     h5::write(ctx, g.get(), "aspect_ratio", aspect);
     h5::write(ctx, g.get(), "moment_radius_m", moment);
+    h5::write(ctx, g.get(), "wall_radius_m", wall);
     h5::write(ctx, g.get(), "surface_grain_count", surface);
     h5::write(ctx, g.get(), "surface_grains", t.surface_grains);
     h5::write(ctx, g.get(), "surface_offsets", t.surface_offsets);
@@ -571,6 +573,12 @@ std::vector<Tunnel> read_tunnels(const Context& ctx, hid_t file) {
       require_rows(ctx, moment, s.size(), where + "/moment_radius_m");
       for (std::size_t k = 0; k < s.size(); ++k)
         t.samples[k].moment_radius = moment[k];
+    }
+    if (h5::exists(g->get(), "wall_radius_m")) {
+      const auto wall = h5::read<double>(ctx, g->get(), "wall_radius_m");
+      require_rows(ctx, wall, s.size(), where + "/wall_radius_m");
+      for (std::size_t k = 0; k < s.size(); ++k)
+        t.samples[k].wall_radius = wall[k];
     }
     if (h5::exists(g->get(), "surface_grain_count")) {
       const auto surface = h5::read<std::uint32_t>(ctx, g->get(), "surface_grain_count");

@@ -12,13 +12,13 @@ namespace burrow::io {
 std::string tunnel_csv(const Tunnel& tunnel) {
   std::string out =
       "s_mm,x_mm,y_mm,z_mm,digging_angle_deg,radius_mm,aspect_ratio,moment_radius_mm,"
-      "surface_grains\n";
+      "surface_grains,wall_radius_mm\n";
   char line[320];
   for (const TunnelSample& s : tunnel.samples) {
-    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.4f,%.6f,%.6f,%.6f,%u\n",
+    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6f,%.4f,%.6f,%.6f,%.6f,%u,%.6f\n",
                   s.arc_length * 1e3, s.position[0] * 1e3, s.position[1] * 1e3, s.position[2] * 1e3,
                   s.digging_angle * 180 / std::numbers::pi, s.radius * 1e3, s.aspect_ratio,
-                  s.moment_radius * 1e3, s.surface_grain_count);
+                  s.moment_radius * 1e3, s.surface_grain_count, s.wall_radius * 1e3);
     out += line;
   }
   return out;
@@ -84,6 +84,10 @@ std::string tunnels_vtp(const std::vector<Tunnel>& tunnels) {
   array(
       "Float64", "moment_radius_m",
       [](const Tunnel&, const TunnelSample& s) { return s.moment_radius; },
+      [](const Tunnel&) { return 0.0; });
+  array(
+      "Float64", "wall_radius_m",
+      [](const Tunnel&, const TunnelSample& s) { return s.wall_radius; },
       [](const Tunnel&) { return 0.0; });
   array(
       "Float64", "aspect_ratio",

@@ -62,17 +62,128 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
     points_[at] = c;
     removed_[at] = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
   }
+  kept_grain_weight_ = estimate_kept_grain_weight();
 }
 
-bool DugSpace::dug(const Vec3& x) const {
-  if (points_.empty())
-    return false;
+double DugSpace::estimate_kept_grain_weight() const {
+  const std::size_t n = points_.size();
+  const auto removed_count =
+      static_cast<std::size_t>(std::count(removed_.begin(), removed_.end(), 1));
+  if (removed_count < 2 || removed_count == n)
+    return 1;
+  // Taken in order of position, so that which grains are taken does not depend on the rows'.
+  std::vector<std::uint32_t> order(n);
+  for (std::uint32_t p = 0; p < n; ++p)
+    order[p] = p;
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t p, std::uint32_t q) { return points_[p] < points_[q]; });
+  const auto distance = [&](std::size_t p, std::size_t q) {
+    const Vec3 &a = points_[p], &b = points_[q];
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  };
+  // The spacing of the removed grains, which the ants took all of.
+  std::vector<double> spacings;
+  const std::size_t removed_stride = std::max<std::size_t>(1, removed_count / 2000);
+  std::size_t seen = 0;
+  for (const std::uint32_t p : order) {
+    if (removed_[p] == 0 || seen++ % removed_stride != 0)
+      continue;
+    spacings.push_back(distance(
+        p, nearest(points_[p], [&](std::size_t q) { return q != p && removed_[q] != 0; })));
+  }
+  const auto middle = spacings.begin() + static_cast<std::ptrdiff_t>(spacings.size() / 2);
+  std::nth_element(spacings.begin(), middle, spacings.end());
+  const double radius = 2 * *middle;
+  if (!(radius > 0))
+    return 1;
+  // Balls of that radius about grains near the removed ones, wholly inside the grains' box. Each
+  // holds r removed and k kept grains besides its centre. Were every grain in the table, a
+  // ball's grains would number about the same whatever the share of removed ones: k falls by
+  // one for each removed grain more. A table that keeps one grain in w of those never
+  // removed loses 1/w of a kept grain per removed one, so w = −1 / (the slope of k on r).
+  constexpr double infinity = std::numeric_limits<double>::infinity();
+  Vec3 lo{infinity, infinity, infinity}, hi{-infinity, -infinity, -infinity};
+  for (const Vec3& x : points_)
+    for (int a = 0; a < 3; ++a)
+      lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
+  for (int a = 0; a < 3; ++a)
+    lo[a] += radius, hi[a] -= radius;
+  // Near the tunnels: in a cell within two radii (rounded up to whole cells) of a cell that
+  // holds a removed grain. Marked from the removed grains' cells, so that grains far from
+  // any removed one cost nothing.
+  const auto reach = static_cast<std::int64_t>(std::ceil(radius / cell_));
+  std::vector<char> near_removed(offsets_.size() - 1, 0);
+  for (std::int64_t k = 0; k < dims_[2]; ++k)
+    for (std::int64_t j = 0; j < dims_[1]; ++j)
+      for (std::int64_t i = 0; i < dims_[0]; ++i) {
+        const auto cell = static_cast<std::size_t>(index(i, j, k));
+        bool holds_removed = false;
+        for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1] && !holds_removed; ++p)
+          holds_removed = removed_[p] != 0;
+        if (!holds_removed)
+          continue;
+        for (std::int64_t c = std::max<std::int64_t>(0, k - 2 * reach);
+             c <= std::min(dims_[2] - 1, k + 2 * reach); ++c)
+          for (std::int64_t b = std::max<std::int64_t>(0, j - 2 * reach);
+               b <= std::min(dims_[1] - 1, j + 2 * reach); ++b)
+            for (std::int64_t a = std::max<std::int64_t>(0, i - 2 * reach);
+                 a <= std::min(dims_[0] - 1, i + 2 * reach); ++a)
+              near_removed[static_cast<std::size_t>(index(a, b, c))] = 1;
+      }
+  const auto cell_at = [&](const Vec3& x, std::int64_t at[3]) {
+    for (int a = 0; a < 3; ++a)
+      at[a] = std::clamp(static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) / cell_)),
+                         std::int64_t{0}, dims_[a] - 1);
+  };
+  std::vector<std::uint32_t> centres;
+  for (const std::uint32_t p : order) {
+    const Vec3& x = points_[p];
+    bool inside = true;
+    for (int a = 0; a < 3; ++a)
+      inside = inside && x[a] >= lo[a] && x[a] <= hi[a];
+    std::int64_t at[3];
+    cell_at(x, at);
+    if (inside && near_removed[static_cast<std::size_t>(index(at[0], at[1], at[2]))] != 0)
+      centres.push_back(p);
+  }
+  const std::size_t stride = std::max<std::size_t>(1, centres.size() / 4000);
+  double sum_r = 0, sum_k = 0, sum_rr = 0, sum_rk = 0, balls = 0;
+  for (std::size_t c = 0; c < centres.size(); c += stride) {
+    const std::uint32_t self = centres[c];
+    const Vec3& x = points_[self];
+    std::int64_t at[3];
+    cell_at(x, at);
+    double r = 0, k = 0;
+    for (std::int64_t kz = std::max<std::int64_t>(0, at[2] - reach);
+         kz <= std::min(dims_[2] - 1, at[2] + reach); ++kz)
+      for (std::int64_t jy = std::max<std::int64_t>(0, at[1] - reach);
+           jy <= std::min(dims_[1] - 1, at[1] + reach); ++jy)
+        for (std::int64_t ix = std::max<std::int64_t>(0, at[0] - reach);
+             ix <= std::min(dims_[0] - 1, at[0] + reach); ++ix) {
+          const auto cell = static_cast<std::size_t>(index(ix, jy, kz));
+          for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p)
+            if (p != self && distance(p, self) <= radius)
+              (removed_[p] != 0 ? r : k) += 1;
+        }
+    sum_r += r, sum_k += k, sum_rr += r * r, sum_rk += r * k, balls += 1;
+  }
+  if (balls < 2)
+    return 1;
+  const double covariance = sum_rk / balls - (sum_r / balls) * (sum_k / balls);
+  const double variance = sum_rr / balls - (sum_r / balls) * (sum_r / balls);
+  if (!(variance > 0) || !(covariance < 0))
+    return 1;
+  return std::max(1.0, -variance / covariance);
+}
+
+template <typename Accept>
+std::size_t DugSpace::nearest(const Vec3& x, Accept&& accept) const {
   std::int64_t c[3];
   for (int a = 0; a < 3; ++a)
     c[a] = std::clamp(static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) / cell_)),
                       std::int64_t{0}, dims_[a] - 1);
   double best = std::numeric_limits<double>::infinity();
-  bool removed = false;
+  std::size_t found = points_.size();
   const std::int64_t rings = std::max({dims_[0], dims_[1], dims_[2]});
   for (std::int64_t r = 0; r <= rings; ++r) {
     for (std::int64_t k = std::max<std::int64_t>(0, c[2] - r);
@@ -89,8 +200,8 @@ bool DugSpace::dug(const Vec3& x) const {
             const Vec3& q = points_[p];
             const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
                              (q[2] - x[2]) * (q[2] - x[2]);
-            if (d < best)
-              best = d, removed = removed_[p] != 0;
+            if (d < best && accept(p))
+              best = d, found = p;
           }
         }
     // Cells of later rings lie at least r cells away along one axis, from x or, where x
@@ -99,7 +210,14 @@ bool DugSpace::dug(const Vec3& x) const {
     if (best <= bound * bound)
       break;
   }
-  return removed;
+  return found;
+}
+
+bool DugSpace::dug(const Vec3& x) const {
+  if (points_.empty())
+    return false;
+  const std::size_t p = nearest(x, [](std::size_t) { return true; });
+  return removed_[p] != 0;
 }
 
 bool DugSpace::line_is_dug(const Vec3& a, const Vec3& b, double step) const {

@@ -48,18 +48,20 @@ TunnelStatistics tunnel_statistics(const Project& project) {
     out.median_kept_volume = distribution(kept_volumes).median;
   }
   const double reach = 4 * project.parameters.tunnel.cross_section_half_width_mm * 1e-3;
-  std::vector<double> all_angles, all_radii, all_moments;
+  std::vector<double> all_angles, all_radii, all_moments, all_walls;
   for (const Tunnel& t : project.tunnels) {
     TunnelSummary s;
     s.id = t.id;
     s.length = t.samples.empty() ? 0 : t.samples.back().arc_length;
-    std::vector<double> angles, radii, moments;
+    std::vector<double> angles, radii, moments, walls;
     for (const TunnelSample& p : t.samples) {
       angles.push_back(p.digging_angle);
       if (p.radius > 0)
         radii.push_back(p.radius);
       if (p.moment_radius > 0)
         moments.push_back(p.moment_radius);
+      if (p.wall_radius > 0)
+        walls.push_back(p.wall_radius);
     }
     for (std::size_t r = 0; r < g.size(); ++r) {
       if (!(r < e.removal_frame.size() && e.removal_frame[r] >= 0))
@@ -78,14 +80,17 @@ TunnelStatistics tunnel_statistics(const Project& project) {
     all_angles.insert(all_angles.end(), angles.begin(), angles.end());
     all_radii.insert(all_radii.end(), radii.begin(), radii.end());
     all_moments.insert(all_moments.end(), moments.begin(), moments.end());
+    all_walls.insert(all_walls.end(), walls.begin(), walls.end());
     s.digging_angle = distribution(std::move(angles));
     s.radius = distribution(std::move(radii));
     s.moment_radius = distribution(std::move(moments));
+    s.wall_radius = distribution(std::move(walls));
     out.tunnels.push_back(std::move(s));
   }
   out.digging_angle = distribution(std::move(all_angles));
   out.radius = distribution(std::move(all_radii));
   out.moment_radius = distribution(std::move(all_moments));
+  out.wall_radius = distribution(std::move(all_walls));
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include "burrow/tunnel/cross_section.h"
 #include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/spline.h"
+#include "burrow/tunnel/wall_radius.h"
 
 namespace burrow::tunnel {
 
@@ -198,18 +199,47 @@ void derive_in(Tunnel& tunnel, const GrainTable& grains, const Excavation& excav
   PointGrid removed_grid(reach);
   for (std::size_t k = 0; k < removed.size(); ++k)
     removed_grid.insert(k, vec(removed[k]));
+  // Kept grains within the reach of the curve's bounding box, for the wall radius.
+  Vector3d lo = vec(tunnel.samples.front().position), hi = lo;
+  for (const TunnelSample& s : tunnel.samples) {
+    lo = lo.cwiseMin(vec(s.position));
+    hi = hi.cwiseMax(vec(s.position));
+  }
+  lo.array() -= reach;
+  hi.array() += reach;
+  PointGrid kept_grid(reach);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vector3d c = vec(grains.centroid[r]);
+    if ((r >= excavation.removal_frame.size() || excavation.removal_frame[r] < 0) &&
+        (c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
+      kept_grid.insert(r, c);
+  }
+  const double margin = p.wall_margin_mm * 1e-3;
+  const double kept_weight =
+      p.kept_grain_weight > 0 ? p.kept_grain_weight : dug_space.kept_grain_weight();
   std::vector<Vec3> near;
+  std::vector<double> inside, outside;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
-    const Vec3 t = vec3(vec(s.tangent).normalized());
-    removed_grid.near(vec(s.position), [&](std::size_t k, const Vector3d& q) {
-      if (dug_space.in_section(s.position, t, vec3(q), half, reach))
+    inside.clear();
+    outside.clear();
+    const Vector3d o = vec(s.position), t = vec(s.tangent).normalized();
+    const auto in_plane = [&](const Vector3d& q) { return (q - o - (q - o).dot(t) * t).norm(); };
+    removed_grid.near(o, [&](std::size_t k, const Vector3d& q) {
+      if (dug_space.in_section(s.position, vec3(t), vec3(q), half, reach)) {
         near.push_back(removed[k]);
+        inside.push_back(in_plane(q));
+      }
+    });
+    kept_grid.near(o, [&](std::size_t, const Vector3d& q) {
+      if (std::abs((q - o).dot(t)) <= half && (q - o).norm() <= reach)
+        outside.push_back(in_plane(q));
     });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);
     s.radius = section.radius;
     s.aspect_ratio = section.eigenvalue_ratio;
     s.moment_radius = section.moment_radius;
+    s.wall_radius = wall_radius(inside, outside, margin, kept_weight);
   }
   tunnel.segments =
       straight_segments(tunnel.samples, p.straight_tolerance_mm * 1e-3, p.min_straight_mm * 1e-3);

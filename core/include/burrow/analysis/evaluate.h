@@ -90,6 +90,7 @@ struct TunnelMetrics {
   /// samples whose section has a hull (three or more points not in a line).
   double radius_error = 0;
   double moment_radius_error = 0;  ///< the same for the second-moment radius
+  double wall_radius_error = 0;    ///< the same for the wall radius
   double degenerate_sections = 0;  ///< fraction of samples without a hull
 };
 

@@ -17,6 +17,9 @@ struct TunnelSample {
   double radius{0};         ///< m, cross-section radius (see docs/algorithms.md)
   double aspect_ratio{1};   ///< largest / smallest PCA eigenvalue of the cross section
   double moment_radius{0};  ///< m, the second-moment radius of the same points
+  /// m, where the section's removed grains give way to the kept ones (tunnel::wall_radius);
+  /// 0 where no kept grain is near
+  double wall_radius{0};
   /// The tunnel's surface grains at its last frame within the cross section's slab.
   std::uint32_t surface_grain_count{0};
   friend bool operator==(const TunnelSample&, const TunnelSample&) = default;

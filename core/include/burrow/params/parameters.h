@@ -63,6 +63,12 @@ struct TunnelParameters {
   std::int64_t samples = 300;                ///< spline points, uniform in arc length
   double cross_section_half_width_mm = 2.3;  ///< centroids this close to the plane count
   double surface_distance_mm = 2.8;          ///< kept grains this close are surface grains
+  /// Removed grains this close inside a section's wall, and kept ones this close outside
+  /// it, still push it (tunnel::wall_radius).
+  double wall_margin_mm = 0.4;
+  /// How many grains each kept grain of the table stands for in the wall radius; 0:
+  /// estimated from the table (tunnel::DugSpace::kept_grain_weight).
+  double kept_grain_weight = 0;
   double cluster_link_mm = 7;  ///< removed grains of one frame closer than this: one cluster
   double track_link_mm = 12;   ///< a cluster this close to a tunnel's front continues it
   /// A tunnel's front: its grains removed in its last this many active frames (0: all).
@@ -266,6 +272,16 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"tunnel.surface_distance_mm", "mm",
                       "kept grains this close to removed ones are tunnel-surface grains", 0, inf},
         t.surface_distance_mm);
+  visit(ParameterSpec{"tunnel.wall_margin_mm", "mm",
+                      "the wall radius of a cross section lets removed grains this close inside "
+                      "its wall, and kept ones this close outside it, still push it",
+                      0, inf},
+        t.wall_margin_mm);
+  visit(ParameterSpec{"tunnel.kept_grain_weight", "1",
+                      "how many grains each kept grain of the table stands for in the wall "
+                      "radius (7 for a table that keeps one in seven); 0: estimated from the table",
+                      0, inf},
+        t.kept_grain_weight);
   visit(ParameterSpec{"tunnel.cluster_link_mm", "mm",
                       "removed grains of one frame closer than this belong to one cluster", 0, inf},
         t.cluster_link_mm);

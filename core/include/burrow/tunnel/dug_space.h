@@ -35,6 +35,16 @@ class DugSpace {
   [[nodiscard]] bool in_section(const Vec3& point, const Vec3& tangent, const Vec3& x,
                                 double half_width, double reach) const;
 
+  /// How many grains each kept grain of the table stands for: about 1 when the table holds
+  /// every grain of the sample, about 7 for one that keeps one grain in seven of those never
+  /// removed, as tests/data/exp1-removals.csv does. Estimated from balls twice the removed
+  /// grains' median spacing across, about grains near the removed ones: a ball's kept grains
+  /// fall by 1/w for each removed one more, and w is −1 over that slope (least squares over
+  /// at most 4,000 balls taken evenly in the order of the grains' positions, so that it does
+  /// not depend on the rows' order). 1 with fewer than two removed grains or none kept, and
+  /// at least 1. docs/algorithms.md "Wall radius".
+  [[nodiscard]] double kept_grain_weight() const { return kept_grain_weight_; }
+
   /// Cells of its grid: at most eight a grain (plus 64), whatever the grains' spread.
   [[nodiscard]] std::size_t cell_count() const {
     return offsets_.empty() ? 0 : offsets_.size() - 1;
@@ -46,12 +56,18 @@ class DugSpace {
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (k * dims_[1] + j) * dims_[0] + i;
   }
+  // The index into points_ of the point nearest to x among those `accept` takes, or
+  // points_.size() when it takes none.
+  template <typename Accept>
+  std::size_t nearest(const Vec3& x, Accept&& accept) const;
+  double estimate_kept_grain_weight() const;
   double cell_ = 1;
   Vec3 origin_{0, 0, 0};
   std::int64_t dims_[3] = {0, 0, 0};
   std::vector<std::uint32_t> offsets_;
   std::vector<Vec3> points_;
   std::vector<char> removed_;
+  double kept_grain_weight_ = 1;
 };
 
 }  // namespace burrow::tunnel

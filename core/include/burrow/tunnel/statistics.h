@@ -28,6 +28,7 @@ struct TunnelSummary {
   Distribution digging_angle;          ///< rad, over its samples
   Distribution radius;                 ///< m, hull radius over samples with a hull
   Distribution moment_radius;          ///< m
+  Distribution wall_radius;            ///< m, over samples with kept grains near
   std::vector<double> segment_angles;  ///< rad, of its straight stretches
 };
 
@@ -36,9 +37,9 @@ struct TunnelStatistics {
   /// Whether the grains have volumes (a segmented project) — removal data imported from
   /// centroids alone has none, and then there is no size selection to test.
   bool volumes_known = false;
-  KsResult volume_ks;                                        ///< removed against kept volumes
-  double median_removed_volume = 0, median_kept_volume = 0;  ///< m³
-  Distribution digging_angle, radius, moment_radius;         ///< over every tunnel's samples
+  KsResult volume_ks;                                              ///< removed against kept volumes
+  double median_removed_volume = 0, median_kept_volume = 0;        ///< m³
+  Distribution digging_angle, radius, moment_radius, wall_radius;  ///< over all tunnels' samples
   std::vector<TunnelSummary> tunnels;
 };
 
