@@ -18,17 +18,25 @@ QString tunnel_metrics_text(const Tunnel& t) {
   if (t.samples.empty()) {
     return QObject::tr("%1 knots, not derived").arg(t.knots.size());
   }
-  double angle = 0, radius = 0, aspect = 0;
+  double angle = 0, radius = 0, aspect = 0, wall = 0;
+  std::size_t walls = 0;
   for (const TunnelSample& s : t.samples) {
     angle += s.digging_angle;
     radius += s.radius;
     aspect += s.aspect_ratio;
+    if (s.wall_radius > 0) {
+      wall += s.wall_radius;
+      ++walls;
+    }
   }
   const double n = static_cast<double>(t.samples.size());
-  return QObject::tr("length %1 mm · digging %2° · radius %3 mm · aspect %4 · %5 knots")
+  return QObject::tr(
+             "length %1 mm · digging %2° · radius %3 mm (hull), %4 mm (wall) · aspect %5 · %6 "
+             "knots")
       .arg(t.samples.back().arc_length * 1e3, 0, 'f', 2)
       .arg(angle / n * 180 / std::numbers::pi, 0, 'f', 1)
       .arg(radius / n * 1e3, 0, 'f', 3)
+      .arg(walls == 0 ? 0.0 : wall / static_cast<double>(walls) * 1e3, 0, 'f', 3)
       .arg(aspect / n, 0, 'f', 2)
       .arg(t.knots.size());
 }

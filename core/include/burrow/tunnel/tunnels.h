@@ -19,7 +19,8 @@ namespace burrow::tunnel {
 /// sample point (so that another tunnel crossing the plane does not count), and seen from
 /// it through dug space — every point of the line between them nearest to a removed grain
 /// (so that a tunnel dug beside this one, behind the wall between them, does not count
-/// either); and per frame
+/// either); the wall radius of each section against the kept grains in the same slab and
+/// reach (tunnel::wall_radius, `p.wall_margin_mm`, `p.kept_grain_weight`); and per frame
 /// of `excavation`, the tunnel-surface grains: kept grains within `p.surface_distance_mm` of
 /// a grain removed by then that lies within four half-widths of the centreline.
 void derive_tunnel(Tunnel& tunnel, const GrainTable& grains, const Excavation& excavation,
