@@ -62,6 +62,17 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
     points_[at] = c;
     removed_[at] = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
   }
+  // Each cell's grains in order of position, not of the rows: what is taken in that order
+  // (the weight's samples below) then does not depend on the rows' order. A few a cell.
+  const auto before = [&](std::size_t p, std::size_t q) {
+    return points_[p] < points_[q] || (points_[p] == points_[q] && removed_[p] < removed_[q]);
+  };
+  for (std::size_t c = 0; c < cells; ++c)
+    for (std::size_t i = offsets_[c] + 1; i < offsets_[c + 1]; ++i)
+      for (std::size_t j = i; j > offsets_[c] && before(j, j - 1); --j) {
+        std::swap(points_[j], points_[j - 1]);
+        std::swap(removed_[j], removed_[j - 1]);
+      }
   kept_grain_weight_ = estimate_kept_grain_weight();
 }
 
@@ -71,12 +82,6 @@ double DugSpace::estimate_kept_grain_weight() const {
       static_cast<std::size_t>(std::count(removed_.begin(), removed_.end(), 1));
   if (removed_count < 2 || removed_count == n)
     return 1;
-  // Taken in order of position, so that which grains are taken does not depend on the rows'.
-  std::vector<std::uint32_t> order(n);
-  for (std::uint32_t p = 0; p < n; ++p)
-    order[p] = p;
-  std::sort(order.begin(), order.end(),
-            [&](std::uint32_t p, std::uint32_t q) { return points_[p] < points_[q]; });
   const auto distance = [&](std::size_t p, std::size_t q) {
     const Vec3 &a = points_[p], &b = points_[q];
     return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
@@ -85,7 +90,7 @@ double DugSpace::estimate_kept_grain_weight() const {
   std::vector<double> spacings;
   const std::size_t removed_stride = std::max<std::size_t>(1, removed_count / 2000);
   std::size_t seen = 0;
-  for (const std::uint32_t p : order) {
+  for (std::uint32_t p = 0; p < n; ++p) {
     if (removed_[p] == 0 || seen++ % removed_stride != 0)
       continue;
     spacings.push_back(distance(
@@ -136,7 +141,7 @@ double DugSpace::estimate_kept_grain_weight() const {
                          std::int64_t{0}, dims_[a] - 1);
   };
   std::vector<std::uint32_t> centres;
-  for (const std::uint32_t p : order) {
+  for (std::uint32_t p = 0; p < n; ++p) {
     const Vec3& x = points_[p];
     bool inside = true;
     for (int a = 0; a < 3; ++a)

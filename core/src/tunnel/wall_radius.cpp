@@ -32,9 +32,9 @@ double wall_radius(std::span<const double> inside, std::span<const double> outsi
   std::vector<double> breaks(a);
   breaks.insert(breaks.end(), b.begin(), b.end());
   std::sort(breaks.begin(), breaks.end());
-  // The first ρ at which f reaches `level` from below (f ≥ 0 for lo, f > 0 for hi). Below
-  // the first break every inside term is active and no outside one: slope a.size(). Above
-  // the last, the reverse: slope w · b.size().
+  // The least ρ where f ≥ 0 (`strictly`: f > 0); E is smallest between the two. Below the
+  // first break every inside term is active and no outside one: f rises at a.size(). Above
+  // the last, the reverse: it rises at w · b.size().
   const auto crossing = [&](bool strictly) {
     const auto above = [&](double f) { return strictly ? f > 0 : f >= 0; };
     std::size_t lo = 0, hi = breaks.size();  // the first break where f is above, by bisection

@@ -37,12 +37,12 @@ class DugSpace {
 
   /// How many grains each kept grain of the table stands for: about 1 when the table holds
   /// every grain of the sample, about 7 for one that keeps one grain in seven of those never
-  /// removed, as tests/data/exp1-removals.csv does. Estimated from balls twice the removed
-  /// grains' median spacing across, about grains near the removed ones: a ball's kept grains
-  /// fall by 1/w for each removed one more, and w is −1 over that slope (least squares over
-  /// at most 4,000 balls taken evenly in the order of the grains' positions, so that it does
-  /// not depend on the rows' order). 1 with fewer than two removed grains or none kept, and
-  /// at least 1. docs/algorithms.md "Wall radius".
+  /// removed, as tests/data/exp1-removals.csv does. Estimated from balls about grains near
+  /// the removed ones, of radius twice the removed grains' median spacing: a ball's kept
+  /// grains fall by 1/w for each removed one more, and w is −1 over that slope (least
+  /// squares over at most 4,000 balls taken evenly over the grid's cells, each cell's grains
+  /// in order of position, so that it does not depend on the rows' order). 1 with fewer
+  /// than two removed grains or none kept, and at least 1. docs/algorithms.md "Wall radius".
   [[nodiscard]] double kept_grain_weight() const { return kept_grain_weight_; }
 
   /// Cells of its grid: at most eight a grain (plus 64), whatever the grains' spread.
