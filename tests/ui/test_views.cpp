@@ -25,6 +25,7 @@
 #include <QTimer>
 #include <QTreeWidget>
 #include <QUndoStack>
+#include <algorithm>
 #include <cmath>
 
 #include "burrow/io/project_file.h"
@@ -236,8 +237,11 @@ class ViewsTest : public QObject {
     // simulated scan.
     window.show_view("plots");
     const auto& along = window.plots()->data(burrow::ui::PlotsPanel::along_tunnel);
-    QCOMPARE(along.series.size(), std::size_t{2});
+    QCOMPARE(along.series.size(), std::size_t{3});  // angle, hull radius, wall radius
     QCOMPARE(along.series[0].points.size(), p.tunnels.front().samples.size());
+    QCOMPARE(along.series[2].points.size(), p.tunnels.front().samples.size());
+    QVERIFY(std::any_of(along.series[2].points.begin(), along.series[2].points.end(),
+                        [](const auto& q) { return std::isfinite(q.second) && q.second > 0; }));
     const auto& simulation = window.plots()->data(burrow::ui::PlotsPanel::simulation);
     QCOMPARE(simulation.series.front().points.size(), p.simulation_frames.size());
     // Porosity: one point per layer of windows with a value, and the bulk as a vertical line.

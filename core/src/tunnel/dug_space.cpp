@@ -9,6 +9,23 @@
 
 namespace burrow::tunnel {
 
+void DugSpace::cell_at(const Vec3& x, std::int64_t at[3]) const {
+  for (int a = 0; a < 3; ++a)
+    at[a] = std::clamp(static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) / cell_)),
+                       std::int64_t{0}, dims_[a] - 1);
+}
+
+template <typename Visit>
+void DugSpace::for_cells_around(const std::int64_t at[3], std::int64_t reach, Visit&& visit) const {
+  for (std::int64_t k = std::max<std::int64_t>(0, at[2] - reach);
+       k <= std::min(dims_[2] - 1, at[2] + reach); ++k)
+    for (std::int64_t j = std::max<std::int64_t>(0, at[1] - reach);
+         j <= std::min(dims_[1] - 1, at[1] + reach); ++j)
+      for (std::int64_t i = std::max<std::int64_t>(0, at[0] - reach);
+           i <= std::min(dims_[0] - 1, at[0] + reach); ++i)
+        visit(i, j, k);
+}
+
 DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
   const std::size_t n = grains.size();
   if (n == 0)
@@ -127,19 +144,11 @@ double DugSpace::estimate_kept_grain_weight() const {
           holds_removed = removed_[p] != 0;
         if (!holds_removed)
           continue;
-        for (std::int64_t c = std::max<std::int64_t>(0, k - 2 * reach);
-             c <= std::min(dims_[2] - 1, k + 2 * reach); ++c)
-          for (std::int64_t b = std::max<std::int64_t>(0, j - 2 * reach);
-               b <= std::min(dims_[1] - 1, j + 2 * reach); ++b)
-            for (std::int64_t a = std::max<std::int64_t>(0, i - 2 * reach);
-                 a <= std::min(dims_[0] - 1, i + 2 * reach); ++a)
-              near_removed[static_cast<std::size_t>(index(a, b, c))] = 1;
+        const std::int64_t at[3] = {i, j, k};
+        for_cells_around(at, 2 * reach, [&](std::int64_t a, std::int64_t b, std::int64_t c) {
+          near_removed[static_cast<std::size_t>(index(a, b, c))] = 1;
+        });
       }
-  const auto cell_at = [&](const Vec3& x, std::int64_t at[3]) {
-    for (int a = 0; a < 3; ++a)
-      at[a] = std::clamp(static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) / cell_)),
-                         std::int64_t{0}, dims_[a] - 1);
-  };
   std::vector<std::uint32_t> centres;
   for (std::uint32_t p = 0; p < n; ++p) {
     const Vec3& x = points_[p];
@@ -159,17 +168,12 @@ double DugSpace::estimate_kept_grain_weight() const {
     std::int64_t at[3];
     cell_at(x, at);
     double r = 0, k = 0;
-    for (std::int64_t kz = std::max<std::int64_t>(0, at[2] - reach);
-         kz <= std::min(dims_[2] - 1, at[2] + reach); ++kz)
-      for (std::int64_t jy = std::max<std::int64_t>(0, at[1] - reach);
-           jy <= std::min(dims_[1] - 1, at[1] + reach); ++jy)
-        for (std::int64_t ix = std::max<std::int64_t>(0, at[0] - reach);
-             ix <= std::min(dims_[0] - 1, at[0] + reach); ++ix) {
-          const auto cell = static_cast<std::size_t>(index(ix, jy, kz));
-          for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p)
-            if (p != self && distance(p, self) <= radius)
-              (removed_[p] != 0 ? r : k) += 1;
-        }
+    for_cells_around(at, reach, [&](std::int64_t i, std::int64_t j, std::int64_t l) {
+      const auto cell = static_cast<std::size_t>(index(i, j, l));
+      for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p)
+        if (p != self && distance(p, self) <= radius)
+          (removed_[p] != 0 ? r : k) += 1;
+    });
     sum_r += r, sum_k += k, sum_rr += r * r, sum_rk += r * k, balls += 1;
   }
   if (balls < 2)
@@ -184,31 +188,24 @@ double DugSpace::estimate_kept_grain_weight() const {
 template <typename Accept>
 std::size_t DugSpace::nearest(const Vec3& x, Accept&& accept) const {
   std::int64_t c[3];
-  for (int a = 0; a < 3; ++a)
-    c[a] = std::clamp(static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) / cell_)),
-                      std::int64_t{0}, dims_[a] - 1);
+  cell_at(x, c);
   double best = std::numeric_limits<double>::infinity();
   std::size_t found = points_.size();
   const std::int64_t rings = std::max({dims_[0], dims_[1], dims_[2]});
   for (std::int64_t r = 0; r <= rings; ++r) {
-    for (std::int64_t k = std::max<std::int64_t>(0, c[2] - r);
-         k <= std::min(dims_[2] - 1, c[2] + r); ++k)
-      for (std::int64_t j = std::max<std::int64_t>(0, c[1] - r);
-           j <= std::min(dims_[1] - 1, c[1] + r); ++j)
-        for (std::int64_t i = std::max<std::int64_t>(0, c[0] - r);
-             i <= std::min(dims_[0] - 1, c[0] + r); ++i) {
-          // Only the shell of ring r: the inner cells were searched before.
-          if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != r)
-            continue;
-          const auto cell = static_cast<std::size_t>(index(i, j, k));
-          for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
-            const Vec3& q = points_[p];
-            const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
-                             (q[2] - x[2]) * (q[2] - x[2]);
-            if (d < best && accept(p))
-              best = d, found = p;
-          }
-        }
+    for_cells_around(c, r, [&](std::int64_t i, std::int64_t j, std::int64_t k) {
+      // Only the shell of ring r: the inner cells were searched before.
+      if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != r)
+        return;
+      const auto cell = static_cast<std::size_t>(index(i, j, k));
+      for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
+        const Vec3& q = points_[p];
+        const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
+                         (q[2] - x[2]) * (q[2] - x[2]);
+        if (d < best && accept(p))
+          best = d, found = p;
+      }
+    });
     // Cells of later rings lie at least r cells away along one axis, from x or, where x
     // is outside the grid, from the grid's face nearest to it.
     const double bound = double(r) * cell_;

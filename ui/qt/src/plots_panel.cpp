@@ -284,12 +284,16 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   if (const Tunnel* t = chosen_tunnel(p, tunnel_id)) {
     along.title = tr("Tunnel %1").arg(t->id);
     PlotSeries angle{tr("digging angle (°)"), {}, false};
+    // The paper's hull radius names the shared right axis; the wall radius beside it.
     PlotSeries radius{tr("radius (mm)"), {}, false, true};
+    PlotSeries wall{tr("wall radius (mm)"), {}, false, true};
     for (const TunnelSample& s : t->samples) {
       angle.points.emplace_back(s.arc_length * 1e3, s.digging_angle * 180 / std::numbers::pi);
       radius.points.emplace_back(s.arc_length * 1e3, s.radius > 0 ? s.radius * 1e3 : std::nan(""));
+      wall.points.emplace_back(s.arc_length * 1e3,
+                               s.wall_radius > 0 ? s.wall_radius * 1e3 : std::nan(""));
     }
-    along.series = {angle, radius};
+    along.series = {angle, radius, wall};
   } else {
     along.title = tr("No tunnels");
   }

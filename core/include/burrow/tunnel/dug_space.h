@@ -56,6 +56,11 @@ class DugSpace {
   std::int64_t index(std::int64_t i, std::int64_t j, std::int64_t k) const {
     return (k * dims_[1] + j) * dims_[0] + i;
   }
+  // The cell holding x, or the grid's cell nearest to it.
+  void cell_at(const Vec3& x, std::int64_t at[3]) const;
+  // Calls visit(i, j, k) for the grid's cells at most `reach` cells from `at` along each axis.
+  template <typename Visit>
+  void for_cells_around(const std::int64_t at[3], std::int64_t reach, Visit&& visit) const;
   // The index into points_ of the point nearest to x among those `accept` takes, or
   // points_.size() when it takes none.
   template <typename Accept>
