@@ -193,19 +193,26 @@ std::size_t DugSpace::nearest(const Vec3& x, Accept&& accept) const {
   std::size_t found = points_.size();
   const std::int64_t rings = std::max({dims_[0], dims_[1], dims_[2]});
   for (std::int64_t r = 0; r <= rings; ++r) {
-    for_cells_around(c, r, [&](std::int64_t i, std::int64_t j, std::int64_t k) {
-      // Only the shell of ring r: the inner cells were searched before.
-      if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != r)
-        return;
-      const auto cell = static_cast<std::size_t>(index(i, j, k));
-      for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
-        const Vec3& q = points_[p];
-        const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
-                         (q[2] - x[2]) * (q[2] - x[2]);
-        if (d < best && accept(p))
-          best = d, found = p;
-      }
-    });
+    // for_cells_around written out: this search is the tunnel analysis's hottest loop, and
+    // through the lambda it measured 2–3 % slower.
+    for (std::int64_t k = std::max<std::int64_t>(0, c[2] - r);
+         k <= std::min(dims_[2] - 1, c[2] + r); ++k)
+      for (std::int64_t j = std::max<std::int64_t>(0, c[1] - r);
+           j <= std::min(dims_[1] - 1, c[1] + r); ++j)
+        for (std::int64_t i = std::max<std::int64_t>(0, c[0] - r);
+             i <= std::min(dims_[0] - 1, c[0] + r); ++i) {
+          // Only the shell of ring r: the inner cells were searched before.
+          if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != r)
+            continue;
+          const auto cell = static_cast<std::size_t>(index(i, j, k));
+          for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
+            const Vec3& q = points_[p];
+            const double d = (q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
+                             (q[2] - x[2]) * (q[2] - x[2]);
+            if (d < best && accept(p))
+              best = d, found = p;
+          }
+        }
     // Cells of later rings lie at least r cells away along one axis, from x or, where x
     // is outside the grid, from the grid's face nearest to it.
     const double bound = double(r) * cell_;
