@@ -257,7 +257,7 @@ class ViewsTest : public QObject {
     window.plots()->export_plot(burrow::ui::PlotsPanel::volumes, out.filePath("volumes.png"));
     QFile csv(out.filePath("along.csv"));
     QVERIFY(csv.open(QIODevice::ReadOnly));
-    QCOMPARE(csv.readAll().count('\n'), qsizetype(1 + 2 * p.tunnels.front().samples.size()));
+    QCOMPARE(csv.readAll().count('\n'), qsizetype(1 + 3 * p.tunnels.front().samples.size()));
     QFile svg(out.filePath("along.svg"));
     QVERIFY(svg.open(QIODevice::ReadOnly));
     QVERIFY(svg.readAll().contains("<polyline"));
