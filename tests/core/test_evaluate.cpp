@@ -117,6 +117,8 @@ TEST(EvaluateTunnels, FindsMeasuresAndFlagsInventedTunnels) {
                   0.05 - s * std::sin(std::numbers::pi / 6)};
     p.digging_angle = std::numbers::pi / 6 + 2 * std::numbers::pi / 180;
     p.radius = 2.2e-3;
+    p.moment_radius = 2.4e-3;
+    p.wall_radius = k % 2 == 0 ? 1.9e-3 : 0;  // 0: no kept grain near, not counted
     found.samples.push_back(p);
   }
   Tunnel elsewhere = found;
@@ -128,6 +130,8 @@ TEST(EvaluateTunnels, FindsMeasuresAndFlagsInventedTunnels) {
   EXPECT_NEAR(m.centreline_rms_mm, 0.1, 1e-9);
   EXPECT_NEAR(m.digging_angle_error_deg, 2.0, 1e-9);
   EXPECT_NEAR(m.radius_error, 0.1, 1e-9);
+  EXPECT_NEAR(m.moment_radius_error, 0.2, 1e-9);
+  EXPECT_NEAR(m.wall_radius_error, 0.05, 1e-9);
 }
 
 }  // namespace
