@@ -102,16 +102,22 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
 
 void print_summary(const Project& p) {
   for (const Tunnel& t : p.tunnels) {
-    double angle = 0, radius = 0;
+    double angle = 0, radius = 0, wall = 0;
+    std::size_t walls = 0;
     for (const TunnelSample& s : t.samples) {
       angle += s.digging_angle;
       radius += s.radius;
+      if (s.wall_radius > 0) {
+        wall += s.wall_radius;
+        ++walls;
+      }
     }
     const double n = double(std::max<std::size_t>(1, t.samples.size()));
     std::cout << "tunnel " << t.id << ": " << t.samples.back().arc_length * 1e3
               << " mm, mean digging angle " << angle / n * 180 / std::numbers::pi
-              << " deg, mean radius " << radius / n * 1e3 << " mm, " << t.knots.size()
-              << " knots\n";
+              << " deg, mean radius " << radius / n * 1e3 << " mm (hull), "
+              << wall / double(std::max<std::size_t>(1, walls)) * 1e3 << " mm (wall), "
+              << t.knots.size() << " knots\n";
   }
 }
 
