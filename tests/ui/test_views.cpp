@@ -231,6 +231,14 @@ class ViewsTest : public QObject {
     section->slider()->setValue(section->slider()->maximum() / 2);
     QVERIFY(drawn_pixels(*section->view()) > 300);
     QVERIFY(section->info()->text().contains("removed centroids"));
+    // At the last scan the panel's wall is the analysis's: the same grains, the same rule.
+    // (The view shows the path from the end nearest the top: the tunnel's samples, perhaps
+    // reversed.)
+    const auto path = burrow::scene::section_path(p.tunnels.front());
+    const auto& middle = path.samples[static_cast<std::size_t>(section->slider()->value())];
+    QVERIFY(section->info()->text().contains("wall radius"));
+    QVERIFY(middle.wall_radius > 0);
+    QVERIFY(std::abs(section->panel()->wall_radius() - middle.wall_radius) < 1e-9);
     QVERIFY(section->panel()->centroid_count() > 0);
 
     // Plots: the selected tunnel's samples, removed and kept volumes, one point per

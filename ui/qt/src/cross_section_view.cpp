@@ -107,11 +107,12 @@ void CrossSectionView::draw() {
   const auto& c = panel_->section();
   info_->setText(
       tr("%1 mm from the top end · digging %2° · %3 removed centroids · hull radius %4 mm · "
-         "eigenvalue ratio %5 · %6 grains removed next · %7 force vectors")
+         "wall radius %5 mm · eigenvalue ratio %6 · %7 grains removed next · %8 force vectors")
           .arg(std::abs(s.arc_length - path_.samples.front().arc_length) * 1e3, 0, 'f', 2)
           .arg(s.digging_angle * 180 / std::numbers::pi, 0, 'f', 1)
           .arg(panel_->centroid_count())
           .arg(c.radius * 1e3, 0, 'f', 3)
+          .arg(panel_->wall_radius() * 1e3, 0, 'f', 3)
           .arg(c.eigenvalue_ratio, 0, 'f', 2)
           .arg(panel_->next_removed_count())
           .arg(panel_->force_count()));

@@ -20,6 +20,7 @@
 
 #include "burrow/scene/colour_map.h"
 #include "burrow/tunnel/camera_path.h"
+#include "burrow/tunnel/wall_radius.h"
 #include "movie_scene.h"
 
 namespace burrow::scene {
@@ -115,10 +116,12 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
   grains_->SetBackfaceProperty(inside);
   renderer_->AddActor(grains_);
   outline_ = detail::plain_actor({0.95, 0.95, 0.95}, 2.0);
+  wall_ = detail::plain_actor({1.0, 0.55, 0.2}, 2.0);
   centroids_ = detail::plain_actor({0.3, 0.85, 1.0}, 1.0);
   centroids_->GetProperty()->SetPointSize(static_cast<float>(std::max(3.0, label_font_px / 4.0)));
   centroids_->GetProperty()->SetRepresentationToPoints();
   renderer_->AddActor(outline_);
+  renderer_->AddActor(wall_);
   renderer_->AddActor(centroids_);
   forces_ = detail::plain_actor({1, 1, 1}, 1.0);
   vtkPolyDataMapper::SafeDownCast(forces_->GetMapper())->SetLookupTable(force_colours_);
@@ -138,7 +141,7 @@ CrossSectionPanel::CrossSectionPanel(const Project& project, const GrainMeshes& 
 }
 
 CrossSectionPanel::~CrossSectionPanel() {
-  for (auto* actor : {&grains_, &outline_, &centroids_, &forces_}) {
+  for (auto* actor : {&grains_, &outline_, &wall_, &centroids_, &forces_}) {
     renderer_->RemoveActor(*actor);
   }
   if (label_ != nullptr) {
@@ -162,7 +165,7 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
   const double half_diagonal = view_half_height_ * std::hypot(1.0, 2.0);
   std::vector<std::uint8_t> select(g.size(), 0);
   std::vector<float> value(g.size(), 0);
-  std::vector<Vec3> removed_centroids;
+  std::vector<Vec3> removed_centroids, standing_centroids;
   next_removed_drawn_ = 0;
   for (std::size_t r = 0; r < g.size(); ++r) {
     const Vec3 d{g.centroid[r][0] - s.position[0], g.centroid[r][1] - s.position[1],
@@ -178,6 +181,8 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
     next_removed_drawn_ += (select[r] != 0 && next) ? 1 : 0;
     if (gone >= 0 && gone <= scan_) {
       removed_centroids.push_back(g.centroid[r]);
+    } else {
+      standing_centroids.push_back(g.centroid[r]);
     }
   }
   detail::set_mesh(grains_, meshes_.assemble(meshes_.reference(), select, value));
@@ -199,6 +204,26 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
       in_plane.push_back({dot(d, right), dot(d, up)});
     }
   }
+  // Its wall, as the analysis finds it (tunnels.cpp): the grains still standing at this
+  // scan within the same slab and reach. Each counts for the dug space's kept-grain
+  // weight — 1 for a whole table; for one that keeps some of the never-removed grains, the
+  // grains removed after this scan are counted that many times too.
+  std::vector<double> inside, outside;
+  for (const auto& q : in_plane) {
+    inside.push_back(std::hypot(q[0], q[1]));
+  }
+  for (const Vec3& x : standing_centroids) {
+    const Vec3 d{x[0] - s.position[0], x[1] - s.position[1], x[2] - s.position[2]};
+    const double depth = dot(d, t), squared = dot(d, d);
+    if (std::abs(depth) <= half_width_ && squared <= reach_of_tunnel * reach_of_tunnel) {
+      outside.push_back(std::sqrt(std::max(0.0, squared - depth * depth)));
+    }
+  }
+  wall_radius_ =
+      tunnel::wall_radius(inside, outside, project_.parameters.tunnel.wall_margin_mm * 1e-3,
+                          project_.parameters.tunnel.kept_grain_weight > 0
+                              ? project_.parameters.tunnel.kept_grain_weight
+                              : dug_space_.kept_grain_weight());
   const auto to_world = [&](const tunnel::Point2& q) {
     return Vec3{overlay_origin[0] + q[0] * right[0] + q[1] * up[0],
                 overlay_origin[1] + q[0] * right[1] + q[1] * up[1],
@@ -241,6 +266,22 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
   outline->SetPoints(outline_points);
   outline->SetLines(lines);
   detail::set_mesh(outline_, outline);
+  // The wall: a circle about the sample point, in its own colour.
+  vtkNew<vtkPoints> wall_points;
+  vtkNew<vtkCellArray> wall_lines;
+  if (wall_radius_ > 0) {
+    const int segments = 64;
+    wall_lines->InsertNextCell(segments + 1);
+    for (int k = 0; k <= segments; ++k) {
+      const double a = 2 * std::numbers::pi * k / segments;
+      const Vec3 w = to_world({wall_radius_ * std::cos(a), wall_radius_ * std::sin(a)});
+      wall_lines->InsertCellPoint(wall_points->InsertNextPoint(w.data()));
+    }
+  }
+  vtkNew<vtkPolyData> wall;
+  wall->SetPoints(wall_points);
+  wall->SetLines(wall_lines);
+  detail::set_mesh(wall_, wall);
 
   draw_forces(s, right, up, overlay_origin);
 

@@ -54,6 +54,10 @@ class CrossSectionPanel {
 
   /// The section last drawn: removed centroids within the half-width, hull, radius.
   [[nodiscard]] const tunnel::CrossSection& section() const { return section_; }
+  /// The wall radius of the section last drawn (m): its removed grains against the grains
+  /// still standing at the panel's scan, about the sample point (tunnel::wall_radius); 0
+  /// without standing grains near.
+  [[nodiscard]] double wall_radius() const { return wall_radius_; }
   [[nodiscard]] std::size_t centroid_count() const { return centroids_drawn_; }
   [[nodiscard]] std::size_t force_count() const { return forces_drawn_; }
   [[nodiscard]] std::size_t next_removed_count() const { return next_removed_drawn_; }
@@ -73,10 +77,11 @@ class CrossSectionPanel {
   double grain_radius_ = 0, max_radius_ = 0, view_half_height_ = 0, slab_ = 0, half_width_ = 0;
   double force_scale_ = 1;
   vtkSmartPointer<vtkLookupTable> palette_, force_colours_;
-  vtkSmartPointer<vtkActor> grains_, outline_, centroids_, forces_;
+  vtkSmartPointer<vtkActor> grains_, outline_, wall_, centroids_, forces_;
   vtkSmartPointer<vtkPlane> front_, back_;
   vtkTextActor* label_ = nullptr;  ///< held by the renderer
   tunnel::CrossSection section_{};
+  double wall_radius_ = 0;
   std::size_t centroids_drawn_ = 0, forces_drawn_ = 0, next_removed_drawn_ = 0;
 };
 
