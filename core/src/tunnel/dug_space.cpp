@@ -56,16 +56,14 @@ DugSpace::DugSpace(const GrainTable& grains, const Excavation& excavation) {
       break;
     cell_ *= 1.25;
   }
-  const auto cell_of = [&](const Vec3& c, int a) {
-    return std::clamp(static_cast<std::int64_t>((c[a] - origin_[a]) / cell_), std::int64_t{0},
-                      dims_[a] - 1);
-  };
   const auto cells = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
   offsets_.assign(cells + 1, 0);
   std::vector<std::size_t> cell_of_row(n);
   for (std::size_t r = 0; r < n; ++r) {
     const Vec3& c = grains.centroid[r];
-    cell_of_row[r] = static_cast<std::size_t>(index(cell_of(c, 0), cell_of(c, 1), cell_of(c, 2)));
+    std::int64_t at[3];
+    cell_at(c, at);
+    cell_of_row[r] = static_cast<std::size_t>(index(at[0], at[1], at[2]));
     ++offsets_[cell_of_row[r] + 1];
   }
   for (std::size_t c = 0; c < cells; ++c)
@@ -162,18 +160,15 @@ double DugSpace::estimate_kept_grain_weight() const {
   }
   const std::size_t stride = std::max<std::size_t>(1, centres.size() / 4000);
   double sum_r = 0, sum_k = 0, sum_rr = 0, sum_rk = 0, balls = 0;
+  std::vector<std::uint32_t> ball;
   for (std::size_t c = 0; c < centres.size(); c += stride) {
     const std::uint32_t self = centres[c];
-    const Vec3& x = points_[self];
-    std::int64_t at[3];
-    cell_at(x, at);
+    ball.clear();
+    grains_within(points_[self], radius, ball);
     double r = 0, k = 0;
-    for_cells_around(at, reach, [&](std::int64_t i, std::int64_t j, std::int64_t l) {
-      const auto cell = static_cast<std::size_t>(index(i, j, l));
-      for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p)
-        if (p != self && distance(p, self) <= radius)
-          (removed_[p] != 0 ? r : k) += 1;
-    });
+    for (const std::uint32_t p : ball)
+      if (p != self)
+        (removed_[p] != 0 ? r : k) += 1;
     sum_r += r, sum_k += k, sum_rr += r * r, sum_rk += r * k, balls += 1;
   }
   if (balls < 2)
@@ -220,6 +215,24 @@ std::size_t DugSpace::nearest(const Vec3& x, Accept&& accept) const {
       break;
   }
   return found;
+}
+
+void DugSpace::grains_within(const Vec3& x, double radius, std::vector<std::uint32_t>& out) const {
+  if (points_.empty())
+    return;
+  std::int64_t at[3];
+  cell_at(x, at);
+  const auto reach = static_cast<std::int64_t>(std::ceil(radius / cell_));
+  for_cells_around(at, reach, [&](std::int64_t i, std::int64_t j, std::int64_t k) {
+    const auto cell = static_cast<std::size_t>(index(i, j, k));
+    for (std::uint32_t p = offsets_[cell]; p < offsets_[cell + 1]; ++p) {
+      const Vec3& q = points_[p];
+      if ((q[0] - x[0]) * (q[0] - x[0]) + (q[1] - x[1]) * (q[1] - x[1]) +
+              (q[2] - x[2]) * (q[2] - x[2]) <=
+          radius * radius)
+        out.push_back(p);
+    }
+  });
 }
 
 bool DugSpace::dug(const Vec3& x) const {

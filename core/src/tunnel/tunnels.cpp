@@ -199,25 +199,10 @@ void derive_in(Tunnel& tunnel, const GrainTable& grains, const Excavation& excav
   PointGrid removed_grid(reach);
   for (std::size_t k = 0; k < removed.size(); ++k)
     removed_grid.insert(k, vec(removed[k]));
-  // Kept grains within the reach of the curve's bounding box, for the wall radius.
-  Vector3d lo = vec(tunnel.samples.front().position), hi = lo;
-  for (const TunnelSample& s : tunnel.samples) {
-    lo = lo.cwiseMin(vec(s.position));
-    hi = hi.cwiseMax(vec(s.position));
-  }
-  lo.array() -= reach;
-  hi.array() += reach;
-  PointGrid kept_grid(reach);
-  for (std::size_t r = 0; r < grains.size(); ++r) {
-    const Vector3d c = vec(grains.centroid[r]);
-    if ((r >= excavation.removal_frame.size() || excavation.removal_frame[r] < 0) &&
-        (c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
-      kept_grid.insert(r, c);
-  }
   const double margin = p.wall_margin_mm * 1e-3;
-  const double kept_weight =
-      p.kept_grain_weight > 0 ? p.kept_grain_weight : dug_space.kept_grain_weight();
+  const double kept_weight = kept_grain_weight(p.kept_grain_weight, dug_space);
   std::vector<Vec3> near;
+  std::vector<std::uint32_t> around;
   std::vector<double> inside, outside;
   for (TunnelSample& s : tunnel.samples) {
     near.clear();
@@ -231,10 +216,12 @@ void derive_in(Tunnel& tunnel, const GrainTable& grains, const Excavation& excav
         inside.push_back(in_plane(q));
       }
     });
-    kept_grid.near(o, [&](std::size_t, const Vector3d& q) {
-      if (std::abs((q - o).dot(t)) <= half && (q - o).norm() <= reach)
+    around.clear();
+    dug_space.grains_within(s.position, reach, around);
+    for (const std::uint32_t g : around)
+      if (const Vector3d q = vec(dug_space.point(g));
+          !dug_space.removed(g) && std::abs((q - o).dot(t)) <= half)
         outside.push_back(in_plane(q));
-    });
     const CrossSection section = cross_section(near, s.position, s.tangent, half);
     s.radius = section.radius;
     s.aspect_ratio = section.eigenvalue_ratio;

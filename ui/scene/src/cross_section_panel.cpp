@@ -219,11 +219,9 @@ void CrossSectionPanel::draw(const TunnelSample& s, const Vec3& up) {
       outside.push_back(std::sqrt(std::max(0.0, squared - depth * depth)));
     }
   }
-  wall_radius_ =
-      tunnel::wall_radius(inside, outside, project_.parameters.tunnel.wall_margin_mm * 1e-3,
-                          project_.parameters.tunnel.kept_grain_weight > 0
-                              ? project_.parameters.tunnel.kept_grain_weight
-                              : dug_space_.kept_grain_weight());
+  wall_radius_ = tunnel::wall_radius(
+      inside, outside, project_.parameters.tunnel.wall_margin_mm * 1e-3,
+      tunnel::kept_grain_weight(project_.parameters.tunnel.kept_grain_weight, dug_space_));
   const auto to_world = [&](const tunnel::Point2& q) {
     return Vec3{overlay_origin[0] + q[0] * right[0] + q[1] * up[0],
                 overlay_origin[1] + q[0] * right[1] + q[1] * up[1],

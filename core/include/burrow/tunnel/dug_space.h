@@ -45,6 +45,12 @@ class DugSpace {
   /// than two removed grains or none kept, and at least 1. docs/algorithms.md "Wall radius".
   [[nodiscard]] double kept_grain_weight() const { return kept_grain_weight_; }
 
+  /// Appends to `out` the index of every grain within `radius` (m) of x; point(i) and
+  /// removed(i) say where it is and whether the ants took it.
+  void grains_within(const Vec3& x, double radius, std::vector<std::uint32_t>& out) const;
+  [[nodiscard]] const Vec3& point(std::uint32_t i) const { return points_[i]; }
+  [[nodiscard]] bool removed(std::uint32_t i) const { return removed_[i] != 0; }
+
   /// Cells of its grid: at most eight a grain (plus 64), whatever the grains' spread.
   [[nodiscard]] std::size_t cell_count() const {
     return offsets_.empty() ? 0 : offsets_.size() - 1;
@@ -74,5 +80,11 @@ class DugSpace {
   std::vector<char> removed_;
   double kept_grain_weight_ = 1;
 };
+
+/// The weight a kept grain counts for in the wall radius: `kept_grain_weight` as set, or
+/// the dug space's estimate where it is 0 (the default).
+[[nodiscard]] inline double kept_grain_weight(double set_weight, const DugSpace& dug_space) {
+  return set_weight > 0 ? set_weight : dug_space.kept_grain_weight();
+}
 
 }  // namespace burrow::tunnel
