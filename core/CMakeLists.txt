@@ -48,6 +48,7 @@ add_library(burrow_core SHARED
   src/tunnel/centrelines.cpp
   src/tunnel/dug_space.cpp
   src/tunnel/wall_radius.cpp
+  src/tunnel/wall_fit.cpp
   src/tunnel/straight_segments.cpp
   src/tunnel/camera_path.cpp
   src/tunnel/knot_edit.cpp

@@ -231,6 +231,7 @@ TEST(CrossSection, ProjectsOnlyPointsNearThePlane) {
 
 #include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/tunnels.h"
+#include "burrow/tunnel/wall_fit.h"
 
 namespace burrow::tunnel {
 namespace {
@@ -565,6 +566,140 @@ TEST(TunnelDetection, TheWallRadiusOfAStraightTubeIsItsRadiusEvenWithFewKeptGrai
   // beyond the outermost removed grain: 3.30 mm here (3.34 mm counting each kept grain once).
   EXPECT_NEAR(sparse_wall, radius, 0.12 * radius);
   EXPECT_LT(sparse_hull, 0.85 * radius);
+}
+
+// A tunnel of two straight pieces of radius 3 mm in the grain bed: 24 mm at a digging angle
+// of 30° along x, then 24 mm at 48° turned 30° toward y (the pieces meet at 29°).
+struct BentTube {
+  std::vector<Eigen::Vector3d> corners;
+  double angles[2] = {30 * pi / 180, 48 * pi / 180};
+  double radius = 0.003;
+  BentTube() {
+    const Eigen::Vector3d a(0.008, 0.012, 0.055);
+    const Eigen::Vector3d d1(std::cos(angles[0]), 0, -std::sin(angles[0]));
+    const Eigen::Vector3d d2(std::cos(angles[1]) * std::cos(pi / 6),
+                             std::cos(angles[1]) * std::sin(pi / 6), -std::sin(angles[1]));
+    corners = {a, a + 0.024 * d1, a + 0.024 * d1 + 0.024 * d2};
+  }
+  // Distance from the axis, and the arc length of the nearest axis point.
+  [[nodiscard]] std::pair<double, double> locate(const Eigen::Vector3d& x) const {
+    double best = std::numeric_limits<double>::infinity(), at = 0;
+    for (std::size_t k = 0; k + 1 < corners.size(); ++k) {
+      const Eigen::Vector3d ab = corners[k + 1] - corners[k];
+      const double t = std::clamp((x - corners[k]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      if (const double d = (x - corners[k] - t * ab).norm(); d < best)
+        best = d, at = 0.024 * (double(k) + t);
+    }
+    return {best, at};
+  }
+  [[nodiscard]] Dig dig() const {
+    return grain_bed(14, 11, [&](const Eigen::Vector3d& c) {
+      const auto [d, s] = locate(c);
+      return d <= radius ? 1 + static_cast<int>(s / 0.010) : -1;
+    });
+  }
+  // Mean |digging angle error| (rad) over the curve's samples more than `keep_off` (m) of
+  // arc length from its ends and from the corner.
+  [[nodiscard]] double angle_error(const std::vector<Vec3>& knots, double keep_off) const {
+    double sum = 0;
+    int count = 0;
+    for (const TunnelSample& s : sample_by_arc_length(knots, 300)) {
+      const auto [d, at] = locate(Eigen::Vector3d(s.position[0], s.position[1], s.position[2]));
+      if (at < keep_off || std::abs(at - 0.024) < keep_off || at > 0.048 - keep_off)
+        continue;
+      sum += std::abs(s.digging_angle - angles[at < 0.024 ? 0 : 1]);
+      ++count;
+    }
+    return count > 0 ? sum / count : std::numeric_limits<double>::infinity();
+  }
+};
+
+// A first fit's curve for the bent tube: the axis with a lateral wiggle of 0.35 mm (the
+// scatter of the removed centroids leaves such wiggles), as a spline of 10 knots.
+std::vector<Vec3> wiggly_curve(const BentTube& tube) {
+  std::vector<Vec3> points;
+  for (int i = 0; i <= 96; ++i) {
+    const double s = 0.048 * i / 96;
+    const std::size_t k = s < 0.024 ? 0 : 1;
+    const Eigen::Vector3d ab = (tube.corners[k + 1] - tube.corners[k]).normalized();
+    const Eigen::Vector3d side = ab.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d up = side.cross(ab);
+    const Eigen::Vector3d x = tube.corners[k] + (s - 0.024 * double(k)) * ab +
+                              0.00035 * std::sin(2 * pi * s / 0.016) * (side + up);
+    points.push_back({x[0], x[1], x[2]});
+  }
+  return fit_spline(points, 10);
+}
+
+TEST(WallFit, StraightPiecesFindTheAnglesOfABentTube) {
+  const BentTube tube;
+  const Dig d = tube.dig();
+  std::vector<Vec3> inside, outside;
+  for (std::size_t r = 0; r < d.grains.size(); ++r)
+    (d.excavation.removal_frame[r] >= 0 ? inside : outside).push_back(d.grains.centroid[r]);
+  const std::vector<Vec3> start = wiggly_curve(tube);
+  const double keep_off = 0.006;
+  const double before = tube.angle_error(start, keep_off);
+  EXPECT_GT(before, 2.5 * pi / 180);  // the wiggle the fit has to take out
+  const WallFit fit = fit_straight_walls(start, inside, outside, {});
+  ASSERT_GE(fit.knots.size(), 4u);
+  EXPECT_EQ(fit.corners.size(), 3u);
+  EXPECT_LT(tube.angle_error(fit.knots, keep_off), 1.5 * pi / 180);
+  EXPECT_NEAR(fit.radius, tube.radius, 0.1 * tube.radius);
+  for (const Vec3& c : fit.corners) {
+    const auto [off_axis, at] = tube.locate(Eigen::Vector3d(c[0], c[1], c[2]));
+    EXPECT_LT(off_axis, 0.001);
+  }
+  // About one knot per 2.5 mm of the 48 mm.
+  EXPECT_NEAR(double(fit.knots.size()), 48.0 / 2.5 + 1, 1.5);
+}
+
+TEST(WallFit, DoesNotDependOnTheGrainsOrderAndNeedsBothKinds) {
+  const BentTube tube;
+  const Dig d = tube.dig();
+  std::vector<Vec3> inside, outside;
+  for (std::size_t r = 0; r < d.grains.size(); ++r)
+    (d.excavation.removal_frame[r] >= 0 ? inside : outside).push_back(d.grains.centroid[r]);
+  const std::vector<Vec3> start = wiggly_curve(tube);
+  const WallFit a = fit_straight_walls(start, inside, outside, {});
+  std::reverse(inside.begin(), inside.end());
+  std::mt19937_64 rng(3);
+  std::shuffle(outside.begin(), outside.end(), rng);
+  const WallFit b = fit_straight_walls(start, inside, outside, {});
+  EXPECT_EQ(a.knots, b.knots);
+  EXPECT_EQ(a.radius, b.radius);
+  EXPECT_TRUE(fit_straight_walls(start, inside, {}, {}).knots.empty());
+  EXPECT_TRUE(fit_straight_walls(start, {}, outside, {}).knots.empty());
+}
+
+TEST(WallFit, PointsAlongAPolylineAreEvenInArcLength) {
+  const std::vector<Vec3> corners{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 1, 2}};
+  const std::vector<Vec3> points = points_along(corners, 9);  // 4 apart: every 0.5
+  const std::vector<Vec3> expected{{0, 0, 0},   {0.5, 0, 0}, {1, 0, 0},   {1, 0.5, 0}, {1, 1, 0},
+                                   {1, 1, 0.5}, {1, 1, 1},   {1, 1, 1.5}, {1, 1, 2}};
+  ASSERT_EQ(points.size(), expected.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(points[i][c], expected[i][c], 1e-12) << "point " << i;
+}
+
+TEST(TunnelDetection, TheWallFitStraightensABentTunnelsPieces) {
+  // The bent tube dug over five frames: the detection's first fit through its centroids
+  // wanders by a few degrees along each piece, the refit against the walls does not.
+  const BentTube tube;
+  const Dig d = tube.dig();
+  TunnelParameters without;
+  without.wall_fit_tolerance_mm = 0;
+  const std::vector<Tunnel> first = detect_tunnels(d.grains, d.excavation, without);
+  const std::vector<Tunnel> refitted = detect_tunnels(d.grains, d.excavation, {});
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(refitted.size(), 1u);
+  const double keep_off = 0.006;
+  const double before = tube.angle_error(first[0].knots, keep_off);
+  const double after = tube.angle_error(refitted[0].knots, keep_off);
+  EXPECT_LT(after, 1.5 * pi / 180);
+  EXPECT_LT(after, before);
+  EXPECT_GT(refitted[0].knots.size(), first[0].knots.size());
 }
 
 TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {

@@ -66,13 +66,20 @@ void split(std::span<const TunnelSample> samples, std::size_t a, std::size_t b, 
 
 }  // namespace
 
+std::vector<std::size_t> douglas_peucker(std::span<const TunnelSample> samples, double tolerance) {
+  if (samples.size() < 2)
+    return std::vector<std::size_t>(samples.size(), 0);
+  std::vector<std::size_t> cuts{0};
+  split(samples, 0, samples.size() - 1, tolerance, cuts);
+  cuts.push_back(samples.size() - 1);
+  return cuts;
+}
+
 std::vector<TunnelSegment> straight_segments(std::span<const TunnelSample> samples,
                                              double tolerance, double min_length) {
   if (samples.size() < 2)
     return {};
-  std::vector<std::size_t> cuts{0};
-  split(samples, 0, samples.size() - 1, tolerance, cuts);
-  cuts.push_back(samples.size() - 1);
+  std::vector<std::size_t> cuts = douglas_peucker(samples, tolerance);
   // Merge stretches shorter than min_length into the neighbour closer in direction, the
   // shortest first, until none is left (or one stretch remains).
   for (;;) {

@@ -15,6 +15,7 @@
 #include "burrow/tunnel/cross_section.h"
 #include "burrow/tunnel/dug_space.h"
 #include "burrow/tunnel/spline.h"
+#include "burrow/tunnel/wall_fit.h"
 #include "burrow/tunnel/wall_radius.h"
 
 namespace burrow::tunnel {
@@ -499,6 +500,68 @@ struct Branch {
   std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
 };
 
+// Each fitted centreline refitted as straight pieces against its walls
+// (tunnel::fit_straight_walls). A removed grain belongs to the centreline nearest it (taking
+// the detection's own assignment instead measured worse on the synthetic seeds), and grains in
+// the surface layer take no part: clearing is no tunnel's.
+void refit_straight_walls(std::vector<Branch>& branches, const GrainTable& grains,
+                          const Excavation& excavation, const std::vector<double>& cut_height,
+                          const TunnelParameters& p, const DugSpace& dug_space) {
+  WallFitSettings settings;
+  settings.tolerance = p.wall_fit_tolerance_mm * 1e-3;
+  settings.stiffness = p.wall_fit_stiffness;
+  settings.margin = p.wall_margin_mm * 1e-3;
+  settings.kept_weight = kept_grain_weight(p.kept_grain_weight, dug_space);
+  settings.diameter = p.cross_section_half_width_mm * 1e-3;
+  settings.knot_spacing = p.wall_fit_knot_spacing_mm * 1e-3;
+  if (settings.diameter <= 0)
+    return;
+  // Grains this close to a first curve are offered to its fit, which takes those within its
+  // starting wall radius and two diameters of its pieces.
+  const double window = 6 * settings.diameter;
+  std::vector<std::size_t> fitted;
+  std::vector<std::vector<Vector3d>> lines;
+  std::vector<Eigen::AlignedBox3d> boxes;
+  for (std::size_t k = 0; k < branches.size(); ++k) {
+    if (branches[k].knots.empty())
+      continue;
+    fitted.push_back(k);
+    lines.push_back(curve_polyline(branches[k].knots));
+    Eigen::AlignedBox3d box;
+    for (const Vector3d& x : lines.back())
+      box.extend(x);
+    box.min().array() -= window;
+    box.max().array() += window;
+    boxes.push_back(box);
+  }
+  std::vector<std::vector<Vec3>> inside(fitted.size()), outside(fitted.size());
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vector3d c = vec(grains.centroid[r]);
+    if (!cut_height.empty() && c.z() > cut_height[r])
+      continue;
+    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    std::size_t owner = lines.size();
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+      if (!boxes[k].contains(c))
+        continue;
+      const double d = distance_to(lines[k], c);
+      if (removed && d < nearest)
+        nearest = d, owner = k;
+      if (!removed && d <= window)
+        outside[k].push_back(grains.centroid[r]);
+    }
+    if (owner < lines.size() && nearest <= window)
+      inside[owner].push_back(grains.centroid[r]);
+  }
+  for (std::size_t k = 0; k < fitted.size(); ++k) {
+    std::vector<Vec3>& knots = branches[fitted[k]].knots;
+    WallFit fit = fit_straight_walls(knots, inside[k], outside[k], settings);
+    if (!fit.knots.empty())
+      knots = std::move(fit.knots);
+  }
+}
+
 // The direction a polyline leaves its first point in, over `look` of it (or all of it);
 // with reverse iterators, the opposite of the one it arrives at its last point in.
 template <typename It>
@@ -590,7 +653,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   // Rows by removal frame, each frame's rows sorted by grain id (independent of row order).
   // The sand's initial surface: the highest centroid within the layer depth horizontally.
   const double layer = p.surface_layer_mm * 1e-3;
-  // Per removed row: the layer's floor above it (the grain is clearing above it).
+  // Per row: the layer's floor above it (a removed grain above it is clearing; a kept one
+  // there stands beside the cleared layer, not a tunnel's wall).
   std::vector<double> cut_height;
   if (layer > 0) {
     cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
@@ -600,8 +664,6 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       columns.insert(r, {c[0], c[1], 0});
     }
     for (std::size_t r = 0; r < grains.size(); ++r) {
-      if (excavation.removal_frame[r] < 0)
-        continue;
       const Vec3& c = grains.centroid[r];
       double top = c[2];
       columns.near({c[0], c[1], 0}, [&](std::size_t q, const Vector3d& x) {
@@ -743,6 +805,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       first = last;
     }
   }
+  if (p.wall_fit_tolerance_mm > 0)
+    refit_straight_walls(branches, grains, excavation, cut_height, p, dug);
   std::vector<Tunnel> tunnels;
   for (Branch& b : branches) {
     if (b.knots.empty())

@@ -87,6 +87,12 @@ struct TunnelParameters {
   double surface_layer_mm = 3;  ///< removed grains this close to the sand surface: clearing
   double straight_tolerance_mm = 1.15;  ///< a straight stretch keeps its samples this close
   double min_straight_mm = 5;           ///< shorter stretches merge into a neighbour
+  /// The fitted centreline is refitted as straight pieces against the walls
+  /// (tunnel::fit_straight_walls), cut where a simplification with this tolerance cuts it;
+  /// 0: not refitted.
+  double wall_fit_tolerance_mm = 1.5;
+  double wall_fit_stiffness = 0.35;       ///< how firmly the pieces' corners stay (relative)
+  double wall_fit_knot_spacing_mm = 2.5;  ///< knots of the refitted spline, about this apart
   friend bool operator==(const TunnelParameters&, const TunnelParameters&) = default;
 };
 
@@ -338,6 +344,20 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"tunnel.min_straight_mm", "mm",
                       "straight stretches shorter than this merge into a neighbour", 0, inf},
         t.min_straight_mm);
+  visit(ParameterSpec{"tunnel.wall_fit_tolerance_mm", "mm",
+                      "the fitted centreline is refitted as straight pieces whose wall separates "
+                      "removed from kept grains, cut where a simplification with this tolerance "
+                      "cuts it (0 = not refitted)",
+                      0, inf},
+        t.wall_fit_tolerance_mm);
+  visit(ParameterSpec{"tunnel.wall_fit_stiffness", "1",
+                      "how firmly the straight pieces' corners stay where the first fit put "
+                      "them, against the grains' push",
+                      1e-6, inf},
+        t.wall_fit_stiffness);
+  visit(ParameterSpec{"tunnel.wall_fit_knot_spacing_mm", "mm",
+                      "about one knot per this length of a refitted centreline", 1e-3, inf},
+        t.wall_fit_knot_spacing_mm);
   auto& d = p.dem;
   visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
   visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},
