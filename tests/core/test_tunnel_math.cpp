@@ -702,6 +702,26 @@ TEST(TunnelDetection, TheWallFitStraightensABentTunnelsPieces) {
   EXPECT_GT(refitted[0].knots.size(), first[0].knots.size());
 }
 
+TEST(TunnelDetection, ATableWithFewKeptGrainsKeepsTheFirstFit) {
+  // A table said to keep one kept grain in eight (tunnel.kept_grain_weight 8, or estimated
+  // so): its walls have gaps the pieces slide through, so the refit is not made. The bent
+  // tube's whole table, declared so, keeps the first fit; declared whole, it is refitted.
+  const BentTube tube;
+  const Dig d = tube.dig();
+  TunnelParameters without, sparse, whole;
+  without.wall_fit_tolerance_mm = 0;
+  sparse.kept_grain_weight = 8;
+  whole.kept_grain_weight = 1;
+  const std::vector<Tunnel> first = detect_tunnels(d.grains, d.excavation, without);
+  const std::vector<Tunnel> as_sparse = detect_tunnels(d.grains, d.excavation, sparse);
+  const std::vector<Tunnel> as_whole = detect_tunnels(d.grains, d.excavation, whole);
+  ASSERT_EQ(first.size(), 1u);
+  ASSERT_EQ(as_sparse.size(), 1u);
+  ASSERT_EQ(as_whole.size(), 1u);
+  EXPECT_EQ(as_sparse[0].knots, first[0].knots);
+  EXPECT_NE(as_whole[0].knots, first[0].knots);
+}
+
 TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
   // A bed of grains 2.2 mm apart, and two straight tunnels of radius 3 mm dug from the
   // surface at 35° over the same five frames, from mouths 14 mm apart, converging until

@@ -500,6 +500,11 @@ struct Branch {
   std::vector<Vec3> knots;  // fitted; empty: too few distinct places for a spline
 };
 
+// The refit needs the whole wall. The kept-grain weight of a whole table reads about 1 (0.8–1.9
+// on the synthetic seeds, whose small tables make the estimate noisy, 3.4 on one), of one
+// that keeps one kept grain in seven about 7.
+constexpr double max_kept_grain_weight_for_wall_fit = 4;
+
 // Each fitted centreline refitted as straight pieces against its walls
 // (tunnel::fit_straight_walls). A removed grain belongs to the centreline nearest it (taking
 // the detection's own assignment instead measured worse on the synthetic seeds), and grains in
@@ -514,8 +519,6 @@ void refit_straight_walls(std::vector<Branch>& branches, const GrainTable& grain
   settings.kept_weight = kept_grain_weight(p.kept_grain_weight, dug_space);
   settings.diameter = p.cross_section_half_width_mm * 1e-3;
   settings.knot_spacing = p.wall_fit_knot_spacing_mm * 1e-3;
-  if (settings.diameter <= 0)
-    return;
   // Grains this close to a first curve are offered to its fit, which takes those within its
   // starting wall radius and two diameters of its pieces.
   const double window = 6 * settings.diameter;
@@ -653,8 +656,15 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   // Rows by removal frame, each frame's rows sorted by grain id (independent of row order).
   // The sand's initial surface: the highest centroid within the layer depth horizontally.
   const double layer = p.surface_layer_mm * 1e-3;
+  // A table that holds only some of the kept grains (the authors' public data: one in
+  // seven) leaves gaps in every wall, through which the pieces of the refit slide: on
+  // synthetic demo seed 1 thinned so, it took the digging angle error from 3.5° to 5.1°
+  // with any weight. Such tables keep their first fit.
+  const bool refit =
+      p.wall_fit_tolerance_mm > 0 && p.cross_section_half_width_mm > 0 &&
+      kept_grain_weight(p.kept_grain_weight, dug) <= max_kept_grain_weight_for_wall_fit;
   // Per row: the layer's floor above it (a removed grain above it is clearing; a kept one
-  // there stands beside the cleared layer, not a tunnel's wall).
+  // there stands beside the cleared layer, not a tunnel's wall: needed for the refit only).
   std::vector<double> cut_height;
   if (layer > 0) {
     cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
@@ -664,6 +674,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       columns.insert(r, {c[0], c[1], 0});
     }
     for (std::size_t r = 0; r < grains.size(); ++r) {
+      if (excavation.removal_frame[r] < 0 && !refit)
+        continue;
       const Vec3& c = grains.centroid[r];
       double top = c[2];
       columns.near({c[0], c[1], 0}, [&](std::size_t q, const Vector3d& x) {
@@ -805,7 +817,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       first = last;
     }
   }
-  if (p.wall_fit_tolerance_mm > 0)
+  if (refit)
     refit_straight_walls(branches, grains, excavation, cut_height, p, dug);
   std::vector<Tunnel> tunnels;
   for (Branch& b : branches) {
