@@ -59,7 +59,11 @@ struct DetectionReport {
 /// parameter (three per knot span, at least two per knot; where the surface layer cuts the
 /// first sections, in horizontal slabs below the cut instead), and a smoothed spline with
 /// about one knot per `p.knot_spacing_mm` (at least 4) is fitted to the bin centres; branches of
-/// one tree are then refitted twice, each grain going to the nearest fitted curve.
+/// one tree are then refitted twice, each grain going to the nearest fitted curve. Last,
+/// unless `p.wall_fit_tolerance_mm` is 0 or the table holds only some of the kept grains
+/// (kept-grain weight above 4), each curve is refitted as straight pieces against its walls
+/// (`fit_straight_walls`, each removed grain counting for the curve nearest it), its knots
+/// put along them about `p.wall_fit_knot_spacing_mm` apart.
 /// Deterministic, and independent of the order of the grain rows.
 [[nodiscard]] std::vector<Tunnel> detect_tunnels(const GrainTable& grains,
                                                  const Excavation& excavation,
