@@ -631,12 +631,17 @@ std::vector<Vec3> wiggly_curve(const BentTube& tube) {
   return fit_spline(points, 10);
 }
 
+// The dig's removed and kept centroids.
+std::pair<std::vector<Vec3>, std::vector<Vec3>> removed_and_kept(const Dig& d) {
+  std::pair<std::vector<Vec3>, std::vector<Vec3>> out;
+  for (std::size_t r = 0; r < d.grains.size(); ++r)
+    (d.excavation.removal_frame[r] >= 0 ? out.first : out.second).push_back(d.grains.centroid[r]);
+  return out;
+}
+
 TEST(WallFit, StraightPiecesFindTheAnglesOfABentTube) {
   const BentTube tube;
-  const Dig d = tube.dig();
-  std::vector<Vec3> inside, outside;
-  for (std::size_t r = 0; r < d.grains.size(); ++r)
-    (d.excavation.removal_frame[r] >= 0 ? inside : outside).push_back(d.grains.centroid[r]);
+  auto [inside, outside] = removed_and_kept(tube.dig());
   const std::vector<Vec3> start = wiggly_curve(tube);
   const double keep_off = 0.006;
   const double before = tube.angle_error(start, keep_off);
@@ -656,10 +661,7 @@ TEST(WallFit, StraightPiecesFindTheAnglesOfABentTube) {
 
 TEST(WallFit, DoesNotDependOnTheGrainsOrderAndNeedsBothKinds) {
   const BentTube tube;
-  const Dig d = tube.dig();
-  std::vector<Vec3> inside, outside;
-  for (std::size_t r = 0; r < d.grains.size(); ++r)
-    (d.excavation.removal_frame[r] >= 0 ? inside : outside).push_back(d.grains.centroid[r]);
+  auto [inside, outside] = removed_and_kept(tube.dig());
   const std::vector<Vec3> start = wiggly_curve(tube);
   const WallFit a = fit_straight_walls(start, inside, outside, {});
   std::reverse(inside.begin(), inside.end());
