@@ -7,6 +7,7 @@
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
 #include "burrow/io/project_file.h"
+#include "burrow/tunnel/tunnels.h"
 #include "commands.h"
 
 namespace burrow::cli {
@@ -58,6 +59,7 @@ nlohmann::json to_json(const analysis::TunnelMetrics& m) {
           {"radius_error", m.radius_error},
           {"moment_radius_error", m.moment_radius_error},
           {"wall_radius_error", m.wall_radius_error},
+          {"tube_radius_error", m.tube_radius_error},
           {"degenerate_sections", m.degenerate_sections}};
 }
 
@@ -112,8 +114,10 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
                                          {"error_voxels", r.error_voxels}};
               }
               if (project.provenance_of("tunnels") != nullptr) {
-                out["tunnels"] = to_json(analysis::evaluate_tunnels(project.tunnels, truth,
-                                                                    o->grain_diameter_mm * 1e-3));
+                out["tunnels"] = to_json(analysis::evaluate_tunnels(
+                    project.tunnels, truth, o->grain_diameter_mm * 1e-3,
+                    tunnel::tube_radii(project.tunnels, project.grains, project.excavation,
+                                       project.parameters.tunnel)));
               }
             }
             const std::string text = out.dump(2) + "\n";

@@ -80,6 +80,7 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
                        {"radius_mm", distribution_json(t.radius, 1e3)},
                        {"moment_radius_mm", distribution_json(t.moment_radius, 1e3)},
                        {"wall_radius_mm", distribution_json(t.wall_radius, 1e3)},
+                       {"tube_radius_mm", t.tube_radius * 1e3},
                        {"segment_angles_deg", angles}});
   }
   nlohmann::json ks = nullptr;
@@ -97,6 +98,7 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
           {"radius_mm", distribution_json(s.radius, 1e3)},
           {"moment_radius_mm", distribution_json(s.moment_radius, 1e3)},
           {"wall_radius_mm", distribution_json(s.wall_radius, 1e3)},
+          {"tube_radius_mm", distribution_json(s.tube_radius, 1e3)},
           {"tunnels", tunnels}};
 }
 

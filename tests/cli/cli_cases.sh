@@ -522,6 +522,9 @@ assert k["id"] == 1 and k["knots_mm"][2] == [40, 40, 80], k["knots_mm"][2]
 st = d["statistics"]
 assert st["removed_grains"] == 5174 and st["volume_ks"] is None and not st["volumes_known"], st
 assert len(st["tunnels"]) == len(d["tunnels"]) and st["digging_angle_deg"]["count"] == 300 * len(d["tunnels"])
+# Each tunnel as one tube: a radius between a grain radius and the container's (mm).
+assert all(0.5 < t["tube_radius_mm"] < 20 for t in st["tunnels"]), [t["tube_radius_mm"] for t in st["tunnels"]]
+assert st["tube_radius_mm"]["count"] == len(d["tunnels"]), st["tube_radius_mm"]
 info = json.load(open("exp1b.json"))
 assert info["tunnels"] == len(d["tunnels"]) and "tunnels" in info["stages"], info
 PY

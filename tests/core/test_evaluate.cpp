@@ -132,6 +132,11 @@ TEST(EvaluateTunnels, FindsMeasuresAndFlagsInventedTunnels) {
   EXPECT_NEAR(m.radius_error, 0.1, 1e-9);
   EXPECT_NEAR(m.moment_radius_error, 0.2, 1e-9);
   EXPECT_NEAR(m.wall_radius_error, 0.05, 1e-9);
+  EXPECT_EQ(m.tube_radius_error, 0);  // no tube radii given
+  // Tube radii, one per project tunnel: the found one's is compared (2.2 mm against 2).
+  const auto with_tubes =
+      analysis::evaluate_tunnels({elsewhere, found}, truth, 2.3e-3, {5e-3, 2.2e-3});
+  EXPECT_NEAR(with_tubes.tube_radius_error, 0.1, 1e-9);
 }
 
 }  // namespace

@@ -724,6 +724,43 @@ TEST(TunnelDetection, ATableWithFewKeptGrainsKeepsTheFirstFit) {
   EXPECT_NE(as_whole[0].knots, first[0].knots);
 }
 
+TEST(TubeRadius, TwoTubesSideBySideEachGiveTheirRadius) {
+  // Two straight tubes of radius 3 mm at 35°, their axes 8 mm apart (the walls 2 mm), in a
+  // grain bed; their tunnels' curves are the axes. Each removed grain counts for the curve
+  // nearest it, so each tube's wall stands at its radius; given one curve alone, the other
+  // tube's grains count for it and push its wall out.
+  const double angle = 35 * pi / 180, length = 0.045, radius = 0.003;
+  const Eigen::Vector3d dir(std::cos(angle), 0, -std::sin(angle));
+  const Eigen::Vector3d mouths[2] = {{0.008, 0.011, 0.054}, {0.008, 0.019, 0.054}};
+  const Dig d = grain_bed(14, 9, [&](const Eigen::Vector3d& c) {
+    for (const Eigen::Vector3d& m : mouths) {
+      const double s = std::clamp((c - m).dot(dir), 0.0, length);
+      if ((c - m - s * dir).norm() <= radius)
+        return 1 + static_cast<int>(s / 0.010);
+    }
+    return -1;
+  });
+  std::vector<Tunnel> tunnels(2);
+  for (int k = 0; k < 2; ++k) {
+    std::vector<Vec3> knots;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d x = mouths[k] + length * i / 3.0 * dir;
+      knots.push_back({x[0], x[1], x[2]});
+    }
+    tunnels[k].id = k + 1;
+    tunnels[k].knots = knots;
+    tunnels[k].samples = sample_by_arc_length(knots, 300);
+  }
+  const std::vector<double> both = tube_radii(tunnels, d.grains, d.excavation, {});
+  ASSERT_EQ(both.size(), 2u);
+  for (const double r : both)
+    EXPECT_NEAR(r, radius, 0.07 * radius);
+  const std::vector<double> alone =
+      tube_radii(std::span<const Tunnel>(tunnels.data(), 1), d.grains, d.excavation, {});
+  EXPECT_GT(alone[0], 1.2 * radius);
+  EXPECT_TRUE(tube_radii({}, d.grains, d.excavation, {}).empty());
+}
+
 TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
   // A bed of grains 2.2 mm apart, and two straight tunnels of radius 3 mm dug from the
   // surface at 35° over the same five frames, from mouths 14 mm apart, converging until

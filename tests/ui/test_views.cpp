@@ -34,6 +34,7 @@
 #include "burrow/scene/cross_section_panel.h"
 #include "burrow/scene/explorer_scene.h"
 #include "burrow/scene/virtual_display.h"
+#include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/cross_section_view.h"
 #include "burrow/ui/explorer_controls.h"
 #include "burrow/ui/job_runner.h"
@@ -245,11 +246,18 @@ class ViewsTest : public QObject {
     // simulated scan.
     window.show_view("plots");
     const auto& along = window.plots()->data(burrow::ui::PlotsPanel::along_tunnel);
-    QCOMPARE(along.series.size(), std::size_t{3});  // angle, hull radius, wall radius
+    QCOMPARE(along.series.size(), std::size_t{4});  // angle, hull, wall and tube radius
     QCOMPARE(along.series[0].points.size(), p.tunnels.front().samples.size());
     QCOMPARE(along.series[2].points.size(), p.tunnels.front().samples.size());
     QVERIFY(std::any_of(along.series[2].points.begin(), along.series[2].points.end(),
                         [](const auto& q) { return std::isfinite(q.second) && q.second > 0; }));
+    // The tube radius: a level line at the core's value for the tunnel shown.
+    const double tube =
+        burrow::tunnel::tube_radii(p.tunnels, p.grains, p.excavation, p.parameters.tunnel).front();
+    QVERIFY(tube > 0);
+    QCOMPARE(along.series[3].points.size(), std::size_t{2});
+    for (const auto& q : along.series[3].points)
+      QVERIFY(std::abs(q.second - tube * 1e3) < 1e-9);
     const auto& simulation = window.plots()->data(burrow::ui::PlotsPanel::simulation);
     QCOMPARE(simulation.series.front().points.size(), p.simulation_frames.size());
     // Porosity: one point per layer of windows with a value, and the bulk as a vertical line.
@@ -265,7 +273,7 @@ class ViewsTest : public QObject {
     window.plots()->export_plot(burrow::ui::PlotsPanel::volumes, out.filePath("volumes.png"));
     QFile csv(out.filePath("along.csv"));
     QVERIFY(csv.open(QIODevice::ReadOnly));
-    QCOMPARE(csv.readAll().count('\n'), qsizetype(1 + 3 * p.tunnels.front().samples.size()));
+    QCOMPARE(csv.readAll().count('\n'), qsizetype(1 + 3 * p.tunnels.front().samples.size() + 2));
     QFile svg(out.filePath("along.svg"));
     QVERIFY(svg.open(QIODevice::ReadOnly));
     QVERIFY(svg.readAll().contains("<polyline"));

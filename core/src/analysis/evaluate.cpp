@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -287,12 +288,14 @@ std::pair<double, std::size_t> distance_to_polyline(const std::vector<Vec3>& v, 
 }  // namespace
 
 TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
-                               const synth::ExperimentTruth& truth, double grain_diameter) {
+                               const synth::ExperimentTruth& truth, double grain_diameter,
+                               const std::vector<double>& tube_radii) {
+  assert(tube_radii.empty() || tube_radii.size() == tunnels.size());
   TunnelMetrics m;
   m.truth_tunnels = truth.tunnels.size();
   m.project_tunnels = tunnels.size();
   std::vector<bool> used(tunnels.size(), false);
-  double rms_sum = 0, angle_sum = 0, radius_sum = 0, moment_sum = 0, wall_sum = 0,
+  double rms_sum = 0, angle_sum = 0, radius_sum = 0, moment_sum = 0, wall_sum = 0, tube_sum = 0,
          degenerate_sum = 0;
   std::size_t angle_samples = 0;
   for (const synth::TunnelTruth& tt : truth.tunnels) {
@@ -341,6 +344,8 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
     moment_sum +=
         std::abs(moment / double(std::max<std::size_t>(1, moments)) - tt.radius) / tt.radius;
     wall_sum += std::abs(wall / double(std::max<std::size_t>(1, walls)) - tt.radius) / tt.radius;
+    if (!tube_radii.empty())
+      tube_sum += std::abs(tube_radii[best] - tt.radius) / tt.radius;
   }
   for (bool u : used)
     m.invented += u ? 0 : 1;
@@ -349,6 +354,7 @@ TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
     m.radius_error = radius_sum / double(m.found);
     m.moment_radius_error = moment_sum / double(m.found);
     m.wall_radius_error = wall_sum / double(m.found);
+    m.tube_radius_error = tube_sum / double(m.found);
     m.degenerate_sections = degenerate_sum / double(m.found);
   }
   if (angle_samples > 0)

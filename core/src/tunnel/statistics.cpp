@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "burrow/tunnel/tunnels.h"
+
 namespace burrow::tunnel {
 
 Distribution distribution(std::vector<double> values) {
@@ -48,7 +50,8 @@ TunnelStatistics tunnel_statistics(const Project& project) {
     out.median_kept_volume = distribution(kept_volumes).median;
   }
   const double reach = 4 * project.parameters.tunnel.cross_section_half_width_mm * 1e-3;
-  std::vector<double> all_angles, all_radii, all_moments, all_walls;
+  std::vector<double> all_angles, all_radii, all_moments, all_walls, all_tubes;
+  const std::vector<double> tubes = tube_radii(project.tunnels, g, e, project.parameters.tunnel);
   for (const Tunnel& t : project.tunnels) {
     TunnelSummary s;
     s.id = t.id;
@@ -85,12 +88,16 @@ TunnelStatistics tunnel_statistics(const Project& project) {
     s.radius = distribution(std::move(radii));
     s.moment_radius = distribution(std::move(moments));
     s.wall_radius = distribution(std::move(walls));
+    s.tube_radius = tubes[out.tunnels.size()];
+    if (s.tube_radius > 0)
+      all_tubes.push_back(s.tube_radius);
     out.tunnels.push_back(std::move(s));
   }
   out.digging_angle = distribution(std::move(all_angles));
   out.radius = distribution(std::move(all_radii));
   out.moment_radius = distribution(std::move(all_moments));
   out.wall_radius = distribution(std::move(all_walls));
+  out.tube_radius = distribution(std::move(all_tubes));
   return out;
 }
 

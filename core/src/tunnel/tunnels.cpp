@@ -493,6 +493,34 @@ std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vect
 }
 
 // A tunnel of a track: its grains and centreline, before and after the fit.
+// Per row, the floor of the sand's surface layer above it: the highest centroid within
+// `layer` horizontally, less `layer` (a removed grain above it is surface clearing); NaN for
+// kept rows unless `kept_rows`. Empty when there is no layer.
+std::vector<double> layer_floors(const GrainTable& grains, const Excavation& excavation,
+                                 double layer, bool kept_rows) {
+  if (layer <= 0)
+    return {};
+  std::vector<double> floor(grains.size(), std::numeric_limits<double>::quiet_NaN());
+  PointGrid columns(layer);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vec3& c = grains.centroid[r];
+    columns.insert(r, {c[0], c[1], 0});
+  }
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
+    if (!removed && !kept_rows)
+      continue;
+    const Vec3& c = grains.centroid[r];
+    double top = c[2];
+    columns.near({c[0], c[1], 0}, [&](std::size_t q, const Vector3d& x) {
+      if (std::hypot(x[0] - c[0], x[1] - c[1]) <= layer)
+        top = std::max(top, grains.centroid[q][2]);
+    });
+    floor[r] = top - layer;
+  }
+  return floor;
+}
+
 struct Branch {
   std::vector<std::size_t> rows;
   std::vector<Vector3d> line;
@@ -665,26 +693,7 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       kept_grain_weight(p.kept_grain_weight, dug) <= max_kept_grain_weight_for_wall_fit;
   // Per row: the layer's floor above it (a removed grain above it is clearing; a kept one
   // there stands beside the cleared layer, not a tunnel's wall: needed for the refit only).
-  std::vector<double> cut_height;
-  if (layer > 0) {
-    cut_height.assign(grains.size(), std::numeric_limits<double>::quiet_NaN());
-    PointGrid columns(layer);
-    for (std::size_t r = 0; r < grains.size(); ++r) {
-      const Vec3& c = grains.centroid[r];
-      columns.insert(r, {c[0], c[1], 0});
-    }
-    for (std::size_t r = 0; r < grains.size(); ++r) {
-      if (excavation.removal_frame[r] < 0 && !refit)
-        continue;
-      const Vec3& c = grains.centroid[r];
-      double top = c[2];
-      columns.near({c[0], c[1], 0}, [&](std::size_t q, const Vector3d& x) {
-        if (std::hypot(x[0] - c[0], x[1] - c[1]) <= layer)
-          top = std::max(top, grains.centroid[q][2]);
-      });
-      cut_height[r] = top - layer;
-    }
-  }
+  const std::vector<double> cut_height = layer_floors(grains, excavation, layer, refit);
   std::map<std::int32_t, std::vector<std::size_t>> by_frame;
   for (std::size_t r = 0; r < grains.size(); ++r) {
     if (excavation.removal_frame[r] < 0)
@@ -830,6 +839,51 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     tunnels.push_back(std::move(tunnel));
   }
   return tunnels;
+}
+
+std::vector<double> tube_radii(std::span<const Tunnel> tunnels, const GrainTable& grains,
+                               const Excavation& excavation, const TunnelParameters& p) {
+  std::vector<double> radii(tunnels.size(), 0);
+  if (tunnels.empty() || grains.size() == 0)
+    return radii;
+  const DugSpace dug(grains, excavation);
+  const double weight = kept_grain_weight(p.kept_grain_weight, dug);
+  const std::vector<double> floor =
+      layer_floors(grains, excavation, p.surface_layer_mm * 1e-3, true);
+  const double reach = 4 * p.cross_section_half_width_mm * 1e-3;
+  std::vector<std::vector<Vector3d>> lines(tunnels.size());
+  std::vector<Eigen::AlignedBox3d> boxes(tunnels.size());
+  for (std::size_t k = 0; k < tunnels.size(); ++k) {
+    for (const TunnelSample& s : tunnels[k].samples) {
+      lines[k].push_back(vec(s.position));
+      boxes[k].extend(lines[k].back());
+    }
+    boxes[k].min().array() -= reach;
+    boxes[k].max().array() += reach;
+  }
+  std::vector<std::vector<double>> inside(tunnels.size()), outside(tunnels.size());
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vector3d c = vec(grains.centroid[r]);
+    if (!floor.empty() && c.z() > floor[r])
+      continue;
+    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    std::size_t owner = tunnels.size();
+    for (std::size_t k = 0; k < tunnels.size(); ++k) {
+      if (lines[k].empty() || !boxes[k].contains(c))
+        continue;
+      const double d = distance_to(lines[k], c);
+      if (removed && d < nearest)
+        nearest = d, owner = k;
+      if (!removed && d <= reach)
+        outside[k].push_back(d);
+    }
+    if (owner < tunnels.size() && nearest <= reach)
+      inside[owner].push_back(nearest);
+  }
+  for (std::size_t k = 0; k < tunnels.size(); ++k)
+    radii[k] = wall_radius(inside[k], outside[k], p.wall_margin_mm * 1e-3, weight);
+  return radii;
 }
 
 }  // namespace burrow::tunnel

@@ -278,6 +278,7 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
     data_[k] = {};
   }
   // Along the tunnel.
+  const auto stats = tunnel::tunnel_statistics(p);
   PlotData& along = data_[along_tunnel];
   along.x_label = tr("arc length (mm)");
   along.y_label = tr("digging angle (°)");
@@ -293,7 +294,13 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
       wall.points.emplace_back(s.arc_length * 1e3,
                                s.wall_radius > 0 ? s.wall_radius * 1e3 : std::nan(""));
     }
-    along.series = {angle, radius, wall};
+    // The tunnel as one tube: a level line over its length.
+    PlotSeries tube{tr("tube radius (mm)"), {}, false, true};
+    for (const tunnel::TunnelSummary& summary : stats.tunnels)
+      if (summary.id == t->id && summary.tube_radius > 0 && !t->samples.empty())
+        for (const TunnelSample* s : {&t->samples.front(), &t->samples.back()})
+          tube.points.emplace_back(s->arc_length * 1e3, summary.tube_radius * 1e3);
+    along.series = {angle, radius, wall, tube};
   } else {
     along.title = tr("No tunnels");
   }
@@ -301,7 +308,6 @@ void PlotsPanel::show_project(const Project& p, int tunnel_id) {
   PlotData& vol = data_[volumes];
   vol.x_label = tr("log10 grain volume (mm³)");
   vol.y_label = tr("fraction of grains");
-  const auto stats = tunnel::tunnel_statistics(p);
   std::vector<double> removed, kept;
   const auto& removal = p.excavation.removal_frame;
   for (std::size_t r = 0; r < p.grains.size(); ++r) {

@@ -91,11 +91,16 @@ struct TunnelMetrics {
   double radius_error = 0;
   double moment_radius_error = 0;  ///< the same for the second-moment radius
   double wall_radius_error = 0;    ///< the same for the wall radius
+  /// Mean over found tunnels of |r − r_truth| / r_truth for the tunnels' tube radii
+  /// (tunnel::tube_radii; 0 when none were given).
+  double tube_radius_error = 0;
   double degenerate_sections = 0;  ///< fraction of samples without a hull
 };
 
+/// `tube_radii`: one per project tunnel (tunnel::tube_radii), or empty.
 [[nodiscard]] TunnelMetrics evaluate_tunnels(const std::vector<Tunnel>& tunnels,
                                              const synth::ExperimentTruth& truth,
-                                             double grain_diameter);
+                                             double grain_diameter,
+                                             const std::vector<double>& tube_radii = {});
 
 }  // namespace burrow::analysis

@@ -29,6 +29,7 @@ struct TunnelSummary {
   Distribution radius;                 ///< m, hull radius over samples with a hull
   Distribution moment_radius;          ///< m
   Distribution wall_radius;            ///< m, over samples with kept grains near
+  double tube_radius = 0;              ///< m, the tunnel as one tube (tube_radii); 0: none
   std::vector<double> segment_angles;  ///< rad, of its straight stretches
 };
 
@@ -40,6 +41,7 @@ struct TunnelStatistics {
   KsResult volume_ks;                                              ///< removed against kept volumes
   double median_removed_volume = 0, median_kept_volume = 0;        ///< m³
   Distribution digging_angle, radius, moment_radius, wall_radius;  ///< over all tunnels' samples
+  Distribution tube_radius;  ///< over the tunnels that have one
   std::vector<TunnelSummary> tunnels;
 };
 

@@ -3,6 +3,7 @@
 // docs/algorithms.md "Tunnel detection").
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "burrow/model/excavation.h"
@@ -69,5 +70,16 @@ struct DetectionReport {
                                                  const Excavation& excavation,
                                                  const TunnelParameters& p,
                                                  DetectionReport* report = nullptr);
+
+/// Each tunnel's radius (m) as one tube: the wall radius (tunnel::wall_radius, margin
+/// `p.wall_margin_mm`, kept grains weighted by `p.kept_grain_weight` or its estimate) of the
+/// distances from the tunnel's curve (its samples as a polyline) of its own removed grains
+/// — each removed grain counts for the tunnel whose curve is nearest it — and of the kept
+/// grains, all within four cross-section half-widths of the curve and below the surface
+/// layer. Where the sections' wall radius sees another tunnel's grains (two tunnels that
+/// cross), this does not. 0 for a tunnel with no grains of one kind near.
+[[nodiscard]] std::vector<double> tube_radii(std::span<const Tunnel> tunnels,
+                                             const GrainTable& grains, const Excavation& excavation,
+                                             const TunnelParameters& p);
 
 }  // namespace burrow::tunnel
