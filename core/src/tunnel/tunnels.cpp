@@ -492,7 +492,6 @@ std::vector<Vec3> fit_centreline(const std::vector<std::size_t>& rows, std::vect
   return fit_spline(centres, knot_count, std::span<const double>(centre_parameters), smoothing);
 }
 
-// A tunnel of a track: its grains and centreline, before and after the fit.
 // Per row, the floor of the sand's surface layer above it: the highest centroid within
 // `layer` horizontally, less `layer` (a removed grain above it is surface clearing); NaN for
 // kept rows unless `kept_rows`. Empty when there is no layer.
@@ -521,6 +520,7 @@ std::vector<double> layer_floors(const GrainTable& grains, const Excavation& exc
   return floor;
 }
 
+// A tunnel of a track: its grains and centreline, before and after the fit.
 struct Branch {
   std::vector<std::size_t> rows;
   std::vector<Vector3d> line;
