@@ -103,7 +103,10 @@ nlohmann::json statistics_json(const tunnel::TunnelStatistics& s) {
 }
 
 void print_summary(const Project& p) {
-  for (const Tunnel& t : p.tunnels) {
+  const std::vector<double> tubes =
+      tunnel::tube_radii(p.tunnels, p.grains, p.excavation, p.parameters.tunnel);
+  for (std::size_t k = 0; k < p.tunnels.size(); ++k) {
+    const Tunnel& t = p.tunnels[k];
     double angle = 0, radius = 0, wall = 0;
     std::size_t walls = 0;
     for (const TunnelSample& s : t.samples) {
@@ -119,7 +122,7 @@ void print_summary(const Project& p) {
               << " mm, mean digging angle " << angle / n * 180 / std::numbers::pi
               << " deg, mean radius " << radius / n * 1e3 << " mm (hull), "
               << wall / double(std::max<std::size_t>(1, walls)) * 1e3 << " mm (wall), "
-              << t.knots.size() << " knots\n";
+              << tubes[k] * 1e3 << " mm (tube), " << t.knots.size() << " knots\n";
   }
 }
 

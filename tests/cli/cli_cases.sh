@@ -495,6 +495,8 @@ d = json.load(open("exp1.json"))
 assert d["grains"] == 12329 and d["removed_grains"] == 5174 and d["frames"] == 53, d
 PY
     "$cli" tunnels --project exp1.burrow --json -q > tunnels.json || fail "tunnels"
+    "$cli" tunnels --project exp1.burrow --out exp1-summary.burrow > summary.txt 2> /dev/null || fail "tunnels summary"
+    grep -q "^tunnel 1: .* mm (hull), .* mm (wall), .* mm (tube), [0-9]* knots$" summary.txt || fail "tunnels summary lines: $(head -2 summary.txt)"
     "$cli" knots --project exp1.burrow --tunnel 1 --move 2 40 40 80 --json -q > knot.json || fail "knots --move"
     "$cli" info exp1.burrow --json > exp1b.json || fail "info after tunnels"
     /usr/bin/python3 - <<'PY' || fail "tunnels JSON"
