@@ -76,8 +76,8 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
   h << "<tr><th>total</th><th>" << number(total, "%.1f") << "</th><th></th></tr></table>\n";
 
   h << "<h2>Tunnels</h2>\n<table><tr><th>tunnel</th><th>length (mm)</th><th>removed grains"
-       "</th><th>digging angle, median (°)</th><th>10–90 % (°)</th><th>radius, median (mm)"
-       "</th><th>straight stretches (°)</th></tr>\n";
+       "</th><th>digging angle, median (°)</th><th>10–90 % (°)</th><th>hull radius, median (mm)"
+       "</th><th>tube radius (mm)</th><th>straight stretches (°)</th></tr>\n";
   for (const auto& t : r.statistics.tunnels) {
     std::string stretches;
     for (const double a : t.segment_angles) {
@@ -87,7 +87,8 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
       << t.removed_grains << "</td><td>" << number(t.digging_angle.median * degrees, "%.1f")
       << "</td><td>" << number(t.digging_angle.p10 * degrees, "%.0f") << "–"
       << number(t.digging_angle.p90 * degrees, "%.0f") << "</td><td>"
-      << number(t.radius.median * 1e3, "%.2f") << "</td><td>" << stretches << "</td></tr>\n";
+      << number(t.radius.median * 1e3, "%.2f") << "</td><td>" << number(t.tube_radius * 1e3, "%.2f")
+      << "</td><td>" << stretches << "</td></tr>\n";
   }
   h << "</table>\n";
   const auto& s = r.statistics;

@@ -128,7 +128,8 @@ for kind, m in kinds.items():
                           "d/" + m["movie"]], capture_output=True, text=True, check=True).stdout
     w, h, n = map(int, out.strip().split(","))
     assert (w, h) == (320, 180) and n == int(m["note"].split()[0]), (kind, out, m)
-for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels", "Angle of repose", "total"]:
+for word in ["Tunnels", "Kolmogorov", "Simulation", "Forces around the tunnels", "Angle of repose", "total",
+             "tube radius (mm)"]:
     assert word in html, word
 with h5py.File("d/demo.burrow") as f:
     assert len(f["simulation/frames"]) == 5 and len(f["tunnels"]) >= 1
