@@ -2,14 +2,16 @@
 //
 //   build/release/bin/burrow_benchmarks --benchmark_filter=Tunnel
 //
-// Detection of every tunnel, and the re-derivation after one knot edit (what the app's knot
-// editor does while dragging), on the longest tunnel.
+// Detection of every tunnel, the re-derivation after one knot edit (what the app's knot
+// editor does while dragging) on the longest tunnel, and the statistics of all of them (what
+// `tunnels --json` and the app's Plots panel compute), tube radii included.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 
 #include "burrow/io/removal_import.h"
+#include "burrow/tunnel/statistics.h"
 #include "burrow/tunnel/tunnels.h"
 
 namespace {
@@ -43,5 +45,24 @@ void BM_KnotEditRederive(benchmark::State& state) {
   state.counters["knots"] = double(longest.knots.size());
 }
 BENCHMARK(BM_KnotEditRederive)->Unit(benchmark::kMillisecond);
+
+void BM_TunnelStatisticsExperiment1(benchmark::State& state) {
+  burrow::Project p = experiment1();
+  p.tunnels = burrow::tunnel::detect_tunnels(p.grains, p.excavation, p.parameters.tunnel);
+  std::size_t summaries = 0;
+  for (auto _ : state)
+    summaries = burrow::tunnel::tunnel_statistics(p).tunnels.size();
+  state.counters["tunnels"] = double(summaries);
+}
+BENCHMARK(BM_TunnelStatisticsExperiment1)->Unit(benchmark::kMillisecond);
+
+void BM_TubeRadiiExperiment1(benchmark::State& state) {
+  const burrow::Project& p = experiment1();
+  const auto tunnels = burrow::tunnel::detect_tunnels(p.grains, p.excavation, p.parameters.tunnel);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        burrow::tunnel::tube_radii(tunnels, p.grains, p.excavation, p.parameters.tunnel));
+}
+BENCHMARK(BM_TubeRadiiExperiment1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -66,10 +66,18 @@ TunnelStatistics tunnel_statistics(const Project& project) {
       if (p.wall_radius > 0)
         walls.push_back(p.wall_radius);
     }
+    // Grains outside the samples' bounding box grown by the reach cannot be near any.
+    Eigen::AlignedBox3d box;
+    for (const TunnelSample& p : t.samples)
+      box.extend(Eigen::Vector3d(p.position[0], p.position[1], p.position[2]));
+    box.min().array() -= reach;
+    box.max().array() += reach;
     for (std::size_t r = 0; r < g.size(); ++r) {
       if (!(r < e.removal_frame.size() && e.removal_frame[r] >= 0))
         continue;
       const Eigen::Vector3d c(g.centroid[r][0], g.centroid[r][1], g.centroid[r][2]);
+      if (!box.contains(c))
+        continue;
       const bool near = std::any_of(t.samples.begin(), t.samples.end(), [&](const TunnelSample& p) {
         return (Eigen::Vector3d(p.position[0], p.position[1], p.position[2]) - c).norm() <= reach;
       });

@@ -851,13 +851,23 @@ std::vector<double> tube_radii(std::span<const Tunnel> tunnels, const GrainTable
   const std::vector<double> floor =
       layer_floors(grains, excavation, p.surface_layer_mm * 1e-3, true);
   const double reach = 4 * p.cross_section_half_width_mm * 1e-3;
-  std::vector<std::vector<Vector3d>> lines(tunnels.size());
+  // Each curve, and a coarse copy (every tenth sample) with the largest distance of a
+  // sample from it: a grain farther than the reach plus that from the coarse copy is out of
+  // reach, without the 300 segments.
+  constexpr std::size_t stride = 10;
+  std::vector<std::vector<Vector3d>> lines(tunnels.size()), coarse(tunnels.size());
+  std::vector<double> slack(tunnels.size(), 0);
   std::vector<Eigen::AlignedBox3d> boxes(tunnels.size());
   for (std::size_t k = 0; k < tunnels.size(); ++k) {
-    for (const TunnelSample& s : tunnels[k].samples) {
-      lines[k].push_back(vec(s.position));
+    const std::vector<TunnelSample>& samples = tunnels[k].samples;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      lines[k].push_back(vec(samples[i].position));
       boxes[k].extend(lines[k].back());
+      if (i % stride == 0 || i + 1 == samples.size())
+        coarse[k].push_back(lines[k].back());
     }
+    for (const Vector3d& x : lines[k])
+      slack[k] = std::max(slack[k], distance_to(coarse[k], x));
     boxes[k].min().array() -= reach;
     boxes[k].max().array() += reach;
   }
@@ -870,7 +880,9 @@ std::vector<double> tube_radii(std::span<const Tunnel> tunnels, const GrainTable
     double nearest = std::numeric_limits<double>::infinity();
     std::size_t owner = tunnels.size();
     for (std::size_t k = 0; k < tunnels.size(); ++k) {
-      if (lines[k].empty() || !boxes[k].contains(c))
+      // Out of reach of tunnel k, it is neither k's (a nearest tunnel farther than the
+      // reach does not count) nor around it.
+      if (lines[k].empty() || !boxes[k].contains(c) || distance_to(coarse[k], c) - slack[k] > reach)
         continue;
       const double d = distance_to(lines[k], c);
       if (removed && d < nearest)
