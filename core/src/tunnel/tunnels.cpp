@@ -520,6 +520,69 @@ std::vector<double> layer_floors(const GrainTable& grains, const Excavation& exc
   return floor;
 }
 
+// The grains within `reach` of polylines `lines`, the surface layer (rows above their
+// `floor`) left out: each removed grain goes to the line nearest it, each kept grain to every
+// line it is near. Per line, the rows and their distances from it.
+struct GrainsAround {
+  std::vector<std::size_t> rows;
+  std::vector<double> distances;
+};
+struct LinesGrains {
+  std::vector<GrainsAround> removed, kept;
+};
+LinesGrains grains_around(const std::vector<std::vector<Vector3d>>& lines, const GrainTable& grains,
+                          const Excavation& excavation, const std::vector<double>& floor,
+                          double reach) {
+  // Each line's box grown by the reach, and a coarse copy (every tenth point) with the
+  // largest distance of a point from it: a grain farther than the reach plus that from the
+  // coarse copy is out of reach, without measuring it against the whole line.
+  constexpr std::size_t stride = 10;
+  const std::size_t n = lines.size();
+  std::vector<std::vector<Vector3d>> coarse(n);
+  std::vector<double> slack(n, 0);
+  std::vector<Eigen::AlignedBox3d> boxes(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t i = 0; i < lines[k].size(); ++i) {
+      boxes[k].extend(lines[k][i]);
+      if (i % stride == 0 || i + 1 == lines[k].size())
+        coarse[k].push_back(lines[k][i]);
+    }
+    for (const Vector3d& x : lines[k])
+      slack[k] = std::max(slack[k], distance_to(coarse[k], x));
+    boxes[k].min().array() -= reach;
+    boxes[k].max().array() += reach;
+  }
+  LinesGrains out;
+  out.removed.resize(n);
+  out.kept.resize(n);
+  for (std::size_t r = 0; r < grains.size(); ++r) {
+    const Vector3d c = vec(grains.centroid[r]);
+    if (!floor.empty() && c.z() > floor[r])
+      continue;
+    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
+    double nearest = std::numeric_limits<double>::infinity();
+    std::size_t owner = n;
+    for (std::size_t k = 0; k < n; ++k) {
+      // Out of reach of line k, a grain is neither k's (a nearest line farther than the
+      // reach does not count) nor around it.
+      if (lines[k].empty() || !boxes[k].contains(c) || distance_to(coarse[k], c) - slack[k] > reach)
+        continue;
+      const double d = distance_to(lines[k], c);
+      if (removed && d < nearest)
+        nearest = d, owner = k;
+      if (!removed && d <= reach) {
+        out.kept[k].rows.push_back(r);
+        out.kept[k].distances.push_back(d);
+      }
+    }
+    if (owner < n && nearest <= reach) {
+      out.removed[owner].rows.push_back(r);
+      out.removed[owner].distances.push_back(nearest);
+    }
+  }
+  return out;
+}
+
 // A tunnel of a track: its grains and centreline, before and after the fit.
 struct Branch {
   std::vector<std::size_t> rows;
@@ -552,42 +615,22 @@ void refit_straight_walls(std::vector<Branch>& branches, const GrainTable& grain
   const double window = 6 * settings.diameter;
   std::vector<std::size_t> fitted;
   std::vector<std::vector<Vector3d>> lines;
-  std::vector<Eigen::AlignedBox3d> boxes;
-  for (std::size_t k = 0; k < branches.size(); ++k) {
-    if (branches[k].knots.empty())
-      continue;
-    fitted.push_back(k);
-    lines.push_back(curve_polyline(branches[k].knots));
-    Eigen::AlignedBox3d box;
-    for (const Vector3d& x : lines.back())
-      box.extend(x);
-    box.min().array() -= window;
-    box.max().array() += window;
-    boxes.push_back(box);
-  }
-  std::vector<std::vector<Vec3>> inside(fitted.size()), outside(fitted.size());
-  for (std::size_t r = 0; r < grains.size(); ++r) {
-    const Vector3d c = vec(grains.centroid[r]);
-    if (!cut_height.empty() && c.z() > cut_height[r])
-      continue;
-    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
-    double nearest = std::numeric_limits<double>::infinity();
-    std::size_t owner = lines.size();
-    for (std::size_t k = 0; k < lines.size(); ++k) {
-      if (!boxes[k].contains(c))
-        continue;
-      const double d = distance_to(lines[k], c);
-      if (removed && d < nearest)
-        nearest = d, owner = k;
-      if (!removed && d <= window)
-        outside[k].push_back(grains.centroid[r]);
+  for (std::size_t k = 0; k < branches.size(); ++k)
+    if (!branches[k].knots.empty()) {
+      fitted.push_back(k);
+      lines.push_back(curve_polyline(branches[k].knots));
     }
-    if (owner < lines.size() && nearest <= window)
-      inside[owner].push_back(grains.centroid[r]);
-  }
+  const LinesGrains near = grains_around(lines, grains, excavation, cut_height, window);
+  const auto centroids = [&](const GrainsAround& around) {
+    std::vector<Vec3> out;
+    for (const std::size_t r : around.rows)
+      out.push_back(grains.centroid[r]);
+    return out;
+  };
   for (std::size_t k = 0; k < fitted.size(); ++k) {
     std::vector<Vec3>& knots = branches[fitted[k]].knots;
-    WallFit fit = fit_straight_walls(knots, inside[k], outside[k], settings);
+    WallFit fit =
+        fit_straight_walls(knots, centroids(near.removed[k]), centroids(near.kept[k]), settings);
     if (!fit.knots.empty())
       knots = std::move(fit.knots);
   }
@@ -850,51 +893,15 @@ std::vector<double> tube_radii(std::span<const Tunnel> tunnels, const GrainTable
   const double weight = kept_grain_weight(p.kept_grain_weight, dug);
   const std::vector<double> floor =
       layer_floors(grains, excavation, p.surface_layer_mm * 1e-3, true);
-  const double reach = 4 * p.cross_section_half_width_mm * 1e-3;
-  // Each curve, and a coarse copy (every tenth sample) with the largest distance of a
-  // sample from it: a grain farther than the reach plus that from the coarse copy is out of
-  // reach, without the 300 segments.
-  constexpr std::size_t stride = 10;
-  std::vector<std::vector<Vector3d>> lines(tunnels.size()), coarse(tunnels.size());
-  std::vector<double> slack(tunnels.size(), 0);
-  std::vector<Eigen::AlignedBox3d> boxes(tunnels.size());
-  for (std::size_t k = 0; k < tunnels.size(); ++k) {
-    const std::vector<TunnelSample>& samples = tunnels[k].samples;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      lines[k].push_back(vec(samples[i].position));
-      boxes[k].extend(lines[k].back());
-      if (i % stride == 0 || i + 1 == samples.size())
-        coarse[k].push_back(lines[k].back());
-    }
-    for (const Vector3d& x : lines[k])
-      slack[k] = std::max(slack[k], distance_to(coarse[k], x));
-    boxes[k].min().array() -= reach;
-    boxes[k].max().array() += reach;
-  }
-  std::vector<std::vector<double>> inside(tunnels.size()), outside(tunnels.size());
-  for (std::size_t r = 0; r < grains.size(); ++r) {
-    const Vector3d c = vec(grains.centroid[r]);
-    if (!floor.empty() && c.z() > floor[r])
-      continue;
-    const bool removed = r < excavation.removal_frame.size() && excavation.removal_frame[r] >= 0;
-    double nearest = std::numeric_limits<double>::infinity();
-    std::size_t owner = tunnels.size();
-    for (std::size_t k = 0; k < tunnels.size(); ++k) {
-      // Out of reach of tunnel k, it is neither k's (a nearest tunnel farther than the
-      // reach does not count) nor around it.
-      if (lines[k].empty() || !boxes[k].contains(c) || distance_to(coarse[k], c) - slack[k] > reach)
-        continue;
-      const double d = distance_to(lines[k], c);
-      if (removed && d < nearest)
-        nearest = d, owner = k;
-      if (!removed && d <= reach)
-        outside[k].push_back(d);
-    }
-    if (owner < tunnels.size() && nearest <= reach)
-      inside[owner].push_back(nearest);
-  }
+  std::vector<std::vector<Vector3d>> lines(tunnels.size());
   for (std::size_t k = 0; k < tunnels.size(); ++k)
-    radii[k] = wall_radius(inside[k], outside[k], p.wall_margin_mm * 1e-3, weight);
+    for (const TunnelSample& s : tunnels[k].samples)
+      lines[k].push_back(vec(s.position));
+  const LinesGrains near =
+      grains_around(lines, grains, excavation, floor, 4 * p.cross_section_half_width_mm * 1e-3);
+  for (std::size_t k = 0; k < tunnels.size(); ++k)
+    radii[k] = wall_radius(near.removed[k].distances, near.kept[k].distances,
+                           p.wall_margin_mm * 1e-3, weight);
   return radii;
 }
 
