@@ -29,6 +29,7 @@
 #include "burrow/scene/virtual_display.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/main_window.h"
+#include "burrow/ui/plots_panel.h"
 #include "burrow/ui/vtk_view.h"
 #include "burrow/version.h"
 
@@ -66,6 +67,7 @@ int take_screenshot(burrow::ui::MainWindow& window, const QString& out, const QS
   // A view raised just now may start a job (the slices load their scan).
   QApplication::processEvents();
   window.jobs()->wait_for_idle();
+  window.plots()->wait_for_idle();
   for (auto* view : window.findChildren<burrow::ui::VtkView*>()) {
     if (view->isVisible()) {
       wait_for_render(view);

@@ -27,6 +27,8 @@
 #include <QUndoStack>
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <numbers>
 
 #include "burrow/io/project_file.h"
 #include "burrow/model/porosity_queries.h"
@@ -245,6 +247,7 @@ class ViewsTest : public QObject {
     // Plots: the selected tunnel's samples, removed and kept volumes, one point per
     // simulated scan.
     window.show_view("plots");
+    window.plots()->wait_for_idle();
     const auto& along = window.plots()->data(burrow::ui::PlotsPanel::along_tunnel);
     QCOMPARE(along.series.size(), std::size_t{4});  // angle, hull, wall and tube radius
     QCOMPARE(along.series[0].points.size(), p.tunnels.front().samples.size());
@@ -310,6 +313,13 @@ class ViewsTest : public QObject {
     const burrow::Tunnel dragged = window.project()->tunnels.front();
     QCOMPARE(dragged.knots[2], to);
     QVERIFY(dragged.samples != original.samples);
+    // The Plots panel follows the edit once its worker has recomputed the tunnel plot.
+    window.plots()->wait_for_idle();
+    const auto& along = window.plots()->data(burrow::ui::PlotsPanel::along_tunnel);
+    QCOMPARE(along.series[0].points.size(), dragged.samples.size());
+    for (std::size_t k = 0; k < dragged.samples.size(); ++k)
+      QVERIFY(std::abs(along.series[0].points[k].second -
+                       dragged.samples[k].digging_angle * 180 / std::numbers::pi) < 1e-9);
     QVERIFY(window.isWindowModified());
     // The knot table shows the moved knot in mm.
     auto* table = window.tunnel_panel()->knot_table();
@@ -367,6 +377,46 @@ class ViewsTest : public QObject {
     QCOMPARE(window.project()->tunnels.front().knots[1][0], original.knots[1][0]);
     window.undo_stack()->undo();
     QVERIFY(window.project()->tunnels.front() == original);
+  }
+
+  void the_plots_are_computed_on_a_worker_and_the_latest_request_wins() {
+    using burrow::ui::PlotsPanel;
+    PlotsPanel panel;
+    const auto simulated = std::make_shared<const burrow::Project>(
+        burrow::io::load_project(project_path_.toStdString()));
+    QVERIFY(!simulated->tunnels.empty() && !simulated->simulation_frames.empty());
+    panel.show_project(simulated, -1);
+    // The request returns before anything is computed: the GUI thread does not wait.
+    QVERIFY(panel.computing());
+    QVERIFY(panel.data(PlotsPanel::along_tunnel).series.empty());
+    panel.wait_for_idle();
+    QVERIFY(!panel.computing());
+    QCOMPARE(panel.data(PlotsPanel::along_tunnel).series.size(), std::size_t{4});
+    QCOMPARE(panel.data(PlotsPanel::simulation).title, QString("Equilibrium per scan"));
+
+    // The same project again (another tunnel selected): only the tunnel plot is computed.
+    // Then, while it is, a project without a simulation, and at once another selection in
+    // it. The last request replaces the waiting one but must draw all that one would have.
+    auto unsimulated = std::make_shared<burrow::Project>(*simulated);
+    unsimulated->simulation_frames.clear();
+    const int last_id = simulated->tunnels.back().id;
+    panel.show_project(simulated, -1);
+    panel.show_project(unsimulated, -1);
+    panel.show_project(unsimulated, last_id);
+    panel.wait_for_idle();
+    QCOMPARE(panel.data(PlotsPanel::simulation).title, QString("Not simulated"));
+    QCOMPARE(panel.data(PlotsPanel::forces).title, QString("Not simulated"));
+    QCOMPARE(panel.data(PlotsPanel::along_tunnel).title, QString("Tunnel %1").arg(last_id));
+
+    // Changed parameters redraw the plots that depend on them (the forces' reach).
+    auto farther = std::make_shared<burrow::Project>(*simulated);
+    panel.show_project(farther, -1);
+    panel.wait_for_idle();
+    const auto near_lining = panel.data(PlotsPanel::forces).series.front().points;
+    farther->parameters.tunnel.surface_distance_mm *= 2;
+    panel.show_project(farther, -1);
+    panel.wait_for_idle();
+    QVERIFY(panel.data(PlotsPanel::forces).series.front().points != near_lining);
   }
 
   void a_running_simulation_shows_live_snapshots_and_cancel_leaves_the_project() {

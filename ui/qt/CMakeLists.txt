@@ -10,6 +10,7 @@ add_library(burrow_ui SHARED
   include/burrow/ui/cross_section_view.h
   include/burrow/ui/slice_views.h
   include/burrow/ui/plots_panel.h
+  include/burrow/ui/project_plots.h
   include/burrow/ui/parameters_dialog.h
   src/vtk_view.cpp
   src/job_runner.cpp
@@ -20,6 +21,7 @@ add_library(burrow_ui SHARED
   src/cross_section_view.cpp
   src/slice_views.cpp
   src/plots_panel.cpp
+  src/project_plots.cpp
   src/parameters_dialog.cpp
 )
 set_target_properties(burrow_ui PROPERTIES OUTPUT_NAME burrow-ui VERSION ${PROJECT_VERSION}

@@ -33,8 +33,12 @@ Distribution distribution(std::vector<double> values) {
 }
 
 TunnelStatistics tunnel_statistics(const Project& project) {
-  const GrainTable& g = project.grains;
-  const Excavation& e = project.excavation;
+  return tunnel_statistics(project.tunnels, project.grains, project.excavation,
+                           project.parameters.tunnel);
+}
+
+TunnelStatistics tunnel_statistics(const std::vector<Tunnel>& tunnels, const GrainTable& g,
+                                   const Excavation& e, const TunnelParameters& parameters) {
   TunnelStatistics out;
   std::vector<double> removed_volumes, kept_volumes;
   for (std::size_t r = 0; r < g.size(); ++r) {
@@ -49,10 +53,10 @@ TunnelStatistics tunnel_statistics(const Project& project) {
     out.median_removed_volume = distribution(removed_volumes).median;
     out.median_kept_volume = distribution(kept_volumes).median;
   }
-  const double reach = 4 * project.parameters.tunnel.cross_section_half_width_mm * 1e-3;
+  const double reach = 4 * parameters.cross_section_half_width_mm * 1e-3;
   std::vector<double> all_angles, all_radii, all_moments, all_walls, all_tubes;
-  const std::vector<double> tubes = tube_radii(project.tunnels, g, e, project.parameters.tunnel);
-  for (const Tunnel& t : project.tunnels) {
+  const std::vector<double> tubes = tube_radii(tunnels, g, e, parameters);
+  for (const Tunnel& t : tunnels) {
     TunnelSummary s;
     s.id = t.id;
     s.length = t.samples.empty() ? 0 : t.samples.back().arc_length;

@@ -782,7 +782,7 @@ void MainWindow::refresh_tunnel_views(bool plots) {
     section_->show_section(project_, meshes_, tunnels_->selected_id(), time_bar_->scan());
   }
   if (plots) {
-    plots_->show_project(*project_, tunnels_->selected_id());
+    plots_->show_project(project_, tunnels_->selected_id());
   }
 }
 

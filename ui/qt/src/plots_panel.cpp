@@ -6,6 +6,8 @@
 #include <QBuffer>
 #include <QChart>
 #include <QChartView>
+#include <QCoreApplication>
+#include <QEventLoop>
 #include <QFileDialog>
 #include <QHBoxLayout>
 #include <QLegend>
@@ -18,49 +20,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
-#include "burrow/analysis/tunnel_forces.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
-#include "burrow/model/porosity_queries.h"
-#include "burrow/tunnel/statistics.h"
 
 namespace burrow::ui {
 
 namespace {
-
-const Tunnel* chosen_tunnel(const Project& p, int id) {
-  const Tunnel* best = nullptr;
-  for (const Tunnel& t : p.tunnels) {
-    if (t.id == id) {
-      return &t;
-    }
-    if (!t.samples.empty() &&
-        (best == nullptr || t.samples.back().arc_length > best->samples.back().arc_length)) {
-      best = &t;
-    }
-  }
-  return best;
-}
-
-// A histogram of log10(volume) (grain volumes span decades) as a fraction per bin.
-PlotSeries histogram(const QString& name, const std::vector<double>& log_values, double low,
-                     double width, int bins) {
-  PlotSeries s{name, {}, true};
-  std::vector<double> counts(static_cast<std::size_t>(bins), 0);
-  for (const double v : log_values) {
-    const int b = std::clamp(static_cast<int>((v - low) / width), 0, bins - 1);
-    counts[static_cast<std::size_t>(b)] += 1;
-  }
-  for (int b = 0; b < bins; ++b) {
-    s.points.emplace_back(low + b * width, log_values.empty()
-                                               ? 0.0
-                                               : counts[static_cast<std::size_t>(b)] /
-                                                     static_cast<double>(log_values.size()));
-  }
-  return s;
-}
 
 QString escape(const QString& text) {
   QString t = text;
@@ -242,15 +208,15 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
 }
 
 void PlotsPanel::clear_live() {
-  data_[live] = {};
-  data_[live].title = tr("No simulation running");
+  data_[static_cast<std::size_t>(live)] = {};
+  data_[static_cast<std::size_t>(live)].title = tr("No simulation running");
   live_steps_before_ = live_last_steps_ = 0;
   live_frame_ = -1;
   draw(live);
 }
 
 void PlotsPanel::add_live_point(const SimulationFrame& f) {
-  PlotData& d = data_[live];
+  PlotData& d = data_[static_cast<std::size_t>(live)];
   if (d.series.empty()) {
     d.x_label = tr("steps");
     d.y_label = tr("log10 value");
@@ -271,137 +237,73 @@ void PlotsPanel::add_live_point(const SimulationFrame& f) {
   draw(live);
 }
 
-void PlotsPanel::show_project(const Project& p, int tunnel_id) {
-  // Every plot but the live one comes from the project.
-  constexpr Plot from_project[] = {along_tunnel, volumes, simulation, forces, porosity};
-  for (const Plot k : from_project) {
-    data_[k] = {};
+PlotsPanel::~PlotsPanel() {
+  if (worker_.joinable()) {
+    worker_.join();  // its result, queued to this panel, is dropped with it
   }
-  // Along the tunnel.
-  const auto stats = tunnel::tunnel_statistics(p);
-  PlotData& along = data_[along_tunnel];
-  along.x_label = tr("arc length (mm)");
-  along.y_label = tr("digging angle (°)");
-  if (const Tunnel* t = chosen_tunnel(p, tunnel_id)) {
-    along.title = tr("Tunnel %1").arg(t->id);
-    PlotSeries angle{tr("digging angle (°)"), {}, false};
-    // The paper's hull radius names the shared right axis; the wall radius beside it.
-    PlotSeries radius{tr("radius (mm)"), {}, false, true};
-    PlotSeries wall{tr("wall radius (mm)"), {}, false, true};
-    for (const TunnelSample& s : t->samples) {
-      angle.points.emplace_back(s.arc_length * 1e3, s.digging_angle * 180 / std::numbers::pi);
-      radius.points.emplace_back(s.arc_length * 1e3, s.radius > 0 ? s.radius * 1e3 : std::nan(""));
-      wall.points.emplace_back(s.arc_length * 1e3,
-                               s.wall_radius > 0 ? s.wall_radius * 1e3 : std::nan(""));
+}
+
+void PlotsPanel::show_project(const std::shared_ptr<const Project>& project, int tunnel_id) {
+  PlotInputs inputs{project, project->tunnels, project->parameters, tunnel_id, false};
+  const bool same_project = !whole_project_.expired() && !whole_project_.owner_before(project) &&
+                            !project.owner_before(whole_project_);
+  inputs.tunnels_only = same_project && whole_parameters_ == project->parameters;
+  // A request that replaces a waiting one must still draw what that one would have.
+  if (pending_ && !pending_->tunnels_only) {
+    inputs.tunnels_only = false;
+  }
+  if (!inputs.tunnels_only) {
+    whole_project_ = project;
+    whole_parameters_ = project->parameters;
+  }
+  pending_ = std::move(inputs);
+  if (!computing_) {
+    start_pending();
+  }
+}
+
+void PlotsPanel::start_pending() {
+  if (worker_.joinable()) {
+    worker_.join();  // it has posted its result already: returns at once
+  }
+  computing_ = true;
+  worker_ = std::thread([this, inputs = std::move(*pending_)] {
+    ProjectPlots plots;
+    try {
+      plots = project_plots(inputs);
+    } catch (const std::exception& e) {
+      PlotData failed;
+      failed.title = tr("Cannot compute the plots: %1").arg(QString::fromStdString(e.what()));
+      plots[static_cast<std::size_t>(along_tunnel)] = failed;
     }
-    // The tunnel as one tube: a level line over its length.
-    PlotSeries tube{tr("tube radius (mm)"), {}, false, true};
-    for (const tunnel::TunnelSummary& summary : stats.tunnels)
-      if (summary.id == t->id && summary.tube_radius > 0 && !t->samples.empty())
-        for (const TunnelSample* s : {&t->samples.front(), &t->samples.back()})
-          tube.points.emplace_back(s->arc_length * 1e3, summary.tube_radius * 1e3);
-    along.series = {angle, radius, wall, tube};
-  } else {
-    along.title = tr("No tunnels");
-  }
-  // Removed against kept volumes.
-  PlotData& vol = data_[volumes];
-  vol.x_label = tr("log10 grain volume (mm³)");
-  vol.y_label = tr("fraction of grains");
-  std::vector<double> removed, kept;
-  const auto& removal = p.excavation.removal_frame;
-  for (std::size_t r = 0; r < p.grains.size(); ++r) {
-    if (p.grains.volume[r] <= 0) {
-      continue;
+    QMetaObject::invokeMethod(
+        this, [this, plots = std::move(plots)]() mutable { receive(std::move(plots)); },
+        Qt::QueuedConnection);
+  });
+  pending_.reset();
+}
+
+void PlotsPanel::receive(ProjectPlots plots) {
+  computing_ = false;
+  // Drawn even when a newer request waits: during a stream of edits the plots follow.
+  for (std::size_t k = 0; k < plots.size(); ++k) {
+    if (plots[k]) {
+      data_[k] = std::move(*plots[k]);
+      draw(static_cast<Plot>(k));
     }
-    const double v = std::log10(p.grains.volume[r] * 1e9);
-    (r < removal.size() && removal[r] >= 0 ? removed : kept).push_back(v);
   }
-  if (stats.volumes_known && !removed.empty() && !kept.empty()) {
-    double low = std::numeric_limits<double>::infinity(), high = -low;
-    for (const auto* values : {&removed, &kept}) {
-      for (const double v : *values) {
-        low = std::min(low, v);
-        high = std::max(high, v);
-      }
-    }
-    const int bins = 24;
-    const double width = std::max(1e-9, (high - low) / bins);
-    vol.series = {histogram(tr("removed (%1)").arg(removed.size()), removed, low, width, bins),
-                  histogram(tr("kept (%1)").arg(kept.size()), kept, low, width, bins)};
-    vol.title = tr("Removed vs kept: KS D = %1, p = %2")
-                    .arg(stats.volume_ks.statistic, 0, 'f', 3)
-                    .arg(stats.volume_ks.p_value, 0, 'g', 3);
-  } else {
-    vol.title = tr("No removals with volumes (segment and track first)");
-  }
-  // The simulation's equilibria.
-  PlotData& sim = data_[simulation];
-  sim.title = p.simulation_frames.empty() ? tr("Not simulated") : tr("Equilibrium per scan");
-  sim.x_label = tr("scan");
-  sim.y_label = tr("log10 value");
-  PlotSeries energy{tr("log10 kinetic energy (J)"), {}, false};
-  PlotSeries unbalanced{tr("log10 unbalanced force ratio"), {}, false};
-  for (const SimulationFrame& f : p.simulation_frames) {
-    energy.points.emplace_back(f.frame_index,
-                               f.kinetic_energy > 0 ? std::log10(f.kinetic_energy) : std::nan(""));
-    unbalanced.points.emplace_back(f.frame_index, f.unbalanced_force_ratio > 0
-                                                      ? std::log10(f.unbalanced_force_ratio)
-                                                      : std::nan(""));
-  }
-  if (!p.simulation_frames.empty()) {
-    sim.series = {energy, unbalanced};
-  }
-  // Forces near the tunnels against far from them.
-  PlotData& force = data_[forces];
-  force.x_label = tr("scan");
-  force.y_label = tr("mean Σ|F| per grain (N)");
-  if (!p.simulation_frames.empty() && !p.excavation.removal_frame.empty()) {
-    const double surface = p.parameters.tunnel.surface_distance_mm * 1e-3;
-    const auto frames = analysis::tunnel_forces(p, surface, 10e-3);
-    PlotSeries near{tr("lining the tunnels"), {}, false};
-    PlotSeries far{tr("far (> 10 mm)"), {}, false};
-    PlotSeries matched{tr("far, depth-matched"), {}, false};
-    for (const auto& f : frames) {
-      if (f.surface_grains == 0) {
-        continue;
-      }
-      near.points.emplace_back(f.frame_index, f.surface_mean_force);
-      far.points.emplace_back(f.frame_index, f.far_grains > 0 ? f.far_mean_force : std::nan(""));
-      matched.points.emplace_back(
-          f.frame_index, f.depth_matched_grains > 0 ? f.depth_matched_far_force : std::nan(""));
-    }
-    force.series = {near, far, matched};
-    force.title = tr("Contact forces near and far from the tunnels");
-  } else {
-    force.title = tr("Not simulated");
-  }
-  // The sand's porosity: the windows' mean per layer against height, and the bulk value.
-  PlotData& pore = data_[porosity];
-  pore.x_label = tr("porosity");
-  pore.y_label = tr("height (mm)");
-  const std::vector<PorosityLayer> layers = porosity_by_height(p.porosity);
-  if (!layers.empty()) {
-    PlotSeries profile{tr("mean of the windows at this height"), {}, false};
-    for (const PorosityLayer& layer : layers) {
-      profile.points.emplace_back(layer.porosity, layer.z * 1e3);
-    }
-    PlotSeries bulk{tr("bulk"), {}, false};
-    bulk.points = {{p.porosity.bulk, layers.front().z * 1e3},
-                   {p.porosity.bulk, layers.back().z * 1e3}};
-    pore.series = {profile, bulk};
-    pore.title = tr("Porosity: bulk %1, windows of %2 mm")
-                     .arg(p.porosity.bulk, 0, 'f', 3)
-                     .arg(p.porosity.window * 1e3, 0, 'g', 3);
-  } else {
-    pore.title = tr("No porosity measured (segment the scan first)");
-  }
-  for (const Plot k : from_project) {
-    draw(k);
-  }
-  if (data_[live].series.empty()) {
-    data_[live].title = tr("No simulation running");
+  if (data_[static_cast<std::size_t>(live)].series.empty()) {
+    data_[static_cast<std::size_t>(live)].title = tr("No simulation running");
     draw(live);
+  }
+  if (pending_) {
+    start_pending();
+  }
+}
+
+void PlotsPanel::wait_for_idle() {
+  while (computing()) {
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
   }
 }
 

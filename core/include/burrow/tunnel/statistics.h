@@ -49,5 +49,11 @@ struct TunnelStatistics {
 /// it was removed and lies within four cross-section half-widths of its centreline (the
 /// same reach derive_tunnel uses).
 [[nodiscard]] TunnelStatistics tunnel_statistics(const Project& project);
+/// The same from the parts it reads (the app's Plots panel computes them on a worker from
+/// a copy of the tunnels, which the GUI thread edits in place).
+[[nodiscard]] TunnelStatistics tunnel_statistics(const std::vector<Tunnel>& tunnels,
+                                                 const GrainTable& grains,
+                                                 const Excavation& excavation,
+                                                 const TunnelParameters& parameters);
 
 }  // namespace burrow::tunnel

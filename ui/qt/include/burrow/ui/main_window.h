@@ -189,6 +189,9 @@ class MainWindow : public QMainWindow {
   void show_live_frame();
   [[nodiscard]] scene::ExplorerSettings current_settings() const;
 
+  // Edited in place only in its tunnels, provenance, parameters and name; every stage
+  // replaces the whole project (an undoable ReplaceProjectCommand), so workers holding it
+  // may read the rest (the Plots panel's does) while the user edits.
   std::shared_ptr<Project> project_;
   std::shared_ptr<const scene::GrainMeshes> meshes_;
   std::vector<std::uint32_t> meshes_grain_ids_;  ///< the grains meshes_ was made for

@@ -4,32 +4,24 @@
 // unbalanced force of each simulated scan; and the mean contact force on the grains lining
 // the tunnels against far grains per scan; and, while a simulation runs, its kinetic energy
 // against steps; and the sand's porosity by height with its bulk value. Each plot exports as
-// PNG, SVG or CSV.
+// PNG, SVG or CSV. The plots are computed on a worker thread (project_plots.h); the panel
+// shows the last ones computed until newer ones arrive.
 
 #include <QString>
 #include <QWidget>
+#include <memory>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include "burrow/model/project.h"
+#include "burrow/ui/project_plots.h"
 
 class QChart;
 class QChartView;
 class QTabWidget;
 
 namespace burrow::ui {
-
-/// One plotted series as numbers, for CSV and SVG export.
-struct PlotSeries {
-  QString name;
-  std::vector<std::pair<double, double>> points;
-  bool bars = false;  ///< a histogram: x is the bin's left edge, bins of equal width
-  /// On a second value axis at the right, titled with the series' name (other units).
-  bool right_axis = false;
-};
-struct PlotData {
-  QString title, x_label, y_label;
-  std::vector<PlotSeries> series;
-};
 
 /// CSV of a plot: one row per point, columns series, x, y.
 [[nodiscard]] QString plot_csv(const PlotData& plot);
@@ -39,10 +31,22 @@ struct PlotData {
 class PlotsPanel : public QWidget {
   Q_OBJECT
  public:
-  enum Plot { along_tunnel = 0, volumes = 1, simulation = 2, forces = 3, live = 4, porosity = 5 };
+  using Plot = PlotKind;
+  using enum PlotKind;
   explicit PlotsPanel(QWidget* parent = nullptr);
-  /// Redraws every plot from `project`, the tunnel plots for `tunnel_id` (−1: the longest).
-  void show_project(const Project& project, int tunnel_id);
+  ~PlotsPanel() override;
+  /// Redraws every plot from `project`, the tunnel plots for `tunnel_id` (−1: the longest),
+  /// once a worker has computed them. Requests made meanwhile replace each other: only the
+  /// latest is computed next. Only the along-tunnel plot is recomputed while the project
+  /// (the same object, with the same parameters) stays: the others do not depend on the
+  /// tunnels. `project`'s grains, excavation, simulation frames and porosity must not be
+  /// edited in place while it is shown (the window replaces the whole project instead).
+  void show_project(const std::shared_ptr<const Project>& project, int tunnel_id);
+  /// Whether plots are being computed or wait to be.
+  [[nodiscard]] bool computing() const { return computing_ || pending_.has_value(); }
+  /// Blocks until the plots requested so far are drawn. For tests and --screenshot; the
+  /// GUI never calls it.
+  void wait_for_idle();
   /// The Live plot: kinetic energy and unbalanced force against the steps of a running
   /// simulation, one point per published snapshot.
   void add_live_point(const SimulationFrame& snapshot);
@@ -57,12 +61,21 @@ class PlotsPanel : public QWidget {
 
  private:
   void draw(Plot plot);
+  void start_pending();
+  void receive(ProjectPlots plots);
 
   QTabWidget* tabs_{nullptr};
   std::vector<QChartView*> views_;
-  std::vector<PlotData> data_{6};
+  std::vector<PlotData> data_{plot_kind_count};
   std::int64_t live_steps_before_ = 0, live_last_steps_ = 0;
   std::int32_t live_frame_ = -1;
+  // The worker: one computation at a time; the newest request waits in pending_.
+  std::thread worker_;
+  bool computing_ = false;
+  std::optional<PlotInputs> pending_;
+  // What the plots that do not depend on the tunnels were last requested for.
+  std::weak_ptr<const Project> whole_project_;
+  Parameters whole_parameters_;
 };
 
 }  // namespace burrow::ui
