@@ -871,6 +871,60 @@ TEST(TunnelDetection, ATunnelThatMeetsAnothersFrontAndGoesOnIsOneTunnel) {
   EXPECT_TRUE(seen[0] && seen[1]);
 }
 
+TEST(TunnelDetection, TwoTunnelsThatCrossAtAShallowAngleInTheSameFramesAreEachFollowed) {
+  // Two straight tunnels of radius 3 mm dug at 35° over frames 1–10, 6 mm a frame, their
+  // headings 15° either side of +x so that they cross at M, 27 mm along each, in frame 5.
+  // Their axes are within 7 mm of each other for 16 mm either side of M: for about five
+  // frames both fronts' removals are one group of grains. Each group is split between the
+  // two tracks where their fronts were heading. Taken whole by one track (as before that
+  // rule), they came out as one tunnel that switches from one axis to the other at M
+  // (2.8 mm RMS from either) and an 8 mm stub.
+  const double angle = 35 * pi / 180, turn = 15 * pi / 180, length = 0.060, radius = 0.003;
+  const double meet = 0.027;
+  const Eigen::Vector3d dirs[2] = {
+      {std::cos(angle) * std::cos(turn), std::cos(angle) * std::sin(turn), -std::sin(angle)},
+      {std::cos(angle) * std::cos(turn), -std::cos(angle) * std::sin(turn), -std::sin(angle)}};
+  const Eigen::Vector3d m(0.008 + meet * dirs[0][0], 0.015, 0.060 + meet * dirs[0][2]);
+  const Eigen::Vector3d mouths[2] = {m - meet * dirs[0], m - meet * dirs[1]};
+  const auto axis_distance = [&](const Eigen::Vector3d& c, int t) {
+    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
+    return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
+  };
+  const Dig d = grain_bed(
+      14, 11,
+      [&](const Eigen::Vector3d& c) {
+        std::int32_t f = -1;
+        for (int t = 0; t < 2; ++t)
+          if (const auto [distance, s] = axis_distance(c, t); distance <= radius) {
+            const auto at = std::min(10, 1 + static_cast<int>(s / 0.006));
+            f = f < 0 ? at : std::min(f, at);
+          }
+        return f;
+      },
+      10);
+  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
+  ASSERT_EQ(tunnels.size(), 2u);
+  bool seen[2] = {false, false};
+  for (const Tunnel& t : tunnels) {
+    // The far ends tell them apart; each runs along its own axis the whole way.
+    const Vec3& end = t.samples.back().position;
+    const Eigen::Vector3d e(end[0], end[1], end[2]);
+    const int which = axis_distance(e, 0).first < axis_distance(e, 1).first ? 0 : 1;
+    seen[which] = true;
+    double squares = 0, angles = 0;
+    for (const TunnelSample& s : t.samples) {
+      const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
+      squares += std::pow(axis_distance(x, which).first, 2);
+      angles += s.digging_angle;
+    }
+    const auto n = double(t.samples.size());
+    EXPECT_LT(std::sqrt(squares / n), 0.0012) << "tunnel " << which;
+    EXPECT_NEAR(angles / n, angle, 3 * pi / 180) << "tunnel " << which;
+    EXPECT_GT(t.samples.back().arc_length, 0.045) << "tunnel " << which;
+  }
+  EXPECT_TRUE(seen[0] && seen[1]);
+}
+
 TEST(TunnelDetection, DoesNotDependOnRowOrder) {
   Dig d = two_tunnels();
   TunnelParameters p;

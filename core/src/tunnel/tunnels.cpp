@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 #include "burrow/error.h"
@@ -72,6 +73,38 @@ struct Cluster {
   Vector3d centre = Vector3d::Zero();
 };
 
+// Lloyd's k-means of the rows' centroids from `centres` (moved to the means); per row, its
+// centre's index. Ties go to the lower index: the result does not depend on the rows' order.
+std::vector<std::size_t> lloyd(const std::vector<std::size_t>& rows, const GrainTable& grains,
+                               std::vector<Vector3d>& centres) {
+  const std::size_t n = rows.size();
+  std::vector<std::size_t> assignment(n, 0);
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    bool changed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector3d p = vec(grains.centroid[rows[i]]);
+      std::size_t best = 0;
+      for (std::size_t c = 1; c < centres.size(); ++c)
+        if ((p - centres[c]).squaredNorm() < (p - centres[best]).squaredNorm())
+          best = c;
+      changed |= iteration == 0 || best != assignment[i];
+      assignment[i] = best;
+    }
+    if (!changed)
+      break;
+    std::vector<Vector3d> sum(centres.size(), Vector3d::Zero());
+    std::vector<std::size_t> count(centres.size(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      sum[assignment[i]] += vec(grains.centroid[rows[i]]);
+      ++count[assignment[i]];
+    }
+    for (std::size_t c = 0; c < centres.size(); ++c)
+      if (count[c] > 0)
+        centres[c] = sum[c] / double(count[c]);
+  }
+  return assignment;
+}
+
 // Single-linkage groups of the frame's removed grains: linked when closer than `link` with
 // the line between them through dug space (two tunnels dug side by side stay apart). Dug
 // space is what was removed in any frame, not only by this one: the ants do not clear a
@@ -108,30 +141,7 @@ std::vector<Cluster> cluster_frame(const std::vector<std::size_t>& rows, const G
   }
   for (std::size_t c = 0; c < centres.size(); ++c)
     centres[c] /= double(counts[c]);
-  std::vector<std::size_t> assignment(n, 0);
-  for (int iteration = 0; iteration < 20; ++iteration) {
-    bool changed = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vector3d p = vec(grains.centroid[rows[i]]);
-      std::size_t best = 0;
-      for (std::size_t c = 1; c < centres.size(); ++c)
-        if ((p - centres[c]).squaredNorm() < (p - centres[best]).squaredNorm())
-          best = c;
-      changed |= iteration == 0 || best != assignment[i];
-      assignment[i] = best;
-    }
-    if (!changed)
-      break;
-    std::vector<Vector3d> sum(centres.size(), Vector3d::Zero());
-    std::vector<std::size_t> count(centres.size(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      sum[assignment[i]] += vec(grains.centroid[rows[i]]);
-      ++count[assignment[i]];
-    }
-    for (std::size_t c = 0; c < centres.size(); ++c)
-      if (count[c] > 0)
-        centres[c] = sum[c] / double(count[c]);
-  }
+  const std::vector<std::size_t> assignment = lloyd(rows, grains, centres);
   std::vector<Cluster> out(centres.size());
   for (std::size_t i = 0; i < n; ++i)
     out[assignment[i]].rows.push_back(rows[i]);
@@ -754,10 +764,33 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   }
   struct Track {
     std::vector<std::size_t> rows;
-    std::vector<Vec3> backbone;  // its clusters' centres, in frame order
-    PointGrid members;
-    std::vector<std::int32_t> frames;  // distinct frames in which it grew, ascending
-    explicit Track(double cell) : members(cell) {}
+    std::vector<Vec3> backbone;                 // its clusters' centres, in frame order
+    std::vector<std::int32_t> frames;           // distinct frames in which it grew, ascending
+    std::vector<std::int32_t> backbone_frames;  // the frame of each backbone point
+    // Where its front is heading in `frame`: its last frame's centre moved on at the pace
+    // and in the direction of its last two frames. None when one of those frames added
+    // more than one cluster (a track that branches has no one heading).
+    [[nodiscard]] std::optional<Vector3d> heading(std::int32_t frame) const {
+      const auto centre_of = [&](std::int32_t f) -> std::optional<Vector3d> {
+        std::optional<Vector3d> centre;
+        for (std::size_t k = 0; k < backbone.size(); ++k)
+          if (backbone_frames[k] == f) {
+            if (centre)
+              return std::nullopt;
+            centre = vec(backbone[k]);
+          }
+        return centre;
+      };
+      const std::optional<Vector3d> last = centre_of(frames.back());
+      if (!last || frames.size() < 2)
+        return last;
+      const std::int32_t before = frames[frames.size() - 2];
+      const std::optional<Vector3d> previous = centre_of(before);
+      if (!previous)
+        return std::nullopt;
+      const Vector3d pace = (*last - *previous) / double(frames.back() - before);
+      return *last + pace * double(frame - frames.back());
+    }
     // Its front: grains removed in its last `window` active frames.
     [[nodiscard]] std::int32_t front_since(std::int64_t window) const {
       const auto n = static_cast<std::int64_t>(frames.size());
@@ -768,36 +801,108 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   const double track_link = p.track_link_mm * 1e-3;
   const double cluster_link = p.cluster_link_mm * 1e-3;
   std::vector<Track> tracks;
+  std::vector<std::size_t> track_of(grains.size(), 0);  // the track each tracked row is in
   for (const auto& [frame, rows] : by_frame) {
+    // The tracks' fronts as they stand before this frame (its clusters only narrow them).
+    PointGrid tracked(track_link);
+    for (const Track& track : tracks) {
+      const std::int32_t since = p.front_frames > 0 ? track.front_since(p.front_frames)
+                                                    : std::numeric_limits<std::int32_t>::min();
+      for (const std::size_t r : track.rows)
+        if (excavation.removal_frame[r] >= since)
+          tracked.insert(r, vec(grains.centroid[r]));
+    }
     const std::vector<Cluster> clusters = cluster_frame(rows, grains, dug, cluster_link);
     rep.clusters += clusters.size();
-    for (const Cluster& c : clusters) {
-      std::size_t best = tracks.size();
-      double best_distance = track_link;
-      for (std::size_t t = 0; t < tracks.size(); ++t) {
-        // Only the front continues a tunnel: a new tunnel may start near an old one's
-        // mouth without joining it (ants dig tunnels side by side from the surface). And
-        // only its earlier frames: a cluster of this frame is apart from the others by
-        // construction, so one that is near only them is a tunnel dug beside them.
+    // The tracks with a front grain (one of its last front_frames active frames, removed
+    // before this frame) within the track link of x, ascending, each with the distance of
+    // the nearest. Only the front continues a tunnel: a new tunnel may start near an old
+    // one's mouth without joining it (ants dig tunnels side by side from the surface). And
+    // only its earlier frames: a cluster of this frame is apart from the others by
+    // construction, so one that is near only them is a tunnel dug beside them.
+    const auto fronts_near = [&](const Vector3d& x) {
+      std::vector<std::pair<std::size_t, double>> near;
+      tracked.near(x, [&](std::size_t q_row, const Vector3d& q) {
+        const std::size_t t = track_of[q_row];
+        const std::int32_t f = excavation.removal_frame[q_row];
         const std::int32_t since = p.front_frames > 0 ? tracks[t].front_since(p.front_frames)
                                                       : std::numeric_limits<std::int32_t>::min();
-        tracks[t].members.near(c.centre, [&](std::size_t q_row, const Vector3d& q) {
-          const double d = (q - c.centre).norm();
-          if (d <= best_distance && excavation.removal_frame[q_row] >= since &&
-              excavation.removal_frame[q_row] < frame)
-            best_distance = d, best = t;
-        });
-      }
-      if (best == tracks.size())
-        tracks.emplace_back(track_link);
-      Track& track = tracks[best];
+        const double d = (q - x).norm();
+        if (d > track_link || f >= frame || f < since)
+          return;
+        const auto it = std::find_if(near.begin(), near.end(),
+                                     [t](const auto& entry) { return entry.first == t; });
+        if (it == near.end())
+          near.emplace_back(t, d);
+        else
+          it->second = std::min(it->second, d);
+      });
+      std::sort(near.begin(), near.end());
+      return near;
+    };
+    for (const Cluster& c : clusters) {
+      // Tunnels that cross or pass within a link of each other in one frame leave one group
+      // (demo seed 6: three tunnels in one group of 22 grains for three frames). When the
+      // fronts of several tracks each lie nearest to two or more of a cluster's grains, it
+      // is split among them: k-means seeded where each front was heading.
+      std::map<std::size_t, std::size_t> votes;
+      std::map<std::size_t, std::optional<Vector3d>> headings;
       for (const std::size_t r : c.rows) {
-        track.rows.push_back(r);
-        track.members.insert(r, vec(grains.centroid[r]));
+        const Vector3d x = vec(grains.centroid[r]);
+        std::size_t vote = tracks.size();
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& [t, distance] : fronts_near(x)) {
+          auto [it, added] = headings.try_emplace(t);
+          if (added)
+            it->second = tracks[t].heading(frame);
+          if (it->second && (*it->second - x).norm() < nearest)
+            nearest = (*it->second - x).norm(), vote = t;
+        }
+        if (vote < tracks.size())
+          ++votes[vote];
       }
-      track.backbone.push_back(vec3(c.centre));
-      if (track.frames.empty() || track.frames.back() != frame)
-        track.frames.push_back(frame);
+      std::vector<std::size_t> claimants;
+      for (const auto& [t, count] : votes)
+        if (count >= 2)
+          claimants.push_back(t);
+      std::vector<std::pair<std::size_t, Cluster>> parts;
+      if (claimants.size() >= 2) {
+        std::vector<Vector3d> centres;
+        for (const std::size_t t : claimants)
+          centres.push_back(*headings.at(t));
+        const std::vector<std::size_t> assignment = lloyd(c.rows, grains, centres);
+        std::vector<Cluster> split(claimants.size());
+        for (std::size_t i = 0; i < c.rows.size(); ++i)
+          split[assignment[i]].rows.push_back(c.rows[i]);
+        if (std::all_of(split.begin(), split.end(),
+                        [](const Cluster& part) { return part.rows.size() >= 2; }))
+          for (std::size_t k = 0; k < split.size(); ++k) {
+            split[k].centre = centres[k];
+            parts.emplace_back(claimants[k], std::move(split[k]));
+          }
+      }
+      if (parts.empty()) {
+        // The track with the front nearest the cluster's centre, or a new one.
+        std::size_t best = tracks.size();
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const auto& [t, distance] : fronts_near(c.centre))
+          if (distance < nearest)
+            nearest = distance, best = t;
+        parts.emplace_back(best, c);
+      }
+      for (auto& [best, part] : parts) {
+        if (best == tracks.size())
+          tracks.emplace_back();
+        Track& track = tracks[best];
+        for (const std::size_t r : part.rows) {
+          track.rows.push_back(r);
+          track_of[r] = best;
+        }
+        track.backbone.push_back(vec3(part.centre));
+        track.backbone_frames.push_back(frame);
+        if (track.frames.empty() || track.frames.back() != frame)
+          track.frames.push_back(frame);
+      }
     }
   }
   const double spacing = p.knot_spacing_mm * 1e-3;

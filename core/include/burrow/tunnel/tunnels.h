@@ -44,7 +44,11 @@ struct DetectionReport {
 /// side by side keeps them apart); frame by frame each cluster continues the tunnel whose
 /// front — its grains removed in its last `p.front_frames` active frames before this one —
 /// holds a grain within `p.track_link_mm` of the cluster's centroid (the nearest such
-/// tunnel), or starts a new one; tunnels of fewer than
+/// tunnel), or starts a new one. A cluster whose grains lie nearest (within that link) to
+/// where the fronts of two or more unbranched tunnels were heading — two or more grains
+/// each — is one group of several tunnels' removals (tunnels crossing in the same frames):
+/// it is split among them by k-means seeded at those headings (each front's last cluster
+/// moved on as from the one before), when every part keeps two grains. Tunnels of fewer than
 /// `p.min_grains` grains are dropped. A track's backbones are the centrelines of the
 /// minimum spanning tree of its clusters' centroids (`tree_centrelines`, with
 /// `p.min_branch_mm`, `p.min_climb_mm`, `p.junction_look_mm` and
