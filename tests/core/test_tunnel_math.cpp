@@ -818,6 +818,59 @@ TEST(TunnelDetection, TwoTunnelsDugSideBySideAreNotOneCluster) {
   EXPECT_TRUE(seen[0] && seen[1]);
 }
 
+// Two straight tubes of radius `radius` from `mouths` along unit `dirs` for `length` (m),
+// dug 6 mm a frame over frames 1–10 (a grain in both goes with the earlier frame).
+struct TwoTubes {
+  Eigen::Vector3d mouths[2], dirs[2];
+  double length = 0, radius = 0;
+  // Distance of c from tube t's axis, and how far along it.
+  [[nodiscard]] std::pair<double, double> axis_distance(const Eigen::Vector3d& c, int t) const {
+    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
+    return {(c - mouths[t] - s * dirs[t]).norm(), s};
+  }
+  [[nodiscard]] Dig dig(int columns, std::uint64_t seed) const {
+    return grain_bed(
+        columns, seed,
+        [&](const Eigen::Vector3d& c) {
+          std::int32_t f = -1;
+          for (int t = 0; t < 2; ++t)
+            if (const auto [distance, s] = axis_distance(c, t); distance <= radius) {
+              const auto at = std::min(10, 1 + static_cast<int>(s / 0.006));
+              f = f < 0 ? at : std::min(f, at);
+            }
+          return f;
+        },
+        10);
+  }
+  // Two tunnels, each along one tube the whole way (the far ends tell them apart): within
+  // `rms` (m) of its axis, at least `min_length` long, and where `angle` is positive its
+  // mean digging angle within 3° of it.
+  void expect_each_along_its_axis(const std::vector<Tunnel>& tunnels, double rms, double min_length,
+                                  double angle = 0) const {
+    ASSERT_EQ(tunnels.size(), 2u);
+    bool seen[2] = {false, false};
+    for (const Tunnel& t : tunnels) {
+      const Vec3& end = t.samples.back().position;
+      const Eigen::Vector3d e(end[0], end[1], end[2]);
+      const int which = axis_distance(e, 0).first < axis_distance(e, 1).first ? 0 : 1;
+      seen[which] = true;
+      double squares = 0, angles = 0;
+      for (const TunnelSample& s : t.samples) {
+        const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
+        squares += std::pow(axis_distance(x, which).first, 2);
+        angles += s.digging_angle;
+      }
+      const auto n = double(t.samples.size());
+      EXPECT_LT(std::sqrt(squares / n), rms) << "tunnel " << which;
+      EXPECT_GT(t.samples.back().arc_length, min_length) << "tunnel " << which;
+      if (angle > 0) {
+        EXPECT_NEAR(angles / n, angle, 3 * pi / 180) << "tunnel " << which;
+      }
+    }
+    EXPECT_TRUE(seen[0] && seen[1]);
+  }
+};
+
 TEST(TunnelDetection, ATunnelThatMeetsAnothersFrontAndGoesOnIsOneTunnel) {
   // Two straight tunnels of radius 3 mm dug at 35° from mouths 25 mm apart, 6 mm a frame
   // over frames 1–10: P toward +x, Q toward +x and −y, so that both fronts reach the same
@@ -826,49 +879,16 @@ TEST(TunnelDetection, ATunnelThatMeetsAnothersFrontAndGoesOnIsOneTunnel) {
   // a branch of P's track, its upper part a track of its own that ends short of M (12 mm
   // here, its last clusters having gone to P's track too). Without joining the two, three
   // tunnels come out.
-  const double angle = 35 * pi / 180, length = 0.060, radius = 0.003, meet = 0.027;
+  const double angle = 35 * pi / 180, meet = 0.027;
   const Eigen::Vector3d p_dir(std::cos(angle), 0, -std::sin(angle));
   const Eigen::Vector3d q_dir(std::cos(angle) * 0.5, -std::cos(angle) * std::sqrt(0.75),
                               -std::sin(angle));
   const Eigen::Vector3d p_mouth(0.008, 0.027, 0.060);
   const Eigen::Vector3d m = p_mouth + meet * p_dir;
-  const Eigen::Vector3d mouths[2] = {p_mouth, m - meet * q_dir};
-  const Eigen::Vector3d dirs[2] = {p_dir, q_dir};
-  ASSERT_GT((mouths[1] - mouths[0]).norm(), 0.020);
-  const auto axis_distance = [&](const Eigen::Vector3d& c, int t) {
-    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
-    return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
-  };
-  const Dig d = grain_bed(
-      25, 9,
-      [&](const Eigen::Vector3d& c) {
-        std::int32_t f = -1;
-        for (int t = 0; t < 2; ++t)
-          if (const auto [distance, s] = axis_distance(c, t); distance <= radius) {
-            const auto at = std::min(10, 1 + static_cast<int>(s / 0.006));
-            f = f < 0 ? at : std::min(f, at);
-          }
-        return f;
-      },
-      10);
-  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
-  ASSERT_EQ(tunnels.size(), 2u);
-  bool seen[2] = {false, false};
-  for (const Tunnel& t : tunnels) {
-    // Each runs along one of the axes, the whole way: the far ends tell them apart.
-    const Vec3& end = t.samples.back().position;
-    const Eigen::Vector3d e(end[0], end[1], end[2]);
-    const int which = axis_distance(e, 0).first < axis_distance(e, 1).first ? 0 : 1;
-    seen[which] = true;
-    double squares = 0;
-    for (const TunnelSample& s : t.samples) {
-      const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
-      squares += std::pow(axis_distance(x, which).first, 2);
-    }
-    EXPECT_LT(std::sqrt(squares / double(t.samples.size())), 0.0012) << "tunnel " << which;
-    EXPECT_GT(t.samples.back().arc_length, 0.045) << "tunnel " << which;
-  }
-  EXPECT_TRUE(seen[0] && seen[1]);
+  const TwoTubes tubes{{p_mouth, m - meet * q_dir}, {p_dir, q_dir}, 0.060, 0.003};
+  ASSERT_GT((tubes.mouths[1] - tubes.mouths[0]).norm(), 0.020);
+  const Dig d = tubes.dig(25, 9);
+  tubes.expect_each_along_its_axis(detect_tunnels(d.grains, d.excavation, {}), 0.0012, 0.045);
 }
 
 TEST(TunnelDetection, TwoTunnelsThatCrossAtAShallowAngleInTheSameFramesAreEachFollowed) {
@@ -879,50 +899,15 @@ TEST(TunnelDetection, TwoTunnelsThatCrossAtAShallowAngleInTheSameFramesAreEachFo
   // two tracks where their fronts were heading. Taken whole by one track (as before that
   // rule), they came out as one tunnel that switches from one axis to the other at M
   // (2.8 mm RMS from either) and an 8 mm stub.
-  const double angle = 35 * pi / 180, turn = 15 * pi / 180, length = 0.060, radius = 0.003;
-  const double meet = 0.027;
+  const double angle = 35 * pi / 180, turn = 15 * pi / 180, meet = 0.027;
   const Eigen::Vector3d dirs[2] = {
       {std::cos(angle) * std::cos(turn), std::cos(angle) * std::sin(turn), -std::sin(angle)},
       {std::cos(angle) * std::cos(turn), -std::cos(angle) * std::sin(turn), -std::sin(angle)}};
   const Eigen::Vector3d m(0.008 + meet * dirs[0][0], 0.015, 0.060 + meet * dirs[0][2]);
-  const Eigen::Vector3d mouths[2] = {m - meet * dirs[0], m - meet * dirs[1]};
-  const auto axis_distance = [&](const Eigen::Vector3d& c, int t) {
-    const double s = std::clamp((c - mouths[t]).dot(dirs[t]), 0.0, length);
-    return std::pair{(c - mouths[t] - s * dirs[t]).norm(), s};
-  };
-  const Dig d = grain_bed(
-      14, 11,
-      [&](const Eigen::Vector3d& c) {
-        std::int32_t f = -1;
-        for (int t = 0; t < 2; ++t)
-          if (const auto [distance, s] = axis_distance(c, t); distance <= radius) {
-            const auto at = std::min(10, 1 + static_cast<int>(s / 0.006));
-            f = f < 0 ? at : std::min(f, at);
-          }
-        return f;
-      },
-      10);
-  const std::vector<Tunnel> tunnels = detect_tunnels(d.grains, d.excavation, {});
-  ASSERT_EQ(tunnels.size(), 2u);
-  bool seen[2] = {false, false};
-  for (const Tunnel& t : tunnels) {
-    // The far ends tell them apart; each runs along its own axis the whole way.
-    const Vec3& end = t.samples.back().position;
-    const Eigen::Vector3d e(end[0], end[1], end[2]);
-    const int which = axis_distance(e, 0).first < axis_distance(e, 1).first ? 0 : 1;
-    seen[which] = true;
-    double squares = 0, angles = 0;
-    for (const TunnelSample& s : t.samples) {
-      const Eigen::Vector3d x(s.position[0], s.position[1], s.position[2]);
-      squares += std::pow(axis_distance(x, which).first, 2);
-      angles += s.digging_angle;
-    }
-    const auto n = double(t.samples.size());
-    EXPECT_LT(std::sqrt(squares / n), 0.0012) << "tunnel " << which;
-    EXPECT_NEAR(angles / n, angle, 3 * pi / 180) << "tunnel " << which;
-    EXPECT_GT(t.samples.back().arc_length, 0.045) << "tunnel " << which;
-  }
-  EXPECT_TRUE(seen[0] && seen[1]);
+  const TwoTubes tubes{{m - meet * dirs[0], m - meet * dirs[1]}, {dirs[0], dirs[1]}, 0.060, 0.003};
+  const Dig d = tubes.dig(14, 11);
+  tubes.expect_each_along_its_axis(detect_tunnels(d.grains, d.excavation, {}), 0.0012, 0.045,
+                                   angle);
 }
 
 TEST(TunnelDetection, DoesNotDependOnRowOrder) {
