@@ -842,9 +842,11 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     };
     for (const Cluster& c : clusters) {
       // Tunnels that cross or pass within a link of each other in one frame leave one group
-      // (demo seed 6: three tunnels in one group of 22 grains for three frames). When the
-      // fronts of several tracks each lie nearest to two or more of a cluster's grains, it
-      // is split among them: k-means seeded where each front was heading.
+      // (demo seed 6: three tunnels in one group of 22 grains for three frames). Each grain
+      // votes for the heading nearest it among the tracks whose front is within the link;
+      // when two or more tracks win two votes or more, the cluster is split among them by
+      // k-means seeded at their headings (ants dig straight on, so where the fronts pass
+      // through each other the headings tell them apart).
       std::map<std::size_t, std::size_t> votes;
       std::map<std::size_t, std::optional<Vector3d>> headings;
       for (const std::size_t r : c.rows) {

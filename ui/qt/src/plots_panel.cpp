@@ -269,22 +269,28 @@ void PlotsPanel::start_pending() {
   computing_ = true;
   worker_ = std::thread([this, inputs = std::move(*pending_)] {
     ProjectPlots plots;
+    bool failed = false;
     try {
       plots = project_plots(inputs);
     } catch (const std::exception& e) {
-      PlotData failed;
-      failed.title = tr("Cannot compute the plots: %1").arg(QString::fromStdString(e.what()));
-      plots[static_cast<std::size_t>(along_tunnel)] = failed;
+      PlotData message;
+      message.title = tr("Cannot compute the plots: %1").arg(QString::fromStdString(e.what()));
+      plots[static_cast<std::size_t>(along_tunnel)] = message;
+      failed = true;
     }
     QMetaObject::invokeMethod(
-        this, [this, plots = std::move(plots)]() mutable { receive(std::move(plots)); },
+        this,
+        [this, plots = std::move(plots), failed]() mutable { receive(std::move(plots), failed); },
         Qt::QueuedConnection);
   });
   pending_.reset();
 }
 
-void PlotsPanel::receive(ProjectPlots plots) {
+void PlotsPanel::receive(ProjectPlots plots, bool failed) {
   computing_ = false;
+  if (failed) {
+    whole_project_.reset();  // the next request computes every plot again
+  }
   // Drawn even when a newer request waits: during a stream of edits the plots follow.
   for (std::size_t k = 0; k < plots.size(); ++k) {
     if (plots[k]) {

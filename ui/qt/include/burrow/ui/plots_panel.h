@@ -62,7 +62,7 @@ class PlotsPanel : public QWidget {
  private:
   void draw(Plot plot);
   void start_pending();
-  void receive(ProjectPlots plots);
+  void receive(ProjectPlots plots, bool failed);
 
   QTabWidget* tabs_{nullptr};
   std::vector<QChartView*> views_;
