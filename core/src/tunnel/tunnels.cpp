@@ -802,12 +802,16 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
   const double cluster_link = p.cluster_link_mm * 1e-3;
   std::vector<Track> tracks;
   std::vector<std::size_t> track_of(grains.size(), 0);  // the track each tracked row is in
+  // The first frame of a track's front (every frame when front_frames is 0).
+  const auto front_start = [&](const Track& track) {
+    return p.front_frames > 0 ? track.front_since(p.front_frames)
+                              : std::numeric_limits<std::int32_t>::min();
+  };
   for (const auto& [frame, rows] : by_frame) {
     // The tracks' fronts as they stand before this frame (its clusters only narrow them).
     PointGrid tracked(track_link);
     for (const Track& track : tracks) {
-      const std::int32_t since = p.front_frames > 0 ? track.front_since(p.front_frames)
-                                                    : std::numeric_limits<std::int32_t>::min();
+      const std::int32_t since = front_start(track);
       for (const std::size_t r : track.rows)
         if (excavation.removal_frame[r] >= since)
           tracked.insert(r, vec(grains.centroid[r]));
@@ -825,10 +829,8 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
       tracked.near(x, [&](std::size_t q_row, const Vector3d& q) {
         const std::size_t t = track_of[q_row];
         const std::int32_t f = excavation.removal_frame[q_row];
-        const std::int32_t since = p.front_frames > 0 ? tracks[t].front_since(p.front_frames)
-                                                      : std::numeric_limits<std::int32_t>::min();
         const double d = (q - x).norm();
-        if (d > track_link || f >= frame || f < since)
+        if (d > track_link || f >= frame || f < front_start(tracks[t]))
           return;
         const auto it = std::find_if(near.begin(), near.end(),
                                      [t](const auto& entry) { return entry.first == t; });
