@@ -74,6 +74,7 @@ add_library(burrow_core SHARED
   src/track/moved_grains.cpp
   src/track/track_stage.cpp
   src/dem/model.cpp
+  src/dem/contact_damping.cpp
   src/dem/shapes.cpp
   src/dem/broad_phase.cpp
   src/dem/contact_kernel.cpp
@@ -81,6 +82,7 @@ add_library(burrow_core SHARED
   src/dem/simulation.cpp
   src/dem/checkpoint.cpp
   src/dem/verification.cpp
+  src/dem/verification_production.cpp
   src/dem/simulate_stage.cpp
   src/dem/benchmark.cpp
   src/dem/settled_packing.cpp

@@ -91,6 +91,10 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
                              {"kinetic_energy_threshold_J", result.kinetic_energy_threshold},
                              {"resumed", result.resumed},
                              {"total_steps", result.total_steps},
+                             {"relaxation_steps", result.relaxation_steps},
+                             {"relaxed_overlap_um", result.relaxed_overlap * 1e6},
+                             {"relaxation_converged", result.relaxation_converged},
+                             {"bonds_created", result.bonds_created},
                              {"frames", nlohmann::json::array()}};
             for (std::size_t k = 0; k < result.report.size(); ++k) {
               const dem::SimulatedFrame& f = result.report[k];
@@ -107,6 +111,8 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
                                      {"converged", f.converged},
                                      {"contacts", s.contacts.size()},
                                      {"intact_bonds", intact},
+                                     {"largest_contact_nodes", f.largest_contact_nodes},
+                                     {"contact_step_ratio", f.contact_step_ratio},
                                      {"seconds", f.seconds}});
             }
             dem::apply_simulate_result(project, std::move(result), parameters);
@@ -122,6 +128,12 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
               std::cout << "simulated " << j["frames"].size() << " frames of " << j["bodies"]
                         << " grains in " << j["seconds"].get<double>() << " s (dt "
                         << j["time_step_s"].get<double>() << " s)\n";
+              if (j["relaxation_steps"].get<std::int64_t>() > 0)
+                std::cout << "  relaxed start: " << j["relaxation_steps"]
+                          << " steps without bonds, deepest overlap left "
+                          << j["relaxed_overlap_um"].get<double>() << " um"
+                          << (j["relaxation_converged"].get<bool>() ? "" : " (not at rest)") << ", "
+                          << j["bonds_created"] << " bonds formed\n";
               for (const auto& f : j["frames"])
                 std::cout << "  frame " << f["index"] << ": " << f["removed"] << " removed, "
                           << f["steps"] << " steps, KE " << f["kinetic_energy_J"].get<double>()

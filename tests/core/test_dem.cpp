@@ -379,30 +379,35 @@ TEST(DemArching, DigsTheTunnelFrameByFrameAndMeasuresEveryFrame) {
   EXPECT_THROW((void)run_arching_check(o, negative), ParameterError);
 }
 
-// FIRE is the default (dem.fire_relaxation); the paper's damped dynamics stay a choice,
-// and resume just as exactly.
-TEST(DemSimulateStage, ThePapersDampedDynamicsRemainAChoiceAndResumeTheSame) {
+// The paper's damped dynamics are the default; FIRE (dem.fire_relaxation) stays a choice,
+// and each resumes just as exactly.
+TEST(DemSimulateStage, ThePapersDampedDynamicsAreTheDefaultFireAChoiceBothResumeTheSame) {
   Project p = small_project();
-  ASSERT_TRUE(p.parameters.dem.fire_relaxation);
-  const SimulateResult relaxed = run_simulate_stage(p, p.parameters, {});
-  p.parameters.dem.fire_relaxation = false;
+  ASSERT_FALSE(p.parameters.dem.fire_relaxation);
+  ASSERT_EQ(p.parameters.dem.sleep_velocity, 0);
   const SimulateResult damped = run_simulate_stage(p, p.parameters, {});
+  Parameters fire = p.parameters;
+  fire.dem.fire_relaxation = true;
+  const SimulateResult relaxed = run_simulate_stage(p, fire, {});
   ASSERT_EQ(damped.frames.size(), relaxed.frames.size());
   EXPECT_FALSE(damped.frames[0] == relaxed.frames[0]);
-  const auto checkpoint = std::filesystem::temp_directory_path() /
-                          ("burrow-test-damped-" + std::to_string(::getpid()) + ".ckpt");
-  std::filesystem::remove(checkpoint);
-  SimulateOptions options;
-  options.checkpoint = checkpoint;
-  options.stop_after_steps = 900;
-  EXPECT_THROW((void)run_simulate_stage(p, p.parameters, options), Cancelled);
-  options.stop_after_steps = 0;
-  const SimulateResult resumed = run_simulate_stage(p, p.parameters, options);
-  EXPECT_TRUE(resumed.resumed);
-  ASSERT_EQ(resumed.frames.size(), damped.frames.size());
-  for (std::size_t k = 0; k < damped.frames.size(); ++k)
-    EXPECT_TRUE(resumed.frames[k] == damped.frames[k]) << "frame " << k;
-  remove_checkpoint(checkpoint);
+  for (const Parameters& chosen : {p.parameters, fire}) {
+    const SimulateResult& uninterrupted = chosen.dem.fire_relaxation ? relaxed : damped;
+    const auto checkpoint = std::filesystem::temp_directory_path() /
+                            ("burrow-test-damped-" + std::to_string(::getpid()) + ".ckpt");
+    std::filesystem::remove(checkpoint);
+    SimulateOptions options;
+    options.checkpoint = checkpoint;
+    options.stop_after_steps = 900;
+    EXPECT_THROW((void)run_simulate_stage(p, chosen, options), Cancelled);
+    options.stop_after_steps = 0;
+    const SimulateResult resumed = run_simulate_stage(p, chosen, options);
+    EXPECT_TRUE(resumed.resumed);
+    ASSERT_EQ(resumed.frames.size(), uninterrupted.frames.size());
+    for (std::size_t k = 0; k < uninterrupted.frames.size(); ++k)
+      EXPECT_TRUE(resumed.frames[k] == uninterrupted.frames[k]) << "frame " << k;
+    remove_checkpoint(checkpoint);
+  }
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {

@@ -19,11 +19,19 @@ namespace {
 
 const double tolerance = DemParameters{}.unbalanced_force_tolerance;
 
-/// The shared drop, sleeping (or not) as the simulate stage does by default.
+/// The sleeping law a user gets with dem.sleep_velocity = 10⁻⁴ m/s (sleeping is an option;
+/// the paper's protocol, the default, never sleeps).
+SleepLaw chosen_sleep_law() {
+  DemParameters d;
+  d.sleep_velocity = 1e-4;
+  return sleep_law(d);
+}
+
+/// The shared drop, sleeping (or not) as the simulate stage does with sleeping chosen.
 struct Drop : test_scenes::Drop {
   explicit Drop(bool sleeping) {
     if (sleeping)
-      model.sleep = sleep_law(DemParameters{});
+      model.sleep = chosen_sleep_law();
   }
 };
 

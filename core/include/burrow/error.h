@@ -27,6 +27,14 @@ class ParameterError : public Error {
   using Error::Error;
 };
 
+/// A simulation went bad: its state stopped being finite or two bodies sank into each
+/// other beyond any physical overlap. The message names the frame, step and grain, and
+/// the input that is suspect.
+class NumericalError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// A long operation stopped because its cancellation token was triggered.
 /// Stages leave their inputs unchanged when they throw it.
 class Cancelled : public Error {

@@ -32,11 +32,9 @@ void carry_history(std::vector<P>& old_pairs, const std::vector<R>& old_results,
       p.springs = std::move(old_pairs[o].springs);
       p.scratch = std::move(old_pairs[o].scratch);
       p.computed = old_pairs[o].computed && o < old_results.size();
-      if constexpr (requires { p.node_list; }) {
-        p.node_list = std::move(old_pairs[o].node_list);
-        p.list_rotation = old_pairs[o].list_rotation;
-        p.list_translation = old_pairs[o].list_translation;
-        p.node_list_valid = old_pairs[o].node_list_valid;
+      if constexpr (requires { p.lists; }) {
+        for (int d = 0; d < 2; ++d)
+          p.lists[d] = std::move(old_pairs[o].lists[d]);
       }
       if (p.computed)
         next[k] = old_results[o];

@@ -51,6 +51,21 @@ struct ListedNode {
   std::uint32_t index;
 };
 
+/// A pair's node list (DemModel::node_skin) for one direction: the testing grain's nodes,
+/// ascending, that can reach the other grain while the transform from the first's frame to
+/// the second's (rotation, translation) moves no node by more than the skin. Every other
+/// node is provably out of contact, so the forces are those of testing every node.
+struct NodeList {
+  std::vector<ListedNode> nodes;
+  Mat3 rotation{};
+  Vec3 translation{};
+  bool valid = false;
+};
+
+/// Springs of nodes of the pair's slave tested in its master (both-way tests) carry this bit
+/// in NodeSpring::node, so they sort after the master's own.
+inline constexpr std::uint32_t reverse_node_bit = 0x80000000u;
+
 struct Pair {
   std::uint32_t a = 0, b = 0;       ///< bodies, a < b
   std::vector<NodeSpring> springs;  ///< sorted by node
@@ -58,15 +73,21 @@ struct Pair {
   /// The pair's result slot holds its last computed result (false for a pair new to the
   /// list): only then may two sleeping bodies skip computing it.
   bool computed = false;
-  /// The pair's node list (DemModel::node_skin): the master's nodes, ascending, that can
-  /// reach the slave while the master-to-slave transform (list_rotation, list_translation)
-  /// moves no node by more than the skin. Every other node is provably out of contact, so
-  /// the forces are those of testing every node.
-  std::vector<ListedNode> node_list;
-  Mat3 list_rotation{};
-  Vec3 list_translation{};
-  bool node_list_valid = false;
+  /// [0]: the master's nodes in the slave; [1]: the slave's in the master (both-way tests).
+  NodeList lists[2];
 };
+
+/// A master node found inside the slave (or a wall) in the narrow phase's first pass: what
+/// its force needs once the pair's touching nodes are counted.
+struct NodeHit {
+  std::uint32_t node;
+  double depth;   ///< m, > 0
+  Vec3 normal;    ///< unit, world, towards the master
+  Vec3 arm;       ///< m, world: node − master's centre
+  Vec3 velocity;  ///< m/s, master's node relative to the slave
+};
+
+struct PairSide;  // contact_kernel.cpp
 
 struct PairResult {
   Vec3 force_on_a{};                  ///< N
@@ -75,6 +96,10 @@ struct PairResult {
   double weight = 0;                  ///< Σ |Fn|
   double elastic = 0;                 ///< J
   std::uint32_t nodes = 0;
+  /// dt √(nodes kn / m_eff) over the dashpot's stability limit: above 1 the contact, taken
+  /// as one spring of its touching nodes, is integrated unstably.
+  double step_ratio = 0;
+  double deepest = 0;  ///< m, the deepest touching node
   std::uint64_t tests = 0;
   std::uint32_t listed_nodes = 0;  ///< the pair's node list (0 when node lists are off)
   bool list_rebuilt = false;       ///< this step
@@ -91,6 +116,8 @@ struct WallResult {
   Vec3 weighted_point{};
   double weight = 0, elastic = 0;
   std::uint32_t nodes = 0;
+  double step_ratio = 0;  ///< as PairResult::step_ratio
+  double deepest = 0;     ///< m, as PairResult::deepest
 };
 
 /// A parallel bond. Attachment points and the creation normal are stored in each body's
@@ -132,8 +159,11 @@ struct Simulation::Impl {
   DemModel model;
   DemState state;
   std::vector<detail::ShapeRef> shapes;
-  std::vector<float> node_lanes;     ///< what shapes[].node_lanes points into
-  double normal_damping_factor = 0;  ///< γn = factor √(kn m_eff)
+  std::vector<float> node_lanes;  ///< what shapes[].node_lanes points into
+  /// 2ζ of the clamped dashpot whose pair rebounds with the set restitution: a pair of N
+  /// touching nodes has γ = factor √(N kn m_eff), each node γ / N (contact_damping.h).
+  double normal_damping_factor = 0;
+  double dashpot_limit = 2;  ///< dashpot_stability_limit(ζ)
 
   // Per step, per body.
   std::vector<detail::Mat3> rotation;
@@ -175,6 +205,8 @@ struct Simulation::Impl {
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> near_nodes;
   /// Per worker thread: those nodes with their coordinates, when node lists are off.
   tbb::enumerable_thread_specific<std::vector<detail::ListedNode>> near_node_copies;
+  /// Per worker thread: the touching nodes of the pair at hand (compute_*_contacts).
+  tbb::enumerable_thread_specific<std::vector<detail::NodeHit>> node_hits;
 
   void resolve_shapes();
   void precompute_kinematics();
@@ -183,9 +215,11 @@ struct Simulation::Impl {
   void rebuild_pair_lists();     // broad_phase.cpp: body → pairs and walls
   void rebuild_bond_lists();     // broad_phase.cpp: body → bonds
   void compute_pair_contacts();  // contact_kernel.cpp
-  void compute_wall_contacts();  // contact_kernel.cpp
-  void create_bonds();           // bond_kernel.cpp
-  void update_bonds();           // bond_kernel.cpp
+  void gather_pair_hits(const detail::PairSide& side, detail::PairResult& out,
+                        std::vector<detail::NodeHit>& hits);  // contact_kernel.cpp
+  void compute_wall_contacts();                               // contact_kernel.cpp
+  void create_bonds();                                        // bond_kernel.cpp
+  void update_bonds();                                        // bond_kernel.cpp
   /// Both bodies asleep since before the last step, and the result computed then is kept:
   /// it is what computing it again would give (nothing moved, both velocities zero).
   [[nodiscard]] bool resting(std::uint32_t a, std::uint32_t b) const {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "burrow/dem/contact_damping.h"
 #include "burrow/dem/state.h"
 #include "burrow/error.h"
 #include "engine.h"
@@ -69,6 +70,25 @@ double DemModel::stability_time_step() const {
   if (bonds.enabled)
     k = std::max(k, bonds.normal_stiffness);
   return std::sqrt(m_min / k);
+}
+
+double DemModel::largest_stable_time_step() const {
+  double m_min = std::numeric_limits<double>::infinity();
+  std::size_t moving = 0;
+  for (std::size_t i = 0; i < size(); ++i)
+    if (!fixed[i]) {
+      m_min = std::min(m_min, mass[i]);
+      ++moving;
+    }
+  if (!std::isfinite(m_min))
+    return std::numeric_limits<double>::infinity();
+  const double m_eff = moving > 1 ? 0.5 * m_min : m_min;
+  double k = contact.normal_stiffness;
+  if (bonds.enabled)
+    k = std::max(k, bonds.normal_stiffness);
+  const double zeta = damping_ratio_for_restitution(contact.restitution);
+  const double nodes = static_cast<double>(std::max<std::int64_t>(1, contact.stable_contact_nodes));
+  return dashpot_stability_limit(zeta) * std::sqrt(m_eff / (nodes * k));
 }
 
 namespace {
@@ -152,11 +172,21 @@ void DemModel::validate() const {
     require(fire.min_step_fraction > 0 && fire.min_step_fraction <= 1, "FIRE smallest step",
             fire.min_step_fraction, "a fraction of the time step in (0, 1]");
   }
-  const double limit = stability_time_step();
+  require(contact.stable_contact_nodes >= 1, "dem.stable_contact_nodes",
+          static_cast<double>(contact.stable_contact_nodes), "at least 1");
   require(time_step > 0 && std::isfinite(time_step), "time step", time_step,
           "a positive step in s");
-  require(time_step <= limit, "time step", time_step,
-          "at most the stability limit sqrt(m_min / kn) = " + format(limit) + " s");
+  const double base = stability_time_step();
+  const double limit = largest_stable_time_step();
+  if (!(time_step <= limit))
+    throw ParameterError(
+        "simulation: time step = " + format(time_step) + " s (factor " + format(time_step / base) +
+        " of sqrt(m_min / kn) = " + format(base) + " s); expected at most " + format(limit) +
+        " s (factor " + format(limit / base) + "): above it a flat contact of " +
+        std::to_string(contact.stable_contact_nodes) +
+        " nodes (dem.stable_contact_nodes) between the lightest grains, with the dashpot of "
+        "restitution " +
+        format(contact.restitution) + ", grows without bound in the explicit integration");
 }
 
 void DemState::resize(std::size_t bodies) {

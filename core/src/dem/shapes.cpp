@@ -94,4 +94,35 @@ std::uint32_t append_ellipsoid(AvatarSet& set, const Vec3& semi_axes, double den
   return index;
 }
 
+std::uint32_t append_box(AvatarSet& set, const Vec3& half, double density,
+                         std::size_t nodes_per_edge, double cells_per_half) {
+  const std::size_t n = std::max<std::size_t>(2, nodes_per_edge);
+  avatar::LevelSetGrid g =
+      grid_around(half, std::min({half[0], half[1], half[2]}) / cells_per_half);
+  fill(g, [&](const Vec3& x) {
+    const Vec3 q{std::abs(x[0]) - half[0], std::abs(x[1]) - half[1], std::abs(x[2]) - half[2]};
+    const Vec3 outside{std::max(q[0], 0.0), std::max(q[1], 0.0), std::max(q[2], 0.0)};
+    return norm(outside) + std::min(std::max({q[0], q[1], q[2]}), 0.0);
+  });
+  // The lattice points of an n × n × n grid over the box that lie on its surface.
+  std::vector<std::array<float, 3>> nodes;
+  const auto at = [&](std::size_t i, int d) {
+    return -half[d] + 2 * half[d] * static_cast<double>(i) / static_cast<double>(n - 1);
+  };
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::size_t i = 0; i < n; ++i)
+        if (i == 0 || j == 0 || k == 0 || i == n - 1 || j == n - 1 || k == n - 1)
+          nodes.push_back({static_cast<float>(at(i, 0)), static_cast<float>(at(j, 1)),
+                           static_cast<float>(at(k, 2))});
+  const double a = half[0], b = half[1], c = half[2];
+  const double mass = density * 8 * a * b * c;
+  const Vec3 inertia{mass / 3 * (b * b + c * c), mass / 3 * (a * a + c * c),
+                     mass / 3 * (a * a + b * b)};
+  const auto index = static_cast<std::uint32_t>(set.size());
+  set.append(index, g.dims, g.spacing, g.origin, g.phi, nodes, mass, {0, 0, 0}, inertia,
+             {1, 0, 0, 0});
+  return index;
+}
+
 }  // namespace burrow::dem

@@ -92,6 +92,8 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
   model.contact.friction = d.friction;
   model.contact.restitution = d.restitution;
   model.contact.max_contact_nodes = d.max_contact_nodes;
+  model.contact.stable_contact_nodes = d.stable_contact_nodes;
+  model.contact.both_ways = d.both_way_contacts;
   model.gravity = {0, 0, -d.gravity};
   model.global_damping = d.global_damping;
   model.sleep = sleep_law(d);
@@ -138,7 +140,7 @@ namespace {
 // grains would be ~1.5 GB to rewrite each time).
 constexpr char checkpoint_magic[] = "BURROWSIM";
 constexpr char frame_file_magic[] = "BURROWSIMFRAME";
-constexpr std::uint32_t checkpoint_version = 3;
+constexpr std::uint32_t checkpoint_version = 4;
 /// Consecutive checks (of `SimulateOptions::check_interval_steps` each) without a tenth's
 /// progress of the windowed ratio, each finding FIRE's step below
 /// `fire_stall_step_fraction` of the model's, after which a frame's FIRE relaxation hands
@@ -214,6 +216,15 @@ struct RunPosition {
   /// since it last fell by a tenth.
   double best_ratio = std::numeric_limits<double>::infinity();
   std::int64_t checks_without_progress = 0;
+  std::size_t largest_contact_nodes = 0;  ///< in the current frame, so far
+  double contact_step_ratio = 0;          ///< in the current frame, so far
+  /// The relaxed start (relax_before_bonds): its steps, the deepest overlap it left (m),
+  /// whether it came to rest, and the bonds made at its end (counted after frame 0's
+  /// first step).
+  std::int64_t relaxation_steps = 0;
+  double relaxed_overlap = 0;
+  bool relaxation_converged = true;
+  std::uint64_t bonds_created = 0;
   std::vector<SimulationFrame> frames;
   std::vector<SimulatedFrame> report;
 };
@@ -289,6 +300,12 @@ void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprin
     w.value(run.frame_steps);
     w.value(run.best_ratio);
     w.value(run.checks_without_progress);
+    w.value(static_cast<std::uint64_t>(run.largest_contact_nodes));
+    w.value(run.contact_step_ratio);
+    w.value(run.relaxation_steps);
+    w.value(run.relaxed_overlap);
+    w.value(static_cast<std::uint8_t>(run.relaxation_converged));
+    w.value(run.bonds_created);
     w.value(static_cast<std::uint64_t>(run.frames.size()));
     sim.save(out);
   });
@@ -296,6 +313,99 @@ void save_checkpoint(const std::filesystem::path& path, std::uint64_t fingerprin
 
 SimulateResult run_in_arena(const Project& project, const Parameters& parameters,
                             const SimulateOptions& options, Progress progress);
+
+std::string grain_name(const Project& project, const DemModel& model, std::uint32_t body) {
+  const std::uint32_t row = model.grain_row[body];
+  return "grain " + std::to_string(project.grains.id[row]);
+}
+
+/// Stops a run whose state went bad, before anything of it is checkpointed: a state that
+/// is no longer finite, or two bodies sunk into each other deeper than `max_overlap`.
+void check_health(const Project& project, const Simulation& sim, std::int32_t frame,
+                  std::int64_t frame_step, double max_overlap) {
+  const StepStatistics& s = sim.statistics();
+  const DemModel& model = sim.model();
+  const std::string where =
+      "simulate: frame " + std::to_string(frame) + ", step " + std::to_string(frame_step) + ": ";
+  if (s.non_finite_body != StepStatistics::no_body)
+    throw NumericalError(where + grain_name(project, model, s.non_finite_body) +
+                         " has a position or velocity that is not a finite number; suspect "
+                         "dem.gravity, dem.time_step or dem.time_step_factor, or the grain's "
+                         "mass and centroid in the project (the last checkpoint is kept)");
+  if (s.deepest_overlap > max_overlap) {
+    char depth[96];
+    std::snprintf(depth, sizeof depth, " overlap by %.4g mm (the limit is %.4g mm, ",
+                  s.deepest_overlap * 1e3, max_overlap * 1e3);
+    const std::string other = s.deepest_overlap_second == StepStatistics::no_body
+                                  ? "a container wall"
+                                  : grain_name(project, model, s.deepest_overlap_second);
+    throw NumericalError(where + grain_name(project, model, s.deepest_overlap_first) + " and " +
+                         other + depth +
+                         "dem.max_overlap_fraction of the smallest grain radius); suspect two "
+                         "grains at the same place in the project (a duplicated grain), a step "
+                         "too large for the stiffness, or dem.gravity (the last checkpoint is "
+                         "kept)");
+  }
+}
+
+struct RelaxedStart {
+  std::int64_t steps = 0;
+  double initial_overlap = 0, deepest_overlap = 0;  ///< m
+  bool converged = false;
+};
+
+/// The relaxed start (docs/algorithms.md "The relaxed start"): the segmented packing's
+/// overlaps would load its first bonds as the grains push apart, so frame 0 is first
+/// brought to rest without bonds, by the frame's own method (the damped dynamics or FIRE),
+/// until the kinetic energy and unbalanced force criteria hold and no overlap is deeper
+/// than a micrometre (an overlap under gravity is ~0.1 µm). The rest state replaces
+/// `pm.state`, at rest: the bonds form on it at the first step.
+RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
+                                const Parameters& parameters, std::int64_t check_interval,
+                                double max_overlap, Progress& progress) {
+  constexpr double settled_overlap = 1e-6;  // m
+  DemModel unbonded = pm.model;
+  unbonded.bonds.enabled = false;
+  Simulation sim(unbonded, pm.state);
+  if (unbonded.fire.enabled)
+    sim.set_fire_active(true);
+  RelaxedStart out;
+  const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
+  const std::int64_t chunk = std::max<std::int64_t>(1, check_interval);
+  while (out.steps < max_steps) {
+    const std::int64_t n = std::min(chunk, max_steps - out.steps);
+    sim.step(n);
+    if (out.steps == 0)
+      out.initial_overlap = sim.statistics().deepest_overlap;
+    out.steps += n;
+    check_health(project, sim, 0, out.steps, max_overlap);
+    const double ratio = sim.statistics().window_unbalanced_force_ratio;
+    sim.restart_force_window();
+    const double ke = sim.energies().kinetic();
+    out.deepest_overlap = sim.statistics().deepest_overlap;
+    out.converged = ke < pm.kinetic_energy_threshold &&
+                    ratio < parameters.dem.unbalanced_force_tolerance &&
+                    out.deepest_overlap < settled_overlap;
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "step %lld, KE %.3g J, unbalanced %.3g, overlap %.3g um",
+                  static_cast<long long>(out.steps), ke, ratio, out.deepest_overlap * 1e6);
+    progress.update(std::min(0.99, static_cast<double>(out.steps) / static_cast<double>(max_steps)),
+                    detail);
+    if (out.converged)
+      break;
+    progress.check_cancelled();
+  }
+  DemState rest = sim.state();
+  std::fill(rest.velocity.begin(), rest.velocity.end(), Vec3{0, 0, 0});
+  std::fill(rest.angular_velocity.begin(), rest.angular_velocity.end(), Vec3{0, 0, 0});
+  std::fill(rest.sleep.begin(), rest.sleep.end(), std::uint8_t{0});
+  std::fill(rest.calm_steps.begin(), rest.calm_steps.end(), 0u);
+  rest.synchronised = true;
+  rest.step = 0;
+  rest.time = 0;
+  pm.state = std::move(rest);
+  return out;
+}
 
 }  // namespace
 
@@ -359,6 +469,12 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     run.frame_steps = r.value<std::int64_t>();
     run.best_ratio = r.value<double>();
     run.checks_without_progress = r.value<std::int64_t>();
+    run.largest_contact_nodes = r.value<std::uint64_t>();
+    run.contact_step_ratio = r.value<double>();
+    run.relaxation_steps = r.value<std::int64_t>();
+    run.relaxed_overlap = r.value<double>();
+    run.relaxation_converged = r.value<std::uint8_t>() != 0;
+    run.bonds_created = r.value<std::uint64_t>();
     const auto done = r.value<std::uint64_t>();
     if (done > frames.size() || run.frame_cursor > frames.size() || done != run.frame_cursor)
       throw FileError("simulate: the checkpoint " + options.checkpoint.string() + " is corrupt");
@@ -374,10 +490,29 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
                      std::to_string(frames[std::min(run.frame_cursor, frames.size() - 1)]));
   }
 
+  const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
+  double smallest_radius = std::numeric_limits<double>::infinity();
+  for (double r : pm.model.bounding_radius)
+    smallest_radius = std::min(smallest_radius, r);
+  const double max_overlap = parameters.dem.max_overlap_fraction * smallest_radius;
+  if (!resumed && pm.model.bonds.enabled) {
+    progress.begin_step("relaxing the packing before its bonds form");
+    const RelaxedStart relaxed = relax_before_bonds(
+        project, pm, parameters, options.check_interval_steps, max_overlap, progress);
+    run.relaxation_steps = relaxed.steps;
+    run.relaxed_overlap = relaxed.deepest_overlap;
+    run.relaxation_converged = relaxed.converged;
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "frame 0: the packing relaxed without bonds in %lld steps, the deepest overlap "
+                  "%.3g um (from %.3g um)%s",
+                  static_cast<long long>(relaxed.steps), relaxed.deepest_overlap * 1e6,
+                  relaxed.initial_overlap * 1e6, relaxed.converged ? "" : ", not at rest");
+    progress.message(line);
+  }
   Simulation sim = resumed ? std::move(*resumed) : Simulation(pm.model, pm.state);
   const auto started = std::chrono::steady_clock::now();
   auto last_checkpoint = started;
-  const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
   const std::int64_t chunk = std::max<std::int64_t>(1, options.check_interval_steps);
   const auto checkpoint_now = [&] {
     if (!options.checkpoint.empty())
@@ -408,14 +543,35 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.frame_steps = 0;
       run.best_ratio = std::numeric_limits<double>::infinity();
       run.checks_without_progress = 0;
+      run.largest_contact_nodes = 0;
+      run.contact_step_ratio = 0;
     }
     bool converged = false;
+    bool warned_step = false;
     double window_ratio = sim.statistics().window_unbalanced_force_ratio;
     while (run.frame_steps < max_steps) {
       const std::int64_t n = std::min(chunk, max_steps - run.frame_steps);
       sim.step(n);
+      if (run.frame_cursor == 0 && run.frame_steps == 0)
+        run.bonds_created = sim.statistics().intact_bonds + sim.statistics().broken_bonds;
       run.frame_steps += n;
       steps_this_call += n;
+      check_health(project, sim, frame, run.frame_steps, max_overlap);
+      run.largest_contact_nodes =
+          std::max(run.largest_contact_nodes, sim.statistics().largest_contact_nodes);
+      run.contact_step_ratio =
+          std::max(run.contact_step_ratio, sim.statistics().contact_step_ratio);
+      if (sim.statistics().contact_step_ratio > 1 && !warned_step) {
+        warned_step = true;
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "warning: frame %d, step %lld: a contact of %zu touching nodes is %.2f "
+                      "times past the stable step with its dashpot; lower "
+                      "dem.time_step_factor or raise dem.stable_contact_nodes",
+                      frame, static_cast<long long>(run.frame_steps),
+                      sim.statistics().largest_contact_nodes, sim.statistics().contact_step_ratio);
+        progress.message(line);
+      }
       const double ke = sim.energies().kinetic();
       // The forces averaged over the steps since the last check: a grain chattering
       // around its rest is balanced on average (docs/algorithms.md).
@@ -448,11 +604,12 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
           (static_cast<double>(run.frame_cursor) +
            std::min(0.99, static_cast<double>(run.frame_steps) / static_cast<double>(max_steps))) /
           static_cast<double>(frames.size());
-      char detail[192];
+      char detail[224];
       std::snprintf(detail, sizeof detail,
-                    "frame %d, step %lld, KE %.3g J, unbalanced %.3g, %zu asleep", frame,
-                    static_cast<long long>(run.frame_steps), ke, ratio,
-                    sim.statistics().sleeping_bodies);
+                    "frame %d, step %lld, KE %.3g J, unbalanced %.3g, %zu asleep, largest "
+                    "contact %zu nodes",
+                    frame, static_cast<long long>(run.frame_steps), ke, ratio,
+                    sim.statistics().sleeping_bodies, sim.statistics().largest_contact_nodes);
       progress.update(fraction, detail);
       if (options.on_snapshot &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >=
@@ -483,6 +640,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     summary.kinetic_energy = sim.energies().kinetic();
     summary.unbalanced_force_ratio = window_ratio;
     summary.converged = converged;
+    summary.largest_contact_nodes = run.largest_contact_nodes;
+    summary.contact_step_ratio = run.contact_step_ratio;
     summary.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_started).count();
     if (!converged)
@@ -514,6 +673,10 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
   result.worst_overlap_after = pm.worst_overlap_after;
   result.time_step = pm.model.time_step;
   result.kinetic_energy_threshold = pm.kinetic_energy_threshold;
+  result.relaxation_steps = run.relaxation_steps;
+  result.relaxed_overlap = run.relaxed_overlap;
+  result.relaxation_converged = run.relaxation_converged;
+  result.bonds_created = run.bonds_created;
   return result;
 }
 

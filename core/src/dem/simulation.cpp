@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <numbers>
 
+#include "burrow/dem/contact_damping.h"
 #include "burrow/error.h"
 #include "engine.h"
 
@@ -74,12 +74,9 @@ void Simulation::Impl::resolve_shapes() {
     // Float differences are exact to a few ulps; the margin covers them.
     s.phi_lipschitz = std::sqrt(static_cast<double>(worst2)) * s.inv_spacing * (1 + 1e-5);
   });
-  const double e = model.contact.restitution;
-  const double log_e = std::log(e);
-  // γn = −2 ln e √(kn m_eff) / √(π² + ln² e): the dashpot whose linear oscillator
-  // rebounds with exactly e.
-  normal_damping_factor =
-      -2 * log_e / std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
+  const double zeta = damping_ratio_for_restitution(model.contact.restitution);
+  normal_damping_factor = 2 * zeta;
+  dashpot_limit = dashpot_stability_limit(zeta);
 }
 
 void Simulation::Impl::precompute_kinematics() {
@@ -295,8 +292,20 @@ void Simulation::Impl::sum_step_statistics() {
   s.node_tests = 0;
   s.node_list_rebuilds = 0;
   s.listed_nodes = 0;
+  s.largest_contact_nodes = 0;
+  s.contact_step_ratio = 0;
+  s.deepest_overlap = 0;
+  s.deepest_overlap_first = s.deepest_overlap_second = StepStatistics::no_body;
   double contact_force_sum = 0;
-  for (const PairResult& p : pair_results) {
+  for (std::size_t k = 0; k < pair_results.size(); ++k) {
+    const PairResult& p = pair_results[k];
+    if (p.deepest > s.deepest_overlap) {
+      s.deepest_overlap = p.deepest;
+      s.deepest_overlap_first = pairs[k].a;
+      s.deepest_overlap_second = pairs[k].b;
+    }
+    s.largest_contact_nodes = std::max<std::size_t>(s.largest_contact_nodes, p.nodes);
+    s.contact_step_ratio = std::max(s.contact_step_ratio, p.step_ratio);
     e.elastic += p.elastic;
     s.node_tests += p.tests;
     s.node_list_rebuilds += p.list_rebuilt ? 1 : 0;
@@ -307,7 +316,15 @@ void Simulation::Impl::sum_step_statistics() {
     s.node_contacts += p.nodes;
     contact_force_sum += norm(p.force_on_a);
   }
-  for (const WallResult& w : wall_results) {
+  for (std::size_t k = 0; k < wall_results.size(); ++k) {
+    const WallResult& w = wall_results[k];
+    if (w.deepest > s.deepest_overlap) {
+      s.deepest_overlap = w.deepest;
+      s.deepest_overlap_first = wall_pairs[k].body;
+      s.deepest_overlap_second = StepStatistics::no_body;
+    }
+    s.largest_contact_nodes = std::max<std::size_t>(s.largest_contact_nodes, w.nodes);
+    s.contact_step_ratio = std::max(s.contact_step_ratio, w.step_ratio);
     e.elastic += w.elastic;
     if (w.nodes == 0)
       continue;
@@ -327,8 +344,20 @@ void Simulation::Impl::sum_step_statistics() {
   double worst = 0, weight_sum = 0, window_worst2 = 0;
   std::size_t moving = 0;
   s.sleeping_bodies = 0;
+  s.non_finite_body = StepStatistics::no_body;
   for (std::size_t i = 0; i < model.size(); ++i) {
-    if (!state.alive[i] || model.fixed[i])
+    if (!state.alive[i])
+      continue;
+    if (s.non_finite_body == StepStatistics::no_body) {
+      double sum = 0;  // NaN or ±inf in any component makes the sum non-finite
+      for (int d = 0; d < 3; ++d)
+        sum += state.position[i][d] + state.velocity[i][d] + state.angular_velocity[i][d];
+      for (int d = 0; d < 4; ++d)
+        sum += state.orientation[i][d];
+      if (!std::isfinite(sum))
+        s.non_finite_body = static_cast<std::uint32_t>(i);
+    }
+    if (model.fixed[i])
       continue;
     s.sleeping_bodies += state.sleep[i] != 0 ? 1 : 0;
     const Vec3 weight = model.mass[i] * model.gravity;

@@ -8,48 +8,18 @@
 #include <map>
 #include <numbers>
 
+#include "burrow/dem/contact_damping.h"
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/simulation.h"
 #include "burrow/error.h"
 #include "vec_math.h"
+#include "verification_scene.h"
 
 namespace burrow::dem {
 
 using namespace detail;
 
 namespace {
-
-constexpr double density = 2650;
-constexpr double radius = 1e-3;
-
-/// A small scene assembled body by body.
-struct Scene {
-  std::shared_ptr<AvatarSet> shapes = std::make_shared<AvatarSet>();
-  DemModel model;
-  DemState state;
-
-  Scene() {
-    model.shapes = shapes;
-    model.global_damping = 0;
-    model.verlet_skin = 0.3e-3;
-  }
-  std::uint32_t add(std::uint32_t shape, const Vec3& x, bool fixed = false) {
-    model.add_body(shape, static_cast<std::uint32_t>(model.size()), fixed);
-    state.resize(model.size());
-    state.position.back() = x;
-    return static_cast<std::uint32_t>(model.size() - 1);
-  }
-  [[nodiscard]] Simulation build() const { return Simulation(model, state); }
-};
-
-VerificationCase make_case(std::string name, std::string description, double measured,
-                           double expected, double tolerance) {
-  VerificationCase c{
-      std::move(name), std::move(description), measured, expected, 0, tolerance, false};
-  c.relative_error = std::abs(measured - expected) / std::abs(expected);
-  c.passed = std::isfinite(measured) && c.relative_error <= tolerance;
-  return c;
-}
 
 VerificationCase free_fall() {
   Scene scene;
@@ -123,13 +93,21 @@ Collision head_on_collision() {
   const double m_eff =
       scene.model.mass[0] * scene.model.mass[1] / (scene.model.mass[0] + scene.model.mass[1]);
   const double e = scene.model.contact.restitution, k = scene.model.contact.normal_stiffness;
-  const double log_e = std::log(e);
-  const double gamma = -2 * log_e * std::sqrt(k * m_eff) /
-                       std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
-  const double omega = std::sqrt(k / m_eff - std::pow(gamma / (2 * m_eff), 2));
+  // The clamped spring-dashpot (contact_damping.h): the contact ends where k δ + c δ̇ = 0,
+  // at the phase u = π − atan2(2ζs, 1 − 2ζ²) of the damped oscillation (s = √(1 − ζ²)).
+  const double zeta = damping_ratio_for_restitution(e);
+  const double s = std::sqrt(1 - zeta * zeta);
+  const double omega = std::sqrt(k / m_eff) * s;
+  const double phase = std::numbers::pi - std::atan2(2 * zeta * s, 1 - 2 * zeta * zeta);
+  // The force ends there with the node still δ* = v (e^(−ζ u / s) / ω_d) sin u deep; the
+  // grains part at the rebound speed e v over that depth, and the contact (a node inside
+  // the other grain) lasts until then.
+  const double decay = std::exp(-zeta * phase / s);
+  const double depth_left = v_in * decay / omega * std::sin(phase);
+  const double geometric = phase / omega + depth_left / (e * v_in);
   const auto& v = sim.state().velocity;
   return {(v[1][0] - v[0][0]) / v_in, static_cast<double>(in_contact) * scene.model.time_step, e,
-          std::numbers::pi / omega};
+          geometric};
 }
 
 VerificationCase restitution() {
@@ -141,7 +119,8 @@ VerificationCase restitution() {
 VerificationCase contact_time() {
   const Collision c = head_on_collision();
   return make_case("contact_time",
-                   "duration (s) of a head-on point contact vs pi / sqrt(k/m - (gamma/2m)^2)",
+                   "duration (s) of a head-on point contact (a node inside the other grain) vs "
+                   "the clamped spring-dashpot's, until the grains part",
                    c.contact_time, c.expected_time, 2e-3);
 }
 
@@ -256,7 +235,16 @@ VerificationCase angular_momentum() {
                    1 + momentum_change().angular, 1, 1e-6);
 }
 
-VerificationCase rolling() {
+/// A sphere of 2,000 nodes launched sliding on a plane with soft node springs (kn = 0.2
+/// N/m, so that some thirty nodes share the load): friction slows it and spins it up until
+/// it rolls, after t = 2 v0 / (7 μ g), at 5/7 of its speed. At the production stiffness a
+/// rolling sphere of nodes is a polygon: it hops from node to node (the hop, R θ²/8 ≈ 0.8 µm
+/// for 2,000 nodes, is 200 times its resting depth), and friction acts only while it lands.
+struct Rolling {
+  double speed_ratio, slip_time, expected_slip_time;
+};
+
+Rolling roll() {
   // Settle on the plane first (damped), then launch without global damping.
   Scene scene;
   scene.add(append_sphere(*scene.shapes, radius, density, fibonacci_directions(2000)),
@@ -283,9 +271,29 @@ VerificationCase rolling() {
   settled.angular_velocity[0] = {0, 0, 0};
   Simulation sim(scene.model, settled);
   const double slip_time = 2 * v0 / (7 * 0.3 * 9.81);
-  sim.step(static_cast<std::int64_t>(2 * slip_time / scene.model.time_step));
+  const auto steps = static_cast<std::int64_t>(2 * slip_time / scene.model.time_step);
+  const double launched = settled.time;
+  double slip_end = 0;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step();
+    // The contact point's speed: v − ω_y R (ω in the body frame, which turns about y only).
+    const double slip = sim.state().velocity[0][0] - sim.state().angular_velocity[0][1] * radius;
+    if (slip_end == 0 && slip < 1e-3 * v0)
+      slip_end = sim.state().time - launched;
+  }
+  return {sim.state().velocity[0][0] / v0, slip_end, slip_time};
+}
+
+VerificationCase rolling() {
   return make_case("rolling_5_7", "speed after sliding turns to rolling / initial speed vs 5/7",
-                   sim.state().velocity[0][0] / v0, 5.0 / 7.0, 0.02);
+                   roll().speed_ratio, 5.0 / 7.0, 0.02);
+}
+
+VerificationCase rolling_slip_time() {
+  const Rolling r = roll();
+  return make_case("rolling_slip_time",
+                   "time (s) a launched sphere slides before it rolls vs 2 v0 / (7 mu g)",
+                   r.slip_time, r.expected_slip_time, 0.02);
 }
 
 /// A torque-free body with principal moments 1 : 2 : 3, spun about `axis`.
@@ -458,8 +466,6 @@ VerificationCase cantilever() {
                    -sim.state().position.back()[2], expected, 0.01);
 }
 
-using CaseFunction = std::function<VerificationCase()>;
-
 const std::vector<std::pair<std::string, CaseFunction>>& registry() {
   static const std::vector<std::pair<std::string, CaseFunction>> cases = {
       {"free_fall", free_fall},
@@ -473,6 +479,7 @@ const std::vector<std::pair<std::string, CaseFunction>>& registry() {
       {"linear_momentum", linear_momentum},
       {"angular_momentum", angular_momentum},
       {"rolling_5_7", rolling},
+      {"rolling_slip_time", rolling_slip_time},
       {"dzhanibekov_flip", dzhanibekov_flip},
       {"major_axis_spin", [] { return stable_axis(2, "major_axis_spin"); }},
       {"minor_axis_spin", [] { return stable_axis(0, "minor_axis_spin"); }},
@@ -481,7 +488,13 @@ const std::vector<std::pair<std::string, CaseFunction>>& registry() {
       {"bond_bending", bond_bending},
       {"cantilever", cantilever},
   };
-  return cases;
+  static const std::vector<std::pair<std::string, CaseFunction>> all = [] {
+    std::vector<std::pair<std::string, CaseFunction>> out = cases;
+    for (auto& entry : production_cases())
+      out.push_back(std::move(entry));
+    return out;
+  }();
+  return all;
 }
 
 }  // namespace

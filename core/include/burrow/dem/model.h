@@ -19,10 +19,20 @@ struct ContactLaw {
   double normal_stiffness = 3e4;   ///< kn, N/m per node
   double shear_stiffness = 2.4e4;  ///< ks, N/m per node
   double friction = 0.45;          ///< Coulomb μ
-  double restitution = 0.4;        ///< e of the normal dashpot, 0 < e ≤ 1 (1: no dashpot)
+  /// e of a pair's normal dashpot, 0 < e ≤ 1 (1: no dashpot): a pair rebounds with e
+  /// whatever number of its nodes touch (contact_damping.h)
+  double restitution = 0.4;
+  /// The node count of the largest flat contact the time step must integrate stably with
+  /// its dashpot: DemModel::validate refuses a step above largest_stable_time_step(), and
+  /// a run reports contacts that exceed it (StepStatistics::contact_step_ratio).
+  std::int64_t stable_contact_nodes = 1;
   /// Caltech's stability device: a pair with more nodes in contact than this has its force
   /// scaled by cap / count. 0 turns it off (the default).
   std::int64_t max_contact_nodes = 0;
+  /// Both-way node tests: the slave's nodes are tested in the master's level set too, and
+  /// every node's springs are halved, so that an edge or corner of the larger grain cannot
+  /// sink between the smaller grain's nodes. false: the smaller grain's nodes only.
+  bool both_ways = false;
 };
 
 /// Parallel-bond law (Potyondy & Cundall 2004) for moisture cohesion.
@@ -132,8 +142,13 @@ struct DemModel {
   /// dt_crit = √(m_min / kn): the period of the stiffest single-node oscillator over 2π…
   /// the stability estimate the time step factor multiplies (lsdem.md).
   [[nodiscard]] double stability_time_step() const;
+  /// The largest explicit step at which a flat contact of `contact.stable_contact_nodes`
+  /// nodes between the two lightest bodies (one of them, when it meets a wall or a fixed
+  /// body only) is stable with its dashpot: dashpot_stability_limit(ζ) √(m_eff / (N k)),
+  /// k the stiffer of the node and bond springs (docs/algorithms.md "Contact damping").
+  [[nodiscard]] double largest_stable_time_step() const;
   /// Throws ParameterError naming the value when a law, the step or a body is not
-  /// physical (negative stiffness, NaN, a step above the stability estimate, no nodes).
+  /// physical (negative stiffness, NaN, a step above largest_stable_time_step(), no nodes).
   void validate() const;
 };
 

@@ -28,4 +28,12 @@ std::uint32_t append_sphere(AvatarSet& set, double radius, double density,
 std::uint32_t append_ellipsoid(AvatarSet& set, const Vec3& semi_axes, double density,
                                std::size_t nodes, double cells_per_radius = 10);
 
+/// Appends a box with half-extents `half` along x, y, z of its principal frame: exact
+/// signed distance on a grid of `cells_per_half` cells per smallest half-extent, and
+/// `nodes_per_edge` (≥ 2) nodes along each edge spaced evenly from corner to corner, so that
+/// each face carries nodes_per_edge² nodes, its edges and corners included (shared with the
+/// neighbouring faces, each node once). Analytic mass 8abcρ and inertia m/3 (b² + c², …).
+std::uint32_t append_box(AvatarSet& set, const Vec3& half, double density,
+                         std::size_t nodes_per_edge, double cells_per_half = 10);
+
 }  // namespace burrow::dem

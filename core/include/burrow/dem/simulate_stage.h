@@ -74,6 +74,10 @@ struct SimulatedFrame {
   double unbalanced_force_ratio = 0;  ///< windowed, as the equilibrium is judged
   bool converged = false;
   double seconds = 0;
+  /// The most nodes touching in one contact, and the largest contact_step_ratio
+  /// (StepStatistics), over the frame's equilibrium checks.
+  std::size_t largest_contact_nodes = 0;
+  double contact_step_ratio = 0;
 };
 
 struct SimulateResult {
@@ -86,6 +90,13 @@ struct SimulateResult {
   double kinetic_energy_threshold = 0;                       ///< J
   bool resumed = false;
   std::int64_t total_steps = 0;
+  /// The relaxed start (run with bonds only): steps to bring frame 0 to rest without bonds
+  /// (not in `total_steps`), the deepest overlap it left (m), whether it came to rest
+  /// within dem.max_steps_per_frame, and the bonds made on the relaxed packing.
+  std::int64_t relaxation_steps = 0;
+  double relaxed_overlap = 0;
+  bool relaxation_converged = true;
+  std::uint64_t bonds_created = 0;
 };
 
 /// Runs the excavation protocol. Long: reports progress (frame, step, kinetic energy,

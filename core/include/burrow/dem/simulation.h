@@ -42,6 +42,11 @@ struct StepStatistics {
   std::size_t candidate_pairs = 0;
   std::size_t contacts = 0;       ///< pairs (and grain–wall) with at least one node in contact
   std::size_t node_contacts = 0;  ///< nodes in contact
+  std::size_t largest_contact_nodes = 0;  ///< the most nodes touching in one contact
+  /// The largest over the contacts of dt √(N kn / m_eff) / dashpot_stability_limit(ζ), N the
+  /// contact's touching nodes: above 1 some contact, taken as one spring of N nodes with
+  /// the pair's dashpot, is integrated unstably (a face contact too large for the step).
+  double contact_step_ratio = 0;
   /// Master nodes inside a slave's bounding sphere, sampled in its level set.
   std::uint64_t node_tests = 0;
   std::size_t intact_bonds = 0;
@@ -59,6 +64,14 @@ struct StepStatistics {
   /// the interpolated normal jumps) is balanced on average, not at every step.
   double window_unbalanced_force_ratio = 0;
   std::size_t sleeping_bodies = 0;  ///< alive bodies asleep after the step (SleepLaw)
+  /// Numerical health after the step: the first body (index) whose position, velocity or
+  /// orientation is not finite, or `no_body` when every one is.
+  std::uint32_t non_finite_body = no_body;
+  /// The deepest node penetration of any contact in the step (m), and its bodies (`second`
+  /// is `no_body` for a wall).
+  double deepest_overlap = 0;
+  std::uint32_t deepest_overlap_first = no_body, deepest_overlap_second = no_body;
+  static constexpr std::uint32_t no_body = 0xffffffffu;
 };
 
 class Simulation {

@@ -102,7 +102,7 @@ struct DemParameters {
   double shear_to_normal_stiffness = 0.8;  ///< ks / kn
   double friction = 0.45;                  ///< Coulomb coefficient μ
   double global_damping = 100;             ///< α, 1/s
-  double restitution = 0.4;                ///< e of the per-node normal damping
+  double restitution = 0.4;                ///< e of a contact (the pair's normal dashpot)
   double time_step_factor = 0.2;           ///< dt = f √(m_min / kn)
   double time_step = 0;   ///< s; > 0 overrides the factor (refused above the limit)
   double gravity = 9.81;  ///< m/s², along −z
@@ -111,20 +111,29 @@ struct DemParameters {
   double kinetic_energy_threshold_kg_vox2_per_s2 = 5;
   double unbalanced_force_tolerance = 0.01;
   std::int64_t max_contact_nodes = 0;  ///< Caltech's cap of nodes per pair; 0 = off
+  /// The flat contact, in touching nodes, that the step must integrate stably with its
+  /// dashpot (dem::ContactLaw::stable_contact_nodes); a step above that is refused.
+  std::int64_t stable_contact_nodes = 24;
+  /// Both-way node tests (dem::ContactLaw::both_ways): each grain's nodes in the other's
+  /// level set, every node's springs halved.
+  bool both_way_contacts = false;
+  /// A run stops (exit 1) when two grains, or a grain and a wall, overlap by more than
+  /// this fraction of the smallest grain's bounding radius: no packing at rest does.
+  double max_overlap_fraction = 0.25;
   std::int64_t max_steps_per_frame = 2'000'000;
   /// Sleeping (docs/algorithms.md "Sleeping grains"): a grain whose centre and rim move
   /// slower than this and whose unbalanced force stays below a quarter of
   /// `unbalanced_force_tolerance` for `sleep_steps` steps is no longer integrated, and its
   /// contacts with other sleeping grains keep their last force; it wakes when its
   /// unbalanced force passes half the tolerance. 0 turns sleeping off.
-  double sleep_velocity = 1e-4;    ///< m/s
+  double sleep_velocity = 0;       ///< m/s (an option: 1e-4 is a choice that worked)
   std::int64_t sleep_steps = 100;  ///< consecutive calm steps before a grain sleeps
-  /// `simulate` reaches each frame's equilibrium by FIRE relaxation (docs/algorithms.md
-  /// "Reaching equilibrium"); the paper's damped dynamics take over a frame where FIRE
-  /// stalls, and `false` uses them throughout. On by default: on the demo experiment the
-  /// damped dynamics need hours and break nearly every bond of frame 0, FIRE half an hour
-  /// (docs/performance.md "FIRE relaxation").
-  bool fire_relaxation = true;
+  /// `simulate` reaches each frame's equilibrium by the paper's damped dynamics (α =
+  /// dem.global_damping, restitution dem.restitution) until its kinetic-energy criterion;
+  /// `true` searches for it by FIRE relaxation instead (docs/algorithms.md "Reaching
+  /// equilibrium"), the damped dynamics taking over a frame where FIRE stalls. Both reach
+  /// rest states side by side in docs/performance.md "Protocols side by side".
+  bool fire_relaxation = false;
   friend bool operator==(const DemParameters&, const DemParameters&) = default;
 };
 
@@ -359,26 +368,29 @@ void visit_parameters(P& p, Visitor&& visit) {
                       "about one knot per this length of a refitted centreline", 1e-3, inf},
         t.wall_fit_knot_spacing_mm);
   auto& d = p.dem;
-  visit(ParameterSpec{"dem.density", "kg/m^3", "grain density", 1e-6, inf}, d.density);
-  visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-12, inf},
+  visit(ParameterSpec{"dem.density", "kg/m^3", "grain density (any solid: 100 to 25,000)", 100,
+                      25'000},
+        d.density);
+  visit(ParameterSpec{"dem.normal_stiffness", "N/m", "normal stiffness kn per node", 1e-3, 1e9},
         d.normal_stiffness);
-  visit(ParameterSpec{"dem.shear_to_normal_stiffness", "1", "ks / kn", 0, inf},
+  visit(ParameterSpec{"dem.shear_to_normal_stiffness", "1", "ks / kn", 0, 10},
         d.shear_to_normal_stiffness);
-  visit(ParameterSpec{"dem.friction", "1", "Coulomb friction coefficient", 0, inf}, d.friction);
+  visit(ParameterSpec{"dem.friction", "1", "Coulomb friction coefficient", 0, 10}, d.friction);
   visit(
-      ParameterSpec{"dem.global_damping", "1/s", "global (velocity-proportional) damping", 0, inf},
+      ParameterSpec{"dem.global_damping", "1/s", "global (velocity-proportional) damping", 0, 1e6},
       d.global_damping);
-  visit(ParameterSpec{"dem.restitution", "1", "coefficient of restitution of the normal damping",
-                      1e-9, 1},
+  visit(ParameterSpec{"dem.restitution", "1",
+                      "coefficient of restitution of a contact, whatever its node count", 0.01, 1},
         d.restitution);
   visit(ParameterSpec{"dem.time_step_factor", "1", "dt = factor * sqrt(m_min / kn)", 1e-6, 1},
         d.time_step_factor);
   visit(ParameterSpec{"dem.time_step", "s",
-                      "explicit time step (0: from dem.time_step_factor); refused above "
-                      "sqrt(m_min / kn)",
+                      "explicit time step (0: from dem.time_step_factor); refused above the "
+                      "step stable for dem.stable_contact_nodes",
                       0, inf},
         d.time_step);
-  visit(ParameterSpec{"dem.gravity", "m/s^2", "gravitational acceleration along -z", 0, inf},
+  visit(ParameterSpec{"dem.gravity", "m/s^2",
+                      "gravitational acceleration along -z (at most 100 g, a centrifuge)", 0, 1000},
         d.gravity);
   visit(ParameterSpec{"dem.kinetic_energy_threshold_kg_vox2_per_s2", "kg*voxel^2/s^2",
                       "equilibrium kinetic energy threshold (the paper's units)", 0, inf},
@@ -389,6 +401,20 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"dem.max_contact_nodes", "1",
                       "Caltech cap on nodes in contact per pair (0 = off)", 0, inf},
         d.max_contact_nodes);
+  visit(ParameterSpec{"dem.stable_contact_nodes", "1",
+                      "touching nodes of the largest flat contact the time step must integrate "
+                      "stably with its dashpot (a larger step is refused)",
+                      1, 1'000'000},
+        d.stable_contact_nodes);
+  visit(ParameterSpec{"dem.both_way_contacts", "",
+                      "test each grain's nodes in the other's level set, halving the springs "
+                      "(false: the smaller grain's nodes only)"},
+        d.both_way_contacts);
+  visit(ParameterSpec{"dem.max_overlap_fraction", "1",
+                      "a run stops when an overlap exceeds this fraction of the smallest grain "
+                      "radius",
+                      1e-6, 2},
+        d.max_overlap_fraction);
   visit(ParameterSpec{"dem.max_steps_per_frame", "1",
                       "give up on equilibrium after this many steps", 1, inf},
         d.max_steps_per_frame);
