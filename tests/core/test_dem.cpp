@@ -115,6 +115,24 @@ TEST(DemEngine, GrainsSettleOnTheFloorInsideTheFrustum) {
   EXPECT_GT(sim.statistics().intact_bonds, 0u);
 }
 
+// The engine names the first body whose state stops being finite (a gravity of 10³⁰⁰ m/s²,
+// which params --check refuses, let in by hand).
+TEST(DemEngine, TheFirstNonFiniteBodyIsNamed) {
+  Drop d;
+  Simulation healthy(d.model, d.state);
+  healthy.step(10);
+  EXPECT_EQ(healthy.statistics().non_finite_body, StepStatistics::no_body);
+  d.model.gravity = {0, 0, -1e300};
+  Simulation sim(d.model, d.state);
+  std::int64_t steps = 0;
+  while (sim.statistics().non_finite_body == StepStatistics::no_body && steps < 100) {
+    sim.step();
+    ++steps;
+  }
+  EXPECT_LT(steps, 100);
+  EXPECT_EQ(sim.statistics().non_finite_body, 0u);  // every body falls alike; the first named
+}
+
 TEST(DemEngine, ResumingACheckpointContinuesExactly) {
   Drop d;
   Simulation straight(d.model, d.state);
@@ -408,6 +426,41 @@ TEST(DemSimulateStage, ThePapersDampedDynamicsAreTheDefaultFireAChoiceBothResume
       EXPECT_TRUE(resumed.frames[k] == uninterrupted.frames[k]) << "frame " << k;
     remove_checkpoint(checkpoint);
   }
+}
+
+// Two grains nearly at one place (a duplicated grain): the run stops at the first check
+// with a NumericalError naming the frame, the step and both grains, and the checkpoint it
+// leaves is the last good state, not the bad one.
+TEST(DemSimulateStage, ARunThatGoesBadStopsNamingFrameStepAndGrains) {
+  Project p = small_project();
+  AvatarSet avatars;
+  for (std::size_t a = 0; a < p.avatars.size(); ++a) {
+    const AvatarView v = p.avatars.view(a);
+    Vec3 x = p.avatars.center_of_mass[a == 39 ? 38 : a];
+    if (a == 39)
+      x[0] += 0.4e-3;
+    avatars.append(p.avatars.grain_id[a], v.grid_dims, v.grid_spacing, v.grid_origin, v.phi,
+                   v.nodes, p.avatars.mass[a], x, p.avatars.principal_inertia[a],
+                   p.avatars.orientation[a]);
+  }
+  p.avatars = std::move(avatars);
+  const auto checkpoint = std::filesystem::temp_directory_path() /
+                          ("burrow-test-bad-" + std::to_string(::getpid()) + ".ckpt");
+  std::filesystem::remove(checkpoint);
+  SimulateOptions options;
+  options.checkpoint = checkpoint;
+  try {
+    (void)run_simulate_stage(p, p.parameters, options);
+    ADD_FAILURE() << "the run went on";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("frame 0, step 100"), std::string::npos) << what;
+    EXPECT_NE(what.find("grain 39 and grain 40"), std::string::npos) << what;
+    EXPECT_NE(what.find("duplicated grain"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(std::filesystem::exists(checkpoint));  // nothing good to keep yet
+  // The same project without the duplicate runs.
+  EXPECT_NO_THROW((void)run_simulate_stage(small_project(), small_project().parameters, {}));
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {

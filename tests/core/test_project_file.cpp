@@ -239,6 +239,31 @@ TEST_F(ProjectFile, TruncatedFileIsRefused) {
   }
 }
 
+// A project that would feed the simulation two grains at one id, a NaN centroid or a
+// contact with a grain it does not have is refused when loaded, naming the grain.
+TEST_F(ProjectFile, DuplicateIdsNonFiniteCentroidsAndDanglingContactsAreRefused) {
+  const auto refused = [&](Project p, const std::string& expected) {
+    // Saving does not judge the content (the writer's own checks are about array shapes).
+    io::save_project(p, file("bad.burrow"));
+    const std::string message = load_error(file("bad.burrow"));
+    EXPECT_NE(message.find("bad.burrow"), std::string::npos) << message;
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+  };
+  Project twice = full_project(20, 4, 3);
+  twice.grains.id[7] = twice.grains.id[3];
+  refused(twice, "grain id 4 appears twice (rows 3 and 7)");
+  Project nan = full_project(20, 4, 3);
+  nan.grains.centroid[5][1] = std::numeric_limits<double>::quiet_NaN();
+  refused(nan, "grain 6 (row 5) has a centroid that is not a finite number");
+  Project dangling = full_project(20, 4, 3);
+  dangling.contacts.pairs.push_back({2, 999});
+  dangling.contacts.area.push_back(1e-8);
+  refused(dangling, "names grain 999, which is not in /grains");
+  Project fine = full_project(20, 4, 3);
+  io::save_project(fine, file("fine.burrow"));
+  EXPECT_NO_THROW((void)io::load_project(file("fine.burrow")));
+}
+
 TEST_F(ProjectFile, NewerSchemaIsRefusedWithTheReason) {
   io::save_project(Project{}, file("new.burrow"));
   const hid_t f = H5Fopen(file("new.burrow").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);

@@ -12,6 +12,7 @@
 #include <QFile>
 #include <QFileInfo>
 #include <QMouseEvent>
+#include <QPlainTextEdit>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
@@ -409,6 +410,33 @@ class UiTest : public QObject {
     QVERIFY(window.project()->simulation_frames.empty());
     QCOMPARE(finished.count(), 1);
     QVERIFY(finished.front().at(2).toBool());  // cancelled
+    // Two grains nearly at one place (half a millimetre apart; exactly at one place every
+    // node would lie on the other's surface): the run stops, names them, and the Log
+    // panel keeps it.
+    burrow::Project stacked = project;
+    burrow::AvatarSet avatars;
+    for (std::size_t a = 0; a < stacked.avatars.size(); ++a) {
+      const burrow::AvatarView a_view = stacked.avatars.view(a);
+      burrow::Vec3 x = stacked.avatars.center_of_mass[a == 19 ? 18 : a];
+      if (a == 19)
+        x[0] += 0.5e-3;
+      avatars.append(stacked.avatars.grain_id[a], a_view.grid_dims, a_view.grid_spacing,
+                     a_view.grid_origin, a_view.phi, a_view.nodes, stacked.avatars.mass[a], x,
+                     stacked.avatars.principal_inertia[a], {1, 0, 0, 0});
+    }
+    stacked.avatars = std::move(avatars);
+    window.set_project(stacked, {});
+    window.simulate_excavation();
+    window.jobs()->wait_for_idle();
+    QVERIFY2(errors.count() == 1, qPrintable(window.log()->toPlainText()));
+    const QString error = errors.front().at(0).toString();
+    QVERIFY2(error.contains("grain 19") && error.contains("grain 20") &&
+                 error.contains("overlap") && error.contains("frame 0"),
+             qPrintable(error));
+    QVERIFY(window.project()->simulation_frames.empty());
+    const QString log = window.log()->toPlainText();
+    QVERIFY2(log.contains("error: " + error), qPrintable(log));
+    QVERIFY2(log.contains("relaxed") || log.contains("started"), qPrintable(log));
   }
 
   void movie_export_renders_off_screen_on_the_worker_while_the_view_draws() {

@@ -332,10 +332,10 @@ void check_health(const Project& project, const Simulation& sim, std::int32_t fr
                          " has a position or velocity that is not a finite number; suspect "
                          "dem.gravity, dem.time_step or dem.time_step_factor, or the grain's "
                          "mass and centroid in the project (the last checkpoint is kept)");
-  if (s.deepest_overlap > max_overlap) {
+  if (s.window_deepest_overlap > max_overlap) {
     char depth[96];
     std::snprintf(depth, sizeof depth, " overlap by %.4g mm (the limit is %.4g mm, ",
-                  s.deepest_overlap * 1e3, max_overlap * 1e3);
+                  s.window_deepest_overlap * 1e3, max_overlap * 1e3);
     const std::string other = s.deepest_overlap_second == StepStatistics::no_body
                                   ? "a container wall"
                                   : grain_name(project, model, s.deepest_overlap_second);

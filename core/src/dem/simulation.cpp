@@ -295,12 +295,12 @@ void Simulation::Impl::sum_step_statistics() {
   s.largest_contact_nodes = 0;
   s.contact_step_ratio = 0;
   s.deepest_overlap = 0;
-  s.deepest_overlap_first = s.deepest_overlap_second = StepStatistics::no_body;
   double contact_force_sum = 0;
   for (std::size_t k = 0; k < pair_results.size(); ++k) {
     const PairResult& p = pair_results[k];
-    if (p.deepest > s.deepest_overlap) {
-      s.deepest_overlap = p.deepest;
+    s.deepest_overlap = std::max(s.deepest_overlap, p.deepest);
+    if (p.deepest > s.window_deepest_overlap) {
+      s.window_deepest_overlap = p.deepest;
       s.deepest_overlap_first = pairs[k].a;
       s.deepest_overlap_second = pairs[k].b;
     }
@@ -318,8 +318,9 @@ void Simulation::Impl::sum_step_statistics() {
   }
   for (std::size_t k = 0; k < wall_results.size(); ++k) {
     const WallResult& w = wall_results[k];
-    if (w.deepest > s.deepest_overlap) {
-      s.deepest_overlap = w.deepest;
+    s.deepest_overlap = std::max(s.deepest_overlap, w.deepest);
+    if (w.deepest > s.window_deepest_overlap) {
+      s.window_deepest_overlap = w.deepest;
       s.deepest_overlap_first = wall_pairs[k].body;
       s.deepest_overlap_second = StepStatistics::no_body;
     }
@@ -476,6 +477,9 @@ void Simulation::restart_force_window() {
   Impl& s = *impl_;
   std::fill(s.window_unbalanced.begin(), s.window_unbalanced.end(), Vec3{0, 0, 0});
   s.window_contact_force = 0;
+  s.statistics.window_deepest_overlap = 0;
+  s.statistics.deepest_overlap_first = s.statistics.deepest_overlap_second =
+      StepStatistics::no_body;
 }
 
 const DemModel& Simulation::model() const {

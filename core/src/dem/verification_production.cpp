@@ -161,7 +161,7 @@ VerificationCase incline_slide() {
   return make_case("incline_slides_above_atan_mu",
                    "speed (m/s) of a cube sliding down a plane 10 deg steeper than atan mu vs "
                    "g (sin - mu cos) (1 - exp(-alpha t)) / alpha",
-                   v, expected, 2e-3);
+                   v, expected, 2e-4);
 }
 
 VerificationCase incline_stick() {
@@ -206,7 +206,7 @@ VerificationCase frustum_height() {
   return make_case("sphere_rests_in_frustum_height",
                    "centre height (m) of a sphere resting on the frustum's side (beta 30 deg) vs "
                    "(R / cos beta - R0) / tan beta",
-                   r.height, r.expected_height, 2e-3);
+                   r.height, r.expected_height, 1e-4);
 }
 
 VerificationCase frustum_force() {
@@ -268,7 +268,7 @@ VerificationCase collision_energy() {
   return make_case("undamped_grain_collision_energy",
                    "kinetic energy after / before an oblique collision of two 500-node spheres "
                    "without dashpot or friction (elastic: 1)",
-                   kinetic() / before, 1, 5e-3);
+                   kinetic() / before, 1, 2e-3);
 }
 
 /// A torque-free body with principal moments 1 : 2 : 3 tumbling about no principal axis:
@@ -391,7 +391,7 @@ VerificationCase bond_stiffness(BondMode mode) {
       motion = spin * t;
       break;
   }
-  return make_case(name, what, load / motion, stiffness, 2e-3);
+  return make_case(name, what, load / motion, stiffness, 1e-9);
 }
 
 /// A bond made between two grains at rest carries nothing: no force, no motion.

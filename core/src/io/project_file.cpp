@@ -753,6 +753,41 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
   progress.update(1.0);
 }
 
+namespace {
+
+/// What the simulation and every analysis take for granted of the grain table and the
+/// contact list: one row per id, finite centroids, contacts between grains of the table.
+void check_grains_and_contacts(const Context& ctx, const GrainTable& grains,
+                               const ContactList& contacts) {
+  std::vector<std::pair<std::uint32_t, std::size_t>> ids(grains.size());
+  for (std::size_t row = 0; row < grains.size(); ++row) {
+    ids[row] = {grains.id[row], row};
+    const Vec3& c = grains.centroid[row];
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+      ctx.fail("/grains: grain " + std::to_string(grains.id[row]) + " (row " + std::to_string(row) +
+               ") has a centroid that is not a finite number; expected "
+               "a position in m");
+  }
+  std::sort(ids.begin(), ids.end());
+  for (std::size_t k = 1; k < ids.size(); ++k)
+    if (ids[k].first == ids[k - 1].first)
+      ctx.fail("/grains: grain id " + std::to_string(ids[k].first) + " appears twice (rows " +
+               std::to_string(ids[k - 1].second) + " and " + std::to_string(ids[k].second) +
+               "); expected one row per grain");
+  const auto known = [&](std::uint32_t id) {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), std::make_pair(id, std::size_t{0}));
+    return it != ids.end() && it->first == id;
+  };
+  for (std::size_t k = 0; k < contacts.size(); ++k)
+    for (std::uint32_t id : contacts.pairs[k])
+      if (!known(id))
+        ctx.fail("/contacts: contact " + std::to_string(k) + " names grain " + std::to_string(id) +
+                 ", which is not in /grains; expected contacts between "
+                 "the table's grains");
+}
+
+}  // namespace
+
 Project load_project(const std::filesystem::path& path, Progress progress) {
   const Context ctx{path.string()};
   h5::QuietErrors quiet;
@@ -777,6 +812,7 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
   progress.check_cancelled();
   p.grains = read_grains(ctx, f);
   p.contacts = read_contacts(ctx, f);
+  check_grains_and_contacts(ctx, p.grains, p.contacts);
   progress.update(0.2);
   progress.check_cancelled();
   p.avatars = read_avatars(ctx, f);

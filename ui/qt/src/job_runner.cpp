@@ -21,6 +21,11 @@ class JobRunner::Sink : public ProgressSink {
         [r = runner_, fraction, step, detail] { Q_EMIT r->progressed(fraction, step, detail); },
         Qt::QueuedConnection);
   }
+  void on_message(std::string_view message) override {
+    const QString text = QString::fromUtf8(message.data(), static_cast<qsizetype>(message.size()));
+    QMetaObject::invokeMethod(
+        runner_, [r = runner_, text] { Q_EMIT r->messaged(r->name_, text); }, Qt::QueuedConnection);
+  }
 
  private:
   JobRunner* runner_;
@@ -44,6 +49,7 @@ bool JobRunner::start(const QString& name, Work work, Apply apply, bool reads_pr
   }
   busy_ = true;
   reads_project_ = reads_project;
+  name_ = name;
   token_ = CancelToken{};
   Q_EMIT started(name);
   worker_ = std::thread([this, name, work = std::move(work), apply = std::move(apply),

@@ -18,10 +18,12 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QMouseEvent>
+#include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QTime>
 #include <QTimer>
 #include <QToolButton>
 #include <QTreeWidget>
@@ -261,8 +263,15 @@ void MainWindow::build_docks() {
       add_dock(tr("Cross Section"), "crossSectionDock", section_, Qt::BottomDockWidgetArea);
   plots_ = new PlotsPanel(this);
   plots_dock_ = add_dock(tr("Plots"), "plotsDock", plots_, Qt::BottomDockWidgetArea);
+  log_ = new QPlainTextEdit(this);
+  log_->setObjectName("logView");
+  log_->setReadOnly(true);
+  log_->setMaximumBlockCount(10000);
+  log_->setToolTip(tr("What the jobs said: their warnings, figures and errors"));
+  QDockWidget* log_dock = add_dock(tr("Log"), "logDock", log_, Qt::BottomDockWidgetArea);
   tabifyDockWidget(slices_dock_, section_dock_);
   tabifyDockWidget(section_dock_, plots_dock_);
+  tabifyDockWidget(plots_dock_, log_dock);
   section_dock_->raise();
   resizeDocks({slices_dock_}, {260}, Qt::Vertical);
 }
@@ -503,7 +512,10 @@ void MainWindow::build_status_bar() {
   statusBar()->addPermanentWidget(progress_bar_);
   statusBar()->addPermanentWidget(cancel_button_);
   connect(cancel_button_, &QToolButton::clicked, jobs_, &JobRunner::cancel);
+  connect(jobs_, &JobRunner::messaged, this,
+          [this](const QString& name, const QString& message) { log_line(name + ": " + message); });
   connect(jobs_, &JobRunner::started, this, [this](const QString& name) {
+    log_line(name + " started");
     status_text_->setText(name + "…");
     progress_bar_->setValue(0);
     progress_bar_->setVisible(true);
@@ -537,10 +549,18 @@ void MainWindow::on_job_finished(const QString& name, bool ok, bool cancelled,
   } else {
     status_text_->setText(tr("%1 done").arg(name));
   }
+  log_line(status_text_->text());
+}
+
+void MainWindow::log_line(const QString& line) {
+  if (log_ == nullptr)
+    return;
+  log_->appendPlainText(QTime::currentTime().toString("HH:mm:ss") + "  " + line);
 }
 
 void MainWindow::report_error(const QString& message) {
   std::fprintf(stderr, "burrow: error: %s\n", message.toLocal8Bit().constData());
+  log_line("error: " + message);
   Q_EMIT error_reported(message);
   if (interactive_) {
     QMessageBox::critical(this, tr("Burrow"), message);

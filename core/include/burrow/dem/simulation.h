@@ -67,9 +67,11 @@ struct StepStatistics {
   /// Numerical health after the step: the first body (index) whose position, velocity or
   /// orientation is not finite, or `no_body` when every one is.
   std::uint32_t non_finite_body = no_body;
-  /// The deepest node penetration of any contact in the step (m), and its bodies (`second`
-  /// is `no_body` for a wall).
+  /// The deepest node penetration of any contact in the step (m).
   double deepest_overlap = 0;
+  /// The deepest over the steps since `restart_force_window`, and its bodies (`second` is
+  /// `no_body` for a wall): a blow-up can part two grains within a few steps.
+  double window_deepest_overlap = 0;
   std::uint32_t deepest_overlap_first = no_body, deepest_overlap_second = no_body;
   static constexpr std::uint32_t no_body = 0xffffffffu;
 };
@@ -89,7 +91,8 @@ class Simulation {
   /// Deletes bodies (an excavation): they stop interacting at once; their bonds go too.
   void remove_bodies(std::span<const std::uint32_t> bodies);
 
-  /// Starts a new window for `StepStatistics::window_unbalanced_force_ratio`.
+  /// Starts a new window for `StepStatistics::window_unbalanced_force_ratio` and
+  /// `window_deepest_overlap`.
   void restart_force_window();
 
   /// Switches between FIRE relaxation (the model's FireLaw; ParameterError when the model

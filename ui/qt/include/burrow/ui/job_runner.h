@@ -43,6 +43,8 @@ class JobRunner : public QObject {
  Q_SIGNALS:
   void started(const QString& name);
   void progressed(double fraction, const QString& step, const QString& detail);
+  /// A line the work logged (a warning, a measured figure: Progress::message).
+  void messaged(const QString& name, const QString& message);
   /// `ok` false: `message` says why (empty when cancelled is true).
   void finished(const QString& name, bool ok, bool cancelled, const QString& message);
 
@@ -55,6 +57,7 @@ class JobRunner : public QObject {
   CancelToken token_;
   bool busy_{false};
   bool reads_project_{false};
+  QString name_;  ///< of the running job
 };
 
 }  // namespace burrow::ui

@@ -17,6 +17,7 @@ class QDockWidget;
 class QInputEvent;
 class QLabel;
 class QMenu;
+class QPlainTextEdit;
 class QProgressBar;
 class QTimer;
 class QToolButton;
@@ -130,6 +131,9 @@ class MainWindow : public QMainWindow {
   [[nodiscard]] SliceViews* slice_views() const { return slices_; }
   [[nodiscard]] CrossSectionView* cross_section() const { return section_; }
   [[nodiscard]] PlotsPanel* plots() const { return plots_; }
+  /// The Log panel: every job's start and end, its warnings and figures
+  /// (Progress::message), and errors, one line each.
+  [[nodiscard]] QPlainTextEdit* log() const { return log_; }
   /// Where unsaved edits are autosaved (beside the project file, or in the app's data
   /// folder for an untitled project).
   [[nodiscard]] QString autosave_path() const;
@@ -176,6 +180,7 @@ class MainWindow : public QMainWindow {
   void refresh_tunnel_views(bool plots);
   void remember_recent(const QString& path);
   void report_error(const QString& message);
+  void log_line(const QString& line);
   void on_job_finished(const QString& name, bool ok, bool cancelled, const QString& message);
   void apply_name(const QString& name);
   /// Shows `project` in place of the current one, keeping the file path; `meshes` made
@@ -208,6 +213,7 @@ class MainWindow : public QMainWindow {
   SliceViews* slices_{nullptr};
   CrossSectionView* section_{nullptr};
   PlotsPanel* plots_{nullptr};
+  QPlainTextEdit* log_{nullptr};
   QDockWidget* slices_dock_{nullptr};
   QDockWidget* section_dock_{nullptr};
   QDockWidget* plots_dock_{nullptr};
