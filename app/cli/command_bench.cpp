@@ -31,6 +31,8 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
   dem_cmd->add_option("--export-packing", o->bench.export_packing,
                       "write the settled packing as CSV for another code, and time it without "
                       "bonds or side wall");
+  dem_cmd->add_flag("--both-ways", o->bench.both_ways,
+                    "after the timed window, time one more with both-way node tests");
   dem_cmd->add_flag("--json", o->json, "print the figures as JSON");
   return {cmd, [o, &global] {
             TerminalProgress sink(global.verbosity(), CancelToken{});
@@ -57,6 +59,10 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
                             {"node_tests_per_grain_step", r.plain_node_tests_per_grain_step},
                             {"contacts_per_grain", r.plain_contacts_per_grain},
                             {"packing", o->bench.export_packing.string()}};
+            if (o->bench.both_ways)
+              j["both_ways"] = {
+                  {"grain_steps_per_s", r.both_ways_grain_steps_per_s},
+                  {"node_tests_per_grain_step", r.both_ways_node_tests_per_grain_step}};
             if (o->json) {
               std::cout << j.dump(1) << "\n";
             } else {
@@ -69,6 +75,10 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
                           << " grain-steps/s, " << r.plain_contacts_per_grain
                           << " contacts per grain; packing in " << o->bench.export_packing.string()
                           << "\n";
+              if (o->bench.both_ways)
+                std::cout << "both-way node tests: " << r.both_ways_grain_steps_per_s
+                          << " grain-steps/s, " << r.both_ways_node_tests_per_grain_step
+                          << " node tests per grain-step\n";
             }
             return 0;
           }};

@@ -186,6 +186,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         if (o->preset == "starter") {
           return write_starter(*o, parameters, dir, global);
         }
+        // Whether the user has a display, asked before a private one is started for the
+        // movies (which sets DISPLAY for this process): the app opens only on the user's.
+        const bool user_display = display_available();
 #ifdef BURROW_HAS_SCENE
         // What the movies need is checked now, not after the pipeline: the size, the
         // encoder and a display (started here and kept for the run).
@@ -274,6 +277,10 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             project, simulation_parameters, simulate, progress.sub_range(0.5, 0.8));
         report.simulated = simulated.report;
         report.kinetic_energy_threshold = simulated.kinetic_energy_threshold;
+        report.protocol = simulation_parameters.dem;
+        report.relaxation_steps = simulated.relaxation_steps;
+        report.relaxed_overlap = simulated.relaxed_overlap;
+        report.bonds_created = simulated.bonds_created;
         report.max_steps_per_frame =
             simulation_parameters.dem.max_steps_per_frame < Parameters{}.dem.max_steps_per_frame
                 ? simulation_parameters.dem.max_steps_per_frame
@@ -428,7 +435,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           }
           std::cout << format("  %-11s %7.1f s\n", "total", total);
         }
-        if (!o->no_gui && display_available()) {
+        if (!o->no_gui && user_display) {
           return open_in_app(project_path);
         }
         return 0;

@@ -112,13 +112,34 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
       h << ", or for at most " << r.max_steps_per_frame
         << " steps (the demo's budget; <code>burrow-cli simulate</code> runs to equilibrium)";
     }
-    h << ".</p>\n<table><tr><th>frame</th><th>removed</th><th>steps</th><th>kinetic energy "
-         "(J)</th><th>unbalanced force</th><th>at equilibrium</th><th>seconds</th></tr>\n";
-    for (const auto& f : r.simulated) {
+    h << ".</p>\n<p>Protocol: "
+      << (r.protocol.fire_relaxation
+              ? std::string("FIRE relaxation to each frame's equilibrium (an option, not the "
+                            "paper's)")
+              : "the paper's damped dynamics (global damping " +
+                    number(r.protocol.global_damping, "%g") + " /s)")
+      << ", contacts of restitution " << number(r.protocol.restitution, "%g")
+      << (r.protocol.sleep_velocity > 0 ? ", sleeping grains" : "") << ", step factor "
+      << number(r.protocol.time_step_factor, "%g") << ".";
+    if (r.relaxation_steps > 0) {
+      h << " Before its bonds formed, frame 0 was brought to rest without them in "
+        << r.relaxation_steps << " steps (deepest overlap left "
+        << number(r.relaxed_overlap * 1e6, "%.2g") << " µm); " << r.bonds_created
+        << " bonds formed on it.";
+    }
+    h << "</p>\n<table><tr><th>frame</th><th>removed</th><th>steps</th><th>kinetic energy "
+         "(J)</th><th>unbalanced force</th><th>at equilibrium</th><th>intact bonds</th>"
+         "<th>seconds</th></tr>\n";
+    for (std::size_t k = 0; k < r.simulated.size(); ++k) {
+      const auto& f = r.simulated[k];
+      std::size_t intact = 0;
+      if (k < p.simulation_frames.size())
+        for (const BondRecord& b : p.simulation_frames[k].bonds)
+          intact += b.intact ? 1 : 0;
       h << "<tr><td>" << f.frame_index << "</td><td>" << f.removed << "</td><td>" << f.steps
         << "</td><td>" << number(f.kinetic_energy) << "</td><td>"
         << number(f.unbalanced_force_ratio) << "</td><td>" << (f.converged ? "yes" : "no")
-        << "</td><td>" << number(f.seconds, "%.1f") << "</td></tr>\n";
+        << "</td><td>" << intact << "</td><td>" << number(f.seconds, "%.1f") << "</td></tr>\n";
     }
     h << "</table>\n";
   }

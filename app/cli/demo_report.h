@@ -10,6 +10,7 @@
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/model/project.h"
+#include "burrow/params/parameters.h"
 #include "burrow/tunnel/statistics.h"
 
 namespace burrow::cli {
@@ -34,6 +35,10 @@ struct DemoReport {
   std::vector<dem::SimulatedFrame> simulated;
   std::int64_t max_steps_per_frame = 0;
   double kinetic_energy_threshold = 0;  ///< J
+  DemParameters protocol;               ///< the dem.* the simulation ran with
+  std::int64_t relaxation_steps = 0;    ///< the relaxed start (SimulateResult)
+  double relaxed_overlap = 0;           ///< m
+  std::uint64_t bonds_created = 0;
   std::vector<analysis::TunnelForceFrame> forces;
   analysis::ReposeMeasurement repose;
   bool repose_converged = false;

@@ -103,6 +103,22 @@ DemBenchmarkResult run(const DemBenchmarkOptions& options, Progress progress) {
     });
     out.also_threads.push_back({t, grain_steps / seconds});
   }
+  if (options.both_ways) {
+    progress.begin_step("timing both-way node tests");
+    DemModel both = model;
+    both.contact.both_ways = true;
+    DemState state = sim.state();
+    Simulation both_sim(both, state);
+    both_sim.step(options.timed_steps);  // the first steps make the reverse node lists
+    std::uint64_t both_tests = 0;
+    const auto start = Clock::now();
+    for (int k = 0; k < options.timed_steps; ++k) {
+      both_sim.step();
+      both_tests += both_sim.statistics().node_tests;
+    }
+    out.both_ways_grain_steps_per_s = grain_steps / since(start);
+    out.both_ways_node_tests_per_grain_step = static_cast<double>(both_tests) / grain_steps;
+  }
 
   if (!options.export_packing.empty()) {
     progress.begin_step("exporting the packing");

@@ -26,6 +26,9 @@ struct DemBenchmarkOptions {
   /// floor as the only wall — for a side-by-side run of another LS-DEM code on the same grains
   /// (tests/benchmarks/yade/, docs/performance.md).
   std::filesystem::path export_packing;
+  /// After the timed window, time one more on the same packing with both-way node tests
+  /// (ContactLaw::both_ways), from a fresh engine warmed up by `timed_steps` steps.
+  bool both_ways = false;
 };
 
 struct DemBenchmarkResult {
@@ -40,6 +43,8 @@ struct DemBenchmarkResult {
   double time_step = 0;  ///< s
   double seconds_building = 0, seconds_settling = 0, seconds_timed = 0;
   std::vector<std::pair<int, double>> also_threads;  ///< thread count, grain-steps/s
+  double both_ways_grain_steps_per_s = 0;            ///< with `both_ways`; 0 otherwise
+  double both_ways_node_tests_per_grain_step = 0;
   /// With export_packing: the window without bonds or side wall (grain-steps/s), its
   /// node tests per grain-step, and the contacts per grain in it.
   double plain_grain_steps_per_s = 0;
