@@ -181,10 +181,16 @@ struct PairSide {
   std::uint32_t tag;
 };
 
+/// A worker thread's buffers for the narrow phase (Simulation::Impl's per-thread ones).
+struct PairScratch {
+  std::vector<std::uint32_t>& near;
+  std::vector<ListedNode>& listed;
+};
+
 }  // namespace detail
 
 void Simulation::Impl::gather_pair_hits(const PairSide& side, PairResult& out,
-                                        std::vector<NodeHit>& hits) {
+                                        std::vector<NodeHit>& hits, PairScratch& scratch) {
   const std::uint32_t m = side.m, s = side.s;
   const ShapeRef& master = *side.tester;
   const ShapeRef& slave = *side.target;
@@ -200,15 +206,15 @@ void Simulation::Impl::gather_pair_hits(const PairSide& side, PairResult& out,
   std::uint32_t list_count = 0;
   if (model.node_skin > 0) {
     if (!list_still_holds(*side.list, M, t, master.node_reach, model.node_skin)) {
-      build_node_list(*side.list, master, slave, M, t, rs, model.node_skin, near_nodes.local());
+      build_node_list(*side.list, master, slave, M, t, rs, model.node_skin, scratch.near);
       out.list_rebuilt = true;
     }
     list = side.list->nodes.data();
     list_count = static_cast<std::uint32_t>(side.list->nodes.size());
     out.listed_nodes += list_count;
   } else {
-    std::vector<std::uint32_t>& near = near_nodes.local();
-    std::vector<ListedNode>& listed = near_node_copies.local();
+    std::vector<std::uint32_t>& near = scratch.near;
+    std::vector<ListedNode>& listed = scratch.listed;
     list_count = nodes_in_sphere(master, M, t, static_cast<float>(rs2 * (1 + 1e-4)), near);
     listed.resize(list_count);
     const float* xs_lane = master.node_lanes;
@@ -251,6 +257,9 @@ void Simulation::Impl::compute_pair_contacts() {
     law.shear_stiffness *= 0.5;
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
+    // One lookup of this thread's buffers a range, not a pair.
+    std::vector<NodeHit>& hits = node_hits.local();
+    PairScratch scratch{near_nodes.local(), near_node_copies.local()};
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
       Pair& pair = pairs[p];
       PairResult& out = pair_results[p];
@@ -275,17 +284,16 @@ void Simulation::Impl::compute_pair_contacts() {
                            : model.fixed[s]
                                ? model.mass[m]
                                : model.mass[m] * model.mass[s] / (model.mass[m] + model.mass[s]);
-      std::vector<NodeHit>& hits = node_hits.local();
       hits.clear();
       // First the touching nodes, then their forces: each node's share of the pair's
       // dashpot depends on how many touch.
       gather_pair_hits({m, s, &shapes[model.shape[m]], &shapes[model.shape[s]], &pair.lists[0], 0},
-                       out, hits);
+                       out, hits, scratch);
       const auto forward = static_cast<std::uint32_t>(hits.size());
       if (both_ways)
         gather_pair_hits({s, m, &shapes[model.shape[s]], &shapes[model.shape[m]], &pair.lists[1],
                           reverse_node_bit},
-                         out, hits);
+                         out, hits, scratch);
       const auto touching = static_cast<std::uint32_t>(hits.size());
       const double damping =
           node_damping(normal_damping_factor, law.normal_stiffness, m_eff, touching);
@@ -330,6 +338,7 @@ void Simulation::Impl::compute_wall_contacts() {
   const double dt = step_size();
   tbb::parallel_for(
       tbb::blocked_range<std::size_t>(0, wall_pairs.size(), 8), [&](const auto& range) {
+        std::vector<NodeHit>& hits = node_hits.local();
         for (std::size_t p = range.begin(); p < range.end(); ++p) {
           WallPair& pair = wall_pairs[p];
           WallResult& out = wall_results[p];
@@ -348,7 +357,6 @@ void Simulation::Impl::compute_wall_contacts() {
           const ShapeRef& shape = shapes[model.shape[i]];
           const Mat3& R = rotation[i];
           pair.scratch.clear();
-          std::vector<NodeHit>& hits = node_hits.local();
           hits.clear();
           // Cheap rejection against the tangent plane at the centre, in the body frame: for a
           // plane it is exact; for the cone the surface departs from that plane by at most

@@ -87,7 +87,8 @@ struct NodeHit {
   Vec3 velocity;  ///< m/s, master's node relative to the slave
 };
 
-struct PairSide;  // contact_kernel.cpp
+struct PairSide;     // contact_kernel.cpp
+struct PairScratch;  // contact_kernel.cpp
 
 struct PairResult {
   Vec3 force_on_a{};                  ///< N
@@ -216,10 +217,11 @@ struct Simulation::Impl {
   void rebuild_bond_lists();     // broad_phase.cpp: body → bonds
   void compute_pair_contacts();  // contact_kernel.cpp
   void gather_pair_hits(const detail::PairSide& side, detail::PairResult& out,
-                        std::vector<detail::NodeHit>& hits);  // contact_kernel.cpp
-  void compute_wall_contacts();                               // contact_kernel.cpp
-  void create_bonds();                                        // bond_kernel.cpp
-  void update_bonds();                                        // bond_kernel.cpp
+                        std::vector<detail::NodeHit>& hits,
+                        detail::PairScratch& scratch);  // contact_kernel.cpp
+  void compute_wall_contacts();                         // contact_kernel.cpp
+  void create_bonds();                                  // bond_kernel.cpp
+  void update_bonds();                                  // bond_kernel.cpp
   /// Both bodies asleep since before the last step, and the result computed then is kept:
   /// it is what computing it again would give (nothing moved, both velocities zero).
   [[nodiscard]] bool resting(std::uint32_t a, std::uint32_t b) const {

@@ -28,6 +28,7 @@ void use_production_laws(DemModel& model) {
   model.contact.friction = d.friction;
   model.contact.restitution = d.restitution;
   model.contact.stable_contact_nodes = d.stable_contact_nodes;
+  model.contact.both_ways = d.both_way_contacts;
   model.global_damping = d.global_damping;
   model.gravity = {0, 0, -d.gravity};
 }
@@ -230,8 +231,10 @@ VerificationCase terminal_speed() {
                    -sim.state().velocity[0][2], g / scene.model.global_damping, 1e-9);
 }
 
-/// Two spheres of 500 nodes meeting head-on, no dashpot, friction or global damping: the
-/// kinetic energy after the contact over before.
+/// Two spheres of 500 nodes meeting obliquely, no dashpot, friction or global damping: the
+/// kinetic energy after the contact over before. The force kn φ n of a trilinear level set
+/// is not exactly a gradient, so the level set's own error is the tolerance: 4·10⁻⁴ one
+/// way, 5.6·10⁻³ both ways (the default) at 20 cells per radius.
 VerificationCase collision_energy() {
   Scene scene;
   use_production_laws(scene.model);
@@ -268,7 +271,7 @@ VerificationCase collision_energy() {
   return make_case("undamped_grain_collision_energy",
                    "kinetic energy after / before an oblique collision of two 500-node spheres "
                    "without dashpot or friction (elastic: 1)",
-                   kinetic() / before, 1, 2e-3);
+                   kinetic() / before, 1, 1e-2);
 }
 
 /// A torque-free body with principal moments 1 : 2 : 3 tumbling about no principal axis:
@@ -472,7 +475,7 @@ VerificationCase cantilever_discrete() {
 VerificationCase edge_on_face() {
   Scene scene;
   use_production_laws(scene.model);
-  scene.model.contact.both_ways = true;
+  scene.model.contact.both_ways = true;  // the default; said here because the case is about it
   const double big = 3e-3;
   const auto large = append_box(*scene.shapes, {big, big, big}, density, 13);
   const auto small = append_box(*scene.shapes, {half_side, half_side, half_side}, density, 4);

@@ -115,8 +115,10 @@ struct DemParameters {
   /// dashpot (dem::ContactLaw::stable_contact_nodes); a step above that is refused.
   std::int64_t stable_contact_nodes = 24;
   /// Both-way node tests (dem::ContactLaw::both_ways): each grain's nodes in the other's
-  /// level set, every node's springs halved.
-  bool both_way_contacts = false;
+  /// level set, every node's springs halved, so that an edge of the larger grain cannot
+  /// sink between the smaller one's nodes. On by default: it costs 4 % of the throughput
+  /// (docs/performance.md "Both-way node tests").
+  bool both_way_contacts = true;
   /// A run stops (exit 1) when two grains, or a grain and a wall, overlap by more than
   /// this fraction of the smallest grain's bounding radius: no packing at rest does.
   double max_overlap_fraction = 0.25;
