@@ -106,8 +106,10 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
   } else {
     h << "<p>Each frame starts from the previous one, deletes the grains removed since and "
          "runs until the kinetic energy is below "
-      << number(r.kinetic_energy_threshold, "%.3g")
-      << " J (the paper's 5 kg·voxel²/s²) and the unbalanced force is small";
+      << number(r.kinetic_energy_threshold, "%.3g") << " J (the paper's 5 kg·voxel²/s²)"
+      << (r.protocol.fire_relaxation || r.protocol.force_balance_criterion
+              ? " and the unbalanced force is small"
+              : "");
     if (r.max_steps_per_frame > 0) {
       h << ", or for at most " << r.max_steps_per_frame
         << " steps (the demo's budget; <code>burrow-cli simulate</code> runs to equilibrium)";

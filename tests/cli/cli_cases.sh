@@ -436,7 +436,7 @@ PY
     printf '[dem]\nnormal_stiffness = -5\n' > negative.toml
     expect_error 1 "dem.normal_stiffness" "$cli" simulate --project tracked.burrow --params negative.toml --out none.burrow -q
     printf '[dem]\ntime_step = 0.001\n' > long_step.toml
-    expect_error 1 "time step.*stability limit" "$cli" simulate --project tracked.burrow --params long_step.toml --out none.burrow -q
+    expect_error 1 "time step.*expected at most.*dem.stable_contact_nodes" "$cli" simulate --project tracked.burrow --params long_step.toml --out none.burrow -q
     expect_error 1 "frames 5:9" "$cli" simulate --project tracked.burrow --frames 5:9 --out none.burrow -q
     [ ! -e none.burrow ] || fail "none.burrow written despite the errors"
     expect_error 1 "no frame files" "$cli" track --project seg.burrow --frames 'exp/frames/none-*.tif'

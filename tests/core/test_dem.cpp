@@ -232,6 +232,7 @@ Project small_project() {
   p.excavation.removal_frame[37] = 2;
   p.parameters.dem.max_steps_per_frame = 600;
   p.parameters.dem.unbalanced_force_tolerance = 1e-9;  // run every frame to the step cap
+  p.parameters.dem.force_balance_criterion = true;
   return p;
 }
 

@@ -401,6 +401,7 @@ class UiTest : public QObject {
     burrow::Project slow = project;
     slow.parameters.dem.max_steps_per_frame = 2'000'000;
     slow.parameters.dem.unbalanced_force_tolerance = 0;
+    slow.parameters.dem.force_balance_criterion = true;
     window.set_project(slow, {});
     QSignalSpy finished(window.jobs(), &burrow::ui::JobRunner::finished);
     window.simulate_excavation();

@@ -431,6 +431,7 @@ class ViewsTest : public QObject {
     slow.simulation_frames.clear();
     slow.parameters.dem.max_steps_per_frame = 2'000'000;
     slow.parameters.dem.unbalanced_force_tolerance = 0;
+    slow.parameters.dem.force_balance_criterion = true;
     window.set_project(slow, {});
     const burrow::Project before = *window.project();
     QSignalSpy live(&window, &MainWindow::live_frame_shown);

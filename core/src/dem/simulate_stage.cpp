@@ -348,20 +348,28 @@ void check_health(const Project& project, const Simulation& sim, std::int32_t fr
   }
 }
 
+/// Whether a frame's equilibrium needs the force balance beside the kinetic energy: when
+/// asked, and always under FIRE, which stops every body whenever the power turns.
+bool needs_force_balance(const Parameters& parameters) {
+  return parameters.dem.force_balance_criterion || parameters.dem.fire_relaxation;
+}
+
 struct RelaxedStart {
   std::int64_t steps = 0;
   double initial_overlap = 0, deepest_overlap = 0;  ///< m
   bool converged = false;
 };
 
-/// The relaxed start (docs/algorithms.md "The relaxed start"): the segmented packing's
-/// overlaps would load its first bonds as the grains push apart, so frame 0 is first
-/// brought to rest without bonds, by the frame's own method (the damped dynamics or FIRE),
+/// The relaxed start (docs/algorithms.md "The relaxed start"): the segmented packing is
+/// not at rest in the model — its overlaps push grains apart and gravity settles them —
+/// and bonds formed on its geometry would be loaded, and broken, by that motion in a way
+/// that depends on the method. So frame 0 is first brought to rest without bonds, by the
+/// frame's own method (the damped dynamics or FIRE),
 /// until the kinetic energy and unbalanced force criteria hold and no overlap is deeper
 /// than a micrometre (an overlap under gravity is ~0.1 µm). The rest state replaces
 /// `pm.state`, at rest: the bonds form on it at the first step.
 RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
-                                const Parameters& parameters, std::int64_t check_interval,
+                                const Parameters& parameters, const SimulateOptions& options,
                                 double max_overlap, Progress& progress) {
   constexpr double settled_overlap = 1e-6;  // m
   DemModel unbonded = pm.model;
@@ -371,7 +379,8 @@ RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
     sim.set_fire_active(true);
   RelaxedStart out;
   const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
-  const std::int64_t chunk = std::max<std::int64_t>(1, check_interval);
+  const std::int64_t chunk = std::max<std::int64_t>(1, options.check_interval_steps);
+  auto last_snapshot = std::chrono::steady_clock::now();
   while (out.steps < max_steps) {
     const std::int64_t n = std::min(chunk, max_steps - out.steps);
     sim.step(n);
@@ -383,14 +392,23 @@ RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
     sim.restart_force_window();
     const double ke = sim.energies().kinetic();
     out.deepest_overlap = sim.statistics().deepest_overlap;
-    out.converged = ke < pm.kinetic_energy_threshold &&
-                    ratio < parameters.dem.unbalanced_force_tolerance &&
-                    out.deepest_overlap < settled_overlap;
+    out.converged =
+        ke < pm.kinetic_energy_threshold &&
+        (!needs_force_balance(parameters) || ratio < parameters.dem.unbalanced_force_tolerance) &&
+        out.deepest_overlap < settled_overlap;
     char detail[160];
     std::snprintf(detail, sizeof detail, "step %lld, KE %.3g J, unbalanced %.3g, overlap %.3g um",
                   static_cast<long long>(out.steps), ke, ratio, out.deepest_overlap * 1e6);
     progress.update(std::min(0.99, static_cast<double>(out.steps) / static_cast<double>(max_steps)),
                     detail);
+    if (options.on_snapshot &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_snapshot).count() >=
+            options.snapshot_interval_s) {
+      SimulationFrame snapshot = sim.frame(0);
+      snapshot.steps = out.steps;
+      options.on_snapshot(std::move(snapshot));
+      last_snapshot = std::chrono::steady_clock::now();
+    }
     if (out.converged)
       break;
     progress.check_cancelled();
@@ -497,8 +515,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
   const double max_overlap = parameters.dem.max_overlap_fraction * smallest_radius;
   if (!resumed && pm.model.bonds.enabled) {
     progress.begin_step("relaxing the packing before its bonds form");
-    const RelaxedStart relaxed = relax_before_bonds(
-        project, pm, parameters, options.check_interval_steps, max_overlap, progress);
+    const RelaxedStart relaxed =
+        relax_before_bonds(project, pm, parameters, options, max_overlap, progress);
     run.relaxation_steps = relaxed.steps;
     run.relaxed_overlap = relaxed.deepest_overlap;
     run.relaxation_converged = relaxed.converged;
@@ -566,8 +584,9 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
         char line[320];
         std::snprintf(line, sizeof line,
                       "warning: frame %d, step %lld: a contact of %zu touching nodes is %.2f "
-                      "times past the stable step with its dashpot; lower "
-                      "dem.time_step_factor or raise dem.stable_contact_nodes",
+                      "times past the stable step with its dashpot; set "
+                      "dem.stable_contact_nodes to at least that count (it then asks for a "
+                      "smaller dem.time_step_factor)",
                       frame, static_cast<long long>(run.frame_steps),
                       sim.statistics().largest_contact_nodes, sim.statistics().contact_step_ratio);
         progress.message(line);
@@ -579,7 +598,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       sim.restart_force_window();
       window_ratio = ratio;
       converged =
-          ke < pm.kinetic_energy_threshold && ratio < parameters.dem.unbalanced_force_tolerance;
+          ke < pm.kinetic_energy_threshold &&
+          (!needs_force_balance(parameters) || ratio < parameters.dem.unbalanced_force_tolerance);
       if (!converged && sim.fire_active()) {
         // FIRE can stall: a grain chattering (a force that jumps as a node moves) turns the
         // power negative at nearly every step, which keeps FIRE's step at its floor. When

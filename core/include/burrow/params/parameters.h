@@ -110,6 +110,12 @@ struct DemParameters {
   /// (converted to J with the avatars' voxel size).
   double kinetic_energy_threshold_kg_vox2_per_s2 = 5;
   double unbalanced_force_tolerance = 0.01;
+  /// A frame's equilibrium also needs the largest unbalanced force ratio (averaged over a
+  /// check's 100 steps) below `unbalanced_force_tolerance`, not only the paper's
+  /// kinetic-energy criterion. On by default, and always under FIRE: alone, the kinetic
+  /// energy is below the paper's threshold at the first check after a removal, before the
+  /// grains around it have started to fall (docs/algorithms.md "The excavation protocol").
+  bool force_balance_criterion = true;
   std::int64_t max_contact_nodes = 0;  ///< Caltech's cap of nodes per pair; 0 = off
   /// The flat contact, in touching nodes, that the step must integrate stably with its
   /// dashpot (dem::ContactLaw::stable_contact_nodes); a step above that is refused.
@@ -400,6 +406,11 @@ void visit_parameters(P& p, Visitor&& visit) {
   visit(ParameterSpec{"dem.unbalanced_force_tolerance", "1",
                       "equilibrium tolerance on the largest unbalanced force ratio", 0, inf},
         d.unbalanced_force_tolerance);
+  visit(ParameterSpec{"dem.force_balance_criterion", "",
+                      "equilibrium also needs the unbalanced force ratio below "
+                      "dem.unbalanced_force_tolerance (always under FIRE; false: the paper's "
+                      "kinetic-energy criterion alone, met at the first check after a removal)"},
+        d.force_balance_criterion);
   visit(ParameterSpec{"dem.max_contact_nodes", "1",
                       "Caltech cap on nodes in contact per pair (0 = off)", 0, inf},
         d.max_contact_nodes);
