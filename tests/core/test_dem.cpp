@@ -263,16 +263,19 @@ TEST(DemSimulateStage, LiveSnapshotsShowTheRunningStateAndChangeNothing) {
   ASSERT_EQ(watched.frames.size(), quiet.frames.size());
   for (std::size_t k = 0; k < quiet.frames.size(); ++k)
     EXPECT_TRUE(watched.frames[k] == quiet.frames[k]) << "frame " << k;
-  // 600 steps a frame, checked every 100: six snapshots per frame, steps counting up.
-  ASSERT_EQ(snapshots.size(), 18u);
+  // 600 steps of the relaxed start, then 600 steps a frame, checked every 100: six
+  // snapshots each, steps counting up.
+  ASSERT_EQ(snapshots.size(), 24u);
   EXPECT_EQ(snapshots[0].frame_index, 0);
   EXPECT_EQ(snapshots[0].steps, 100);
   EXPECT_EQ(snapshots[5].steps, 600);
-  EXPECT_EQ(snapshots[6].frame_index, quiet.frames[1].frame_index);
-  EXPECT_EQ(snapshots[6].grain_rows.size(), 39u);
+  EXPECT_EQ(snapshots[6].frame_index, 0);
   EXPECT_EQ(snapshots[6].steps, 100);
+  EXPECT_EQ(snapshots[12].frame_index, quiet.frames[1].frame_index);
+  EXPECT_EQ(snapshots[12].grain_rows.size(), 39u);
+  EXPECT_EQ(snapshots[12].steps, 100);
   // The last snapshot of a frame is that frame's recorded state.
-  EXPECT_EQ(snapshots[17].position, quiet.frames[2].position);
+  EXPECT_EQ(snapshots[23].position, quiet.frames[2].position);
 }
 
 TEST(DemSimulateStage, AnInterruptedRunResumesToTheSameFrames) {
