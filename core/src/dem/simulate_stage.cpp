@@ -35,6 +35,18 @@ SleepLaw sleep_law(const DemParameters& dem) {
   return law;
 }
 
+ContactLaw contact_law(const DemParameters& dem) {
+  ContactLaw law;
+  law.normal_stiffness = dem.normal_stiffness;
+  law.shear_stiffness = dem.normal_stiffness * dem.shear_to_normal_stiffness;
+  law.friction = dem.friction;
+  law.restitution = dem.restitution;
+  law.max_contact_nodes = dem.max_contact_nodes;
+  law.stable_contact_nodes = dem.stable_contact_nodes;
+  law.both_ways = dem.both_way_contacts;
+  return law;
+}
+
 ProjectModel make_project_model(const Project& project, const Parameters& parameters) {
   if (project.avatars.size() == 0)
     throw ParameterError("simulate: project '" + project.name +
@@ -87,13 +99,7 @@ ProjectModel make_project_model(const Project& project, const Parameters& parame
                          "' can be simulated (no avatars or all "
                          "flagged non-physical)");
 
-  model.contact.normal_stiffness = d.normal_stiffness;
-  model.contact.shear_stiffness = d.normal_stiffness * d.shear_to_normal_stiffness;
-  model.contact.friction = d.friction;
-  model.contact.restitution = d.restitution;
-  model.contact.max_contact_nodes = d.max_contact_nodes;
-  model.contact.stable_contact_nodes = d.stable_contact_nodes;
-  model.contact.both_ways = d.both_way_contacts;
+  model.contact = contact_law(d);
   model.gravity = {0, 0, -d.gravity};
   model.global_damping = d.global_damping;
   model.sleep = sleep_law(d);

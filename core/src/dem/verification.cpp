@@ -355,25 +355,9 @@ struct BondBreak {
 };
 
 BondBreak bond_break(BondLoad load) {
-  Scene scene;
-  // A node on the line of centres, so the closest points and the bond centre lie on it.
-  std::vector<Vec3> directions = fibonacci_directions(500);
-  directions.push_back({1, 0, 0});
-  const auto shape = append_sphere(*scene.shapes, radius, density, directions, 40);
-  const double gap = 0.1e-3;
-  scene.add(shape, {0, 0, 0}, true);
-  scene.add(shape, {2 * radius + gap, 0, 0}, true);
-  BondLaw& law = scene.model.bonds;
-  law.enabled = true;
-  law.normal_stiffness = 1e4;
-  law.shear_stiffness = 8e3;
-  law.area = 1e-6;
-  law.normal_strength = 1e-3;
-  law.shear_strength = 0.8e-3;
-  law.gap = 0.28e-3;
-  law.creation_interval_steps = 1000000;
-  scene.model.gravity = {0, 0, 0};
-  scene.model.time_step = 1e-6;
+  Scene scene = bonded_pair(8e3, 1e-3, 0.8e-3);
+  const BondLaw& law = scene.model.bonds;
+  const double gap = bonded_pair_gap;
   const double r_bar = std::sqrt(law.area / std::numbers::pi);
   const double I = std::numbers::pi * std::pow(r_bar, 4) / 4;
   const Vec3 center{radius + gap / 2, 0, 0};

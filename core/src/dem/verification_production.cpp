@@ -9,6 +9,7 @@
 
 #include "burrow/dem/contact_damping.h"
 #include "burrow/dem/shapes.h"
+#include "burrow/dem/simulate_stage.h"
 #include "burrow/params/parameters.h"
 #include "vec_math.h"
 #include "verification_scene.h"
@@ -23,12 +24,7 @@ constexpr double g = 9.81;
 /// The production contact law and damping, from the default parameters.
 void use_production_laws(DemModel& model) {
   const DemParameters d;
-  model.contact.normal_stiffness = d.normal_stiffness;
-  model.contact.shear_stiffness = d.normal_stiffness * d.shear_to_normal_stiffness;
-  model.contact.friction = d.friction;
-  model.contact.restitution = d.restitution;
-  model.contact.stable_contact_nodes = d.stable_contact_nodes;
-  model.contact.both_ways = d.both_way_contacts;
+  model.contact = contact_law(d);
   model.global_damping = d.global_damping;
   model.gravity = {0, 0, -d.gravity};
 }
@@ -318,23 +314,9 @@ VerificationCase world_spin() {
 enum class BondMode { tension, shear, bending, torsion };
 
 VerificationCase bond_stiffness(BondMode mode) {
-  Scene scene;
-  std::vector<Vec3> directions = fibonacci_directions(500);
-  directions.push_back({1, 0, 0});
-  const auto shape = append_sphere(*scene.shapes, radius, density, directions, 40);
-  const double gap = 0.1e-3;
-  scene.add(shape, {0, 0, 0}, true);
-  scene.add(shape, {2 * radius + gap, 0, 0}, true);
-  BondLaw& law = scene.model.bonds;
-  law.enabled = true;
-  law.normal_stiffness = 1e4;
-  law.shear_stiffness = 0.8e4;
-  law.area = 1e-6;
-  law.normal_strength = law.shear_strength = 1e3;  // far away
-  law.gap = 0.28e-3;
-  law.creation_interval_steps = 1000000;
-  scene.model.gravity = {0, 0, 0};
-  scene.model.time_step = 1e-6;
+  Scene scene = bonded_pair(0.8e4, 1e3, 1e3);  // strengths far away
+  const BondLaw& law = scene.model.bonds;
+  const double gap = bonded_pair_gap;
   const double r_bar = std::sqrt(law.area / std::numbers::pi);
   const double I = std::numbers::pi * std::pow(r_bar, 4) / 4, J = 2 * I;
   const Vec3 center{radius + gap / 2, 0, 0};

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "burrow/dem/shapes.h"
 #include "burrow/dem/simulation.h"
 #include "burrow/dem/verification.h"
 
@@ -36,6 +37,33 @@ struct Scene {
   }
   [[nodiscard]] Simulation build() const { return Simulation(model, state); }
 };
+
+inline constexpr double bonded_pair_gap = 0.1e-3;  ///< m, between the bonded spheres
+
+/// Two kinematic spheres of `radius`, 500 nodes and one more on the line of centres (so the
+/// closest points and the bond centre lie on it), `bonded_pair_gap` apart along x, with a
+/// parallel bond law (k̄n A = 10⁴ N/m, A = 1 mm², made once at step 0), no gravity and a
+/// step of 1 µs. The second sphere is the one the cases move.
+inline Scene bonded_pair(double shear_stiffness, double normal_strength, double shear_strength) {
+  Scene scene;
+  std::vector<Vec3> directions = fibonacci_directions(500);
+  directions.push_back({1, 0, 0});
+  const auto shape = append_sphere(*scene.shapes, radius, density, directions, 40);
+  scene.add(shape, {0, 0, 0}, true);
+  scene.add(shape, {2 * radius + bonded_pair_gap, 0, 0}, true);
+  BondLaw& law = scene.model.bonds;
+  law.enabled = true;
+  law.normal_stiffness = 1e4;
+  law.shear_stiffness = shear_stiffness;
+  law.area = 1e-6;
+  law.normal_strength = normal_strength;
+  law.shear_strength = shear_strength;
+  law.gap = 0.28e-3;
+  law.creation_interval_steps = 1000000;
+  scene.model.gravity = {0, 0, 0};
+  scene.model.time_step = 1e-6;
+  return scene;
+}
 
 inline VerificationCase make_case(std::string name, std::string description, double measured,
                                   double expected, double tolerance) {

@@ -42,6 +42,10 @@ struct ProjectModel {
 /// equilibrium, and apart, so that grains do not flicker.
 [[nodiscard]] SleepLaw sleep_law(const DemParameters& dem);
 
+/// The contact law of dem.* (kn, ks = kn × ratio, μ, e, the node cap, the stable contact
+/// size, both-way tests): what `simulate` and the production verification cases use.
+[[nodiscard]] ContactLaw contact_law(const DemParameters& dem);
+
 struct SimulateOptions {
   /// Frames to run, as indices into [0] + the excavation's frame indices: frame 0 is the
   /// reference packing. last < 0: through the last frame.
