@@ -52,4 +52,9 @@ double dashpot_stability_limit(double zeta) {
   return 2 * (std::sqrt(1 + zeta * zeta) - zeta);
 }
 
+double stable_contact_time_step(double m_eff, double k, double restitution, double nodes) {
+  return dashpot_stability_limit(damping_ratio_for_restitution(restitution)) *
+         std::sqrt(m_eff / (nodes * k));
+}
+
 }  // namespace burrow::dem

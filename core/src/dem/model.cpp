@@ -86,9 +86,8 @@ double DemModel::largest_stable_time_step() const {
   double k = contact.normal_stiffness;
   if (bonds.enabled)
     k = std::max(k, bonds.normal_stiffness);
-  const double zeta = damping_ratio_for_restitution(contact.restitution);
   const double nodes = static_cast<double>(std::max<std::int64_t>(1, contact.stable_contact_nodes));
-  return dashpot_stability_limit(zeta) * std::sqrt(m_eff / (nodes * k));
+  return stable_contact_time_step(m_eff, k, contact.restitution, nodes);
 }
 
 namespace {

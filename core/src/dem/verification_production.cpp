@@ -38,14 +38,10 @@ void use_production_step(DemModel& model, std::int64_t contact_nodes = 0) {
   const DemParameters d;
   model.time_step = d.time_step_factor * model.stability_time_step();
   if (contact_nodes > d.stable_contact_nodes) {
-    const double zeta = damping_ratio_for_restitution(model.contact.restitution);
-    double m_min = model.mass.front();
-    for (double m : model.mass)
-      m_min = std::min(m_min, m);
+    const double m_min = *std::min_element(model.mass.begin(), model.mass.end());
     const double limit =
-        dashpot_stability_limit(zeta) *
-        std::sqrt(0.5 * m_min /
-                  (static_cast<double>(contact_nodes) * model.contact.normal_stiffness));
+        stable_contact_time_step(0.5 * m_min, model.contact.normal_stiffness,
+                                 model.contact.restitution, static_cast<double>(contact_nodes));
     model.time_step = std::min(model.time_step, 0.999 * limit);
     model.contact.stable_contact_nodes = contact_nodes;
   }

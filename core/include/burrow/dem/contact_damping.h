@@ -26,4 +26,10 @@ namespace burrow::dem {
 /// dt·√(N·kn/m) stays below it.
 [[nodiscard]] double dashpot_stability_limit(double zeta);
 
+/// The largest step at which a flat contact of `nodes` touching nodes of stiffness `k`
+/// each, between bodies of effective mass `m_eff`, with the clamped dashpot of
+/// `restitution`, is stable: dashpot_stability_limit(ζ) √(m_eff / (nodes k)).
+[[nodiscard]] double stable_contact_time_step(double m_eff, double k, double restitution,
+                                              double nodes);
+
 }  // namespace burrow::dem
