@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <numbers>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "burrow/analysis/tunnel_forces.h"
 #include "burrow/dem/arching.h"
@@ -19,6 +21,7 @@
 #include "burrow/dem/simulation.h"
 #include "burrow/dem/verification.h"
 #include "burrow/error.h"
+#include "burrow/progress.h"
 #include "dem_drop.h"
 
 namespace burrow::dem {
@@ -465,6 +468,78 @@ TEST(DemSimulateStage, ARunThatGoesBadStopsNamingFrameStepAndGrains) {
   EXPECT_FALSE(std::filesystem::exists(checkpoint));  // nothing good to keep yet
   // The same project without the duplicate runs.
   EXPECT_NO_THROW((void)run_simulate_stage(small_project(), small_project().parameters, {}));
+}
+
+/// Keeps every message a stage sends.
+struct MessageLog : ProgressSink {
+  std::vector<std::string> lines;
+  void on_progress(const ProgressEvent&) override {}
+  void on_message(std::string_view m) override { lines.emplace_back(m); }
+  [[nodiscard]] std::size_t count(std::string_view what) const {
+    return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [&](const auto& l) {
+      return l.find(what) != std::string::npos;
+    }));
+  }
+};
+
+/// Four 2 mm cubes resting face-down on the floor of a frustum, 16 nodes a face, without
+/// bonds: each rests on a face contact of 16 nodes.
+Project cubes_on_the_floor() {
+  Project p;
+  p.name = "cubes";
+  p.container = {{0, 0, 0}, 6.5e-3, 7.5e-3, 20e-3};
+  Scan reference;
+  reference.role = ScanRole::reference;
+  reference.volume.spacing = {70e-6, 70e-6, 70e-6};
+  p.scans.push_back(reference);
+  AvatarSet shapes;
+  append_box(shapes, {1e-3, 1e-3, 1e-3}, 2650, 4);
+  const AvatarView v = shapes.view(0);
+  p.grains.resize(4);
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    const Vec3 x{(i % 2 ? 1.6e-3 : -1.6e-3), (i / 2 ? 1.6e-3 : -1.6e-3), 1e-3};
+    p.grains.id[i] = i + 1;
+    p.grains.centroid[i] = x;
+    p.avatars.append(i + 1, v.grid_dims, v.grid_spacing, v.grid_origin, v.phi, v.nodes, v.mass, x,
+                     v.principal_inertia, {1, 0, 0, 0});
+  }
+  p.excavation.frame_indices = {1};
+  p.excavation.frame_times_minutes = {10};
+  p.excavation.removal_frame.assign(4, Excavation::never_removed);
+  p.excavation.moved.assign(4, 0);
+  p.parameters.bonds.enabled = false;
+  p.parameters.dem.max_steps_per_frame = 4000;
+  return p;
+}
+
+// The cubes at the default step (stable to 24 nodes a contact) come to rest and warn of
+// nothing. With dem.stable_contact_nodes = 1 a step of 0.95 is allowed, at which their
+// 16-node face contacts are unstable: energy grows in the contacts, and the run says so
+// once a frame, naming the frame, the step and the grain.
+TEST(DemSimulateStage, AnEnergyJumpIsWarnedNamingFrameStepAndGrain) {
+  const Project calm = cubes_on_the_floor();
+  MessageLog quiet;
+  const SimulateResult rest = run_simulate_stage(calm, calm.parameters, {}, Progress(&quiet, {}));
+  EXPECT_EQ(quiet.count("energy jump"), 0u);
+  EXPECT_TRUE(rest.report.front().converged);
+
+  Project unstable = cubes_on_the_floor();
+  unstable.parameters.dem.stable_contact_nodes = 1;
+  unstable.parameters.dem.time_step_factor = 0.95;
+  MessageLog log;
+  try {
+    (void)run_simulate_stage(unstable, unstable.parameters, {}, Progress(&log, {}));
+  } catch (const NumericalError&) {
+    // It may also go far enough to stop; the warning came first.
+  }
+  ASSERT_GE(log.count("energy jump"), 1u);
+  EXPECT_LE(log.count("energy jump"), 2u);  // once a frame at most
+  for (const std::string& line : log.lines)
+    if (line.find("energy jump") != std::string::npos) {
+      EXPECT_NE(line.find("frame 0, step "), std::string::npos) << line;
+      EXPECT_NE(line.find(": grain "), std::string::npos) << line;
+      break;
+    }
 }
 
 TEST(DemSimulateStage, AProjectWithoutAvatarsIsRefused) {

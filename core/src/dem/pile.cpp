@@ -12,6 +12,7 @@
 
 #include "burrow/dem/model.h"
 #include "burrow/dem/shapes.h"
+#include "burrow/dem/simulate_stage.h"
 #include "burrow/dem/simulation.h"
 #include "burrow/error.h"
 
@@ -27,11 +28,9 @@ constexpr double reference_voxel_m = 70e-6;
 void apply_free_grain_laws(DemModel& model, const Parameters& parameters, bool cohesion,
                            double grain_diameter) {
   const DemParameters& p = parameters.dem;
-  model.contact.normal_stiffness = p.normal_stiffness;
-  model.contact.shear_stiffness = p.normal_stiffness * p.shear_to_normal_stiffness;
-  model.contact.friction = p.friction;
-  model.contact.restitution = p.restitution;
-  model.contact.max_contact_nodes = p.max_contact_nodes;
+  // The same contact law as simulate: the pile and the silo check the engine that
+  // re-runs the excavation, both-way node tests and the step bound included.
+  model.contact = contact_law(p);
   model.global_damping = p.global_damping;
   model.gravity = {0, 0, -p.gravity};
   model.bonds = BondLaw{};

@@ -157,6 +157,69 @@ constexpr std::int64_t fire_stall_checks = 20;
 /// slow but real settling of a grain that swings on a bond or falls into the tunnel, which
 /// FIRE finishes sooner than the damped dynamics would.
 constexpr double fire_stall_step_fraction = 0.25;
+/// A grain started from rest under gravity and the global damping α never moves faster
+/// than the terminal speed g/α, nor than a free fall over the packing's height. One that
+/// moves this many times faster (nine times the kinetic energy) took its energy from a
+/// contact or a bond: an unstable contact, or grains pushed into each other.
+constexpr double energy_jump_speed_factor = 3;
+
+/// One check of a FIRE relaxation for a stall (`fire_stall_checks` above): whether it has
+/// stalled, given the check's windowed unbalanced ratio and FIRE's step, updating the best
+/// ratio seen and the count of checks without progress (kept in checkpoints).
+bool fire_stalled(double ratio, double fire_step, double model_step, double& best_ratio,
+                  std::int64_t& checks_without_progress) {
+  if (ratio < 0.9 * best_ratio) {
+    best_ratio = ratio;
+    checks_without_progress = 0;
+  } else if (fire_step >= fire_stall_step_fraction * model_step) {
+    checks_without_progress = 0;
+  } else if (++checks_without_progress >= fire_stall_checks) {
+    return true;
+  }
+  return false;
+}
+
+/// The fastest speed gravity can give a grain from rest (m/s): above.
+double gravity_speed_bound(const DemModel& model, double packing_height, bool relaxing) {
+  const double g =
+      std::sqrt(model.gravity[0] * model.gravity[0] + model.gravity[1] * model.gravity[1] +
+                model.gravity[2] * model.gravity[2]);
+  const double fall = std::sqrt(2 * g * packing_height);
+  // FIRE runs undamped (Simulation: relaxing).
+  return !relaxing && model.global_damping > 0 ? std::min(fall, g / model.global_damping) : fall;
+}
+
+/// The height a grain could fall in the packing: its centres' height range and a grain
+/// diameter at each end.
+double packing_height(const DemModel& model, const DemState& state) {
+  double low = std::numeric_limits<double>::infinity(), high = -low, radius = 0;
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    if (!state.alive[i])
+      continue;
+    low = std::min(low, state.position[i][2]);
+    high = std::max(high, state.position[i][2]);
+    radius = std::max(radius, model.bounding_radius[i]);
+  }
+  return high >= low ? high - low + 4 * radius : 0;
+}
+
+struct FastestBody {
+  std::uint32_t body = StepStatistics::no_body;
+  double speed = 0;  ///< m/s
+};
+
+FastestBody fastest_body(const DemState& state) {
+  FastestBody out;
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    if (!state.alive[i])
+      continue;
+    const Vec3& v = state.velocity[i];
+    const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (speed > out.speed)
+      out = {static_cast<std::uint32_t>(i), speed};
+  }
+  return out;
+}
 
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -384,6 +447,8 @@ RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
   if (unbonded.fire.enabled)
     sim.set_fire_active(true);
   RelaxedStart out;
+  double best_ratio = std::numeric_limits<double>::infinity();
+  std::int64_t checks_without_progress = 0;
   const std::int64_t max_steps = parameters.dem.max_steps_per_frame;
   const std::int64_t chunk = std::max<std::int64_t>(1, options.check_interval_steps);
   auto last_snapshot = std::chrono::steady_clock::now();
@@ -417,6 +482,18 @@ RelaxedStart relax_before_bonds(const Project& project, ProjectModel& pm,
     }
     if (out.converged)
       break;
+    // The same hand-over as in the frames (run_in_arena): a FIRE that chatters at its
+    // smallest step would spend the whole budget here.
+    if (sim.fire_active() && fire_stalled(ratio, sim.step_size(), unbonded.time_step, best_ratio,
+                                          checks_without_progress)) {
+      sim.set_fire_active(false);
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "frame 0: FIRE stalled at unbalanced %.3g after %lld steps of the relaxed "
+                    "start; the damped dynamics go on",
+                    ratio, static_cast<long long>(out.steps));
+      progress.message(line);
+    }
     progress.check_cancelled();
   }
   DemState rest = sim.state();
@@ -535,6 +612,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
     progress.message(line);
   }
   Simulation sim = resumed ? std::move(*resumed) : Simulation(pm.model, pm.state);
+  const double height = packing_height(pm.model, sim.state());
   const auto started = std::chrono::steady_clock::now();
   auto last_checkpoint = started;
   const std::int64_t chunk = std::max<std::int64_t>(1, options.check_interval_steps);
@@ -571,7 +649,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.contact_step_ratio = 0;
     }
     bool converged = false;
-    bool warned_step = false;
+    bool warned_step = false, warned_energy = false;
     double window_ratio = sim.statistics().window_unbalanced_force_ratio;
     while (run.frame_steps < max_steps) {
       const std::int64_t n = std::min(chunk, max_steps - run.frame_steps);
@@ -597,6 +675,23 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
                       sim.statistics().largest_contact_nodes, sim.statistics().contact_step_ratio);
         progress.message(line);
       }
+      if (!warned_energy) {
+        const FastestBody fastest = fastest_body(sim.state());
+        const double bound = gravity_speed_bound(pm.model, height, sim.fire_active());
+        if (fastest.speed > energy_jump_speed_factor * bound) {
+          warned_energy = true;
+          char line[400];
+          std::snprintf(line, sizeof line,
+                        "warning: frame %d, step %lld: an energy jump: %s moves at %.3g m/s, "
+                        "%.1f times the fastest gravity gives a grain from rest (%.3g m/s); "
+                        "the energy came from a contact or a bond (an unstable contact, or "
+                        "grains pushed into each other), so this frame's forces are suspect",
+                        frame, static_cast<long long>(run.frame_steps),
+                        grain_name(project, pm.model, fastest.body).c_str(), fastest.speed,
+                        fastest.speed / bound, bound);
+          progress.message(line);
+        }
+      }
       const double ke = sim.energies().kinetic();
       // The forces averaged over the steps since the last check: a grain chattering
       // around its rest is balanced on average (docs/algorithms.md).
@@ -611,12 +706,8 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
         // power negative at nearly every step, which keeps FIRE's step at its floor. When
         // that lasts `fire_stall_checks` checks without the ratio falling by a tenth, the
         // damped dynamics finish the frame from where FIRE left it.
-        if (ratio < 0.9 * run.best_ratio) {
-          run.best_ratio = ratio;
-          run.checks_without_progress = 0;
-        } else if (sim.step_size() >= fire_stall_step_fraction * pm.model.time_step) {
-          run.checks_without_progress = 0;
-        } else if (++run.checks_without_progress >= fire_stall_checks) {
+        if (fire_stalled(ratio, sim.step_size(), pm.model.time_step, run.best_ratio,
+                         run.checks_without_progress)) {
           sim.set_fire_active(false);
           char line[160];
           std::snprintf(line, sizeof line,
