@@ -15,6 +15,7 @@ add_library(burrow_core SHARED
   src/params/parameters.cpp
   src/params/parameters_io.cpp
   src/io/atomic_file.cpp
+  src/io/file_guard.cpp
   src/io/hdf5_file.cpp
   src/io/project_file.cpp
   src/io/volume_io.cpp

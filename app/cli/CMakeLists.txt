@@ -1,6 +1,8 @@
 add_executable(burrow-cli
   main.cpp
   terminal_progress.cpp
+  output_guard.cpp
+  project_update.cpp
   command_basic.cpp
   command_demo.cpp
   demo_report.cpp

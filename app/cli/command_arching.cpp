@@ -11,6 +11,8 @@
 #include "burrow/io/project_file.h"
 #include "burrow/params/parameters_io.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 
 namespace burrow::cli {
 
@@ -52,6 +54,8 @@ Command add_arching_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--json", o->json, "print the per-frame figures as JSON");
   return {
       cmd, [o, &global] {
+        refuse_overwriting("arching", {{"--params", o->params}}, {{"--out", o->out}});
+        const ProjectUpdate update("arching", o->out);
         const Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
         dem::ArchingOptions a = o->arching;
         a.tunnel_radius = o->radius_mm * 1e-3;
@@ -60,7 +64,7 @@ Command add_arching_command(CLI::App& app, const GlobalOptions& global) {
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         dem::ArchingResult r = dem::run_arching_check(a, parameters, progress.sub_range(0, 0.98));
-        io::save_project(r.project, o->out, progress.sub_range(0.98, 1));
+        update.save(r.project, progress.sub_range(0.98, 1));
         sink.finish();
         const auto number = [](double v) {
           return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);

@@ -7,6 +7,7 @@
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 #include "commands.h"
+#include "output_guard.h"
 
 namespace burrow::cli {
 
@@ -82,6 +83,7 @@ Command add_params_command(CLI::App& app, const GlobalOptions&) {
   cmd->add_option("--check", *check, "validate this TOML file and print it with every value");
   cmd->add_option("--out", *out, "write the TOML here (atomically) instead of stdout");
   return {cmd, [check, out] {
+            refuse_overwriting("params", {{"--check", *check}}, {{"--out", *out}});
             const Parameters parameters = check->empty() ? Parameters{} : load_parameters(*check);
             if (out->empty()) {
               std::cout << parameters_to_toml(parameters);

@@ -9,6 +9,7 @@
 #include "burrow/io/project_file.h"
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
+#include "output_guard.h"
 
 namespace burrow::cli {
 
@@ -80,54 +81,58 @@ Command add_evaluate_command(CLI::App& app, const GlobalOptions& global) {
                   "grain diameter (mm): the tunnel match distance")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "write the metrics to this file (atomically); '-' for stdout");
-  return {cmd, [o, &global] {
-            if (o->project.empty() && o->labels.empty()) {
-              throw ParameterError("evaluate: give --project, --labels or both");
-            }
-            const synth::ExperimentTruth truth = synth::read_truth(o->truth);
-            nlohmann::json out{{"truth", o->truth},
-                               {"project", o->project.empty() ? nlohmann::json(nullptr)
-                                                              : nlohmann::json(o->project)},
-                               {"segmentation", nullptr},
-                               {"grains", nullptr},
-                               {"removal", nullptr},
-                               {"registration", nullptr},
-                               {"tunnels", nullptr}};
-            if (!o->labels.empty()) {
-              TerminalProgress sink(global.verbosity(), CancelToken{});
-              out["segmentation"] =
-                  to_json(analysis::evaluate_segmentation(o->labels, o->truth, sink.progress()));
-            }
-            if (!o->project.empty()) {
-              const Project project = io::load_project(o->project);
-              if (project.grains.size() > 0)
-                out["grains"] = to_json(analysis::evaluate_grains(project, truth));
-              if (project.provenance_of("track") != nullptr) {
-                out["removal"] =
-                    to_json(analysis::evaluate_removal(project.grains, project.excavation, truth));
-                const analysis::RegistrationMetrics r =
-                    analysis::evaluate_registration(project.scans, truth);
-                if (r.frames > 0)
-                  out["registration"] = {{"frames", r.frames},
-                                         {"mean_error_voxels", r.mean_error_voxels},
-                                         {"max_error_voxels", r.max_error_voxels},
-                                         {"error_voxels", r.error_voxels}};
-              }
-              if (project.provenance_of("tunnels") != nullptr) {
-                out["tunnels"] = to_json(analysis::evaluate_tunnels(
-                    project.tunnels, truth, o->grain_diameter_mm * 1e-3,
-                    tunnel::tube_radii(project.tunnels, project.grains, project.excavation,
-                                       project.parameters.tunnel)));
-              }
-            }
-            const std::string text = out.dump(2) + "\n";
-            if (o->json.empty() || o->json == "-") {
-              std::cout << text;
-            } else {
-              io::write_file_atomically(o->json, text);
-            }
-            return 0;
-          }};
+  return {
+      cmd, [o, &global] {
+        if (o->project.empty() && o->labels.empty()) {
+          throw ParameterError("evaluate: give --project, --labels or both");
+        }
+        refuse_overwriting(
+            "evaluate", {{"--truth", o->truth}, {"--project", o->project}, {"--labels", o->labels}},
+            {{"--json", o->json == "-" ? std::string() : o->json}});
+        const synth::ExperimentTruth truth = synth::read_truth(o->truth);
+        nlohmann::json out{
+            {"truth", o->truth},
+            {"project", o->project.empty() ? nlohmann::json(nullptr) : nlohmann::json(o->project)},
+            {"segmentation", nullptr},
+            {"grains", nullptr},
+            {"removal", nullptr},
+            {"registration", nullptr},
+            {"tunnels", nullptr}};
+        if (!o->labels.empty()) {
+          TerminalProgress sink(global.verbosity(), CancelToken{});
+          out["segmentation"] =
+              to_json(analysis::evaluate_segmentation(o->labels, o->truth, sink.progress()));
+        }
+        if (!o->project.empty()) {
+          const Project project = io::load_project(o->project);
+          if (project.grains.size() > 0)
+            out["grains"] = to_json(analysis::evaluate_grains(project, truth));
+          if (project.provenance_of("track") != nullptr) {
+            out["removal"] =
+                to_json(analysis::evaluate_removal(project.grains, project.excavation, truth));
+            const analysis::RegistrationMetrics r =
+                analysis::evaluate_registration(project.scans, truth);
+            if (r.frames > 0)
+              out["registration"] = {{"frames", r.frames},
+                                     {"mean_error_voxels", r.mean_error_voxels},
+                                     {"max_error_voxels", r.max_error_voxels},
+                                     {"error_voxels", r.error_voxels}};
+          }
+          if (project.provenance_of("tunnels") != nullptr) {
+            out["tunnels"] = to_json(analysis::evaluate_tunnels(
+                project.tunnels, truth, o->grain_diameter_mm * 1e-3,
+                tunnel::tube_radii(project.tunnels, project.grains, project.excavation,
+                                   project.parameters.tunnel)));
+          }
+        }
+        const std::string text = out.dump(2) + "\n";
+        if (o->json.empty() || o->json == "-") {
+          std::cout << text;
+        } else {
+          io::write_file_atomically(o->json, text);
+        }
+        return 0;
+      }};
 }
 
 }  // namespace burrow::cli

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "burrow/avatar/surface_mesh.h"
 #include "burrow/error.h"
@@ -15,6 +16,8 @@
 #include "burrow/io/tunnel_export.h"
 #include "burrow/io/vdb_export.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 #include "terminal_progress.h"
 
 namespace burrow::cli {
@@ -56,9 +59,21 @@ Command add_export_command(CLI::App& app, const GlobalOptions& global) {
               "export: nothing to write; give --grains-csv, --contacts-csv, --porosity-csv, "
               "--stl, --vtp, --vdb, --lsdem, --tunnels-csv, --knots-json or --tunnels-vtp");
         }
+        const std::vector<NamedPath> outputs{{"--grains-csv", o->csv},
+                                             {"--contacts-csv", o->contacts},
+                                             {"--porosity-csv", o->porosity},
+                                             {"--stl", o->stl},
+                                             {"--vtp", o->vtp},
+                                             {"--vdb", o->vdb},
+                                             {"--lsdem", o->lsdem},
+                                             {"--tunnels-csv", o->tunnels_dir},
+                                             {"--knots-json", o->knots},
+                                             {"--tunnels-vtp", o->tunnels_vtp}};
+        refuse_overwriting("export", {{"--project", o->project}}, outputs);
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         const Project p = io::load_project(o->project, progress.sub_range(0, 0.2));
+        refuse_overwriting("export", scans_of(p), outputs);
         const bool wants_tunnels =
             !o->tunnels_dir.empty() || !o->knots.empty() || !o->tunnels_vtp.empty();
         if (wants_tunnels && p.tunnels.empty())
@@ -141,6 +156,13 @@ Command add_import_command(CLI::App& app, const GlobalOptions& global) {
               throw ParameterError("import: --voxel-size " + std::to_string(o->voxel_size_mm) +
                                    " mm; expected a positive size");
             const double voxel = o->voxel_size_mm * 1e-3;
+            refuse_overwriting("import",
+                               {{"--lsdem", o->lsdem},
+                                {"--removals", o->removals},
+                                {"--positions", o->positions},
+                                {"--flags", o->flags}},
+                               {{"--out", o->out}});
+            const ProjectUpdate update("import", o->out);
             Project project;
             std::string source;
             if (!o->lsdem.empty()) {
@@ -160,7 +182,7 @@ Command add_import_command(CLI::App& app, const GlobalOptions& global) {
               project.set_provenance(make_provenance("track", project.parameters, {source}));
             }
             project.set_provenance(make_provenance("import", project.parameters, {source}));
-            io::save_project(project, o->out, progress.sub_range(0.8, 1.0));
+            update.save(project, progress.sub_range(0.8, 1.0));
             sink.finish();
             if (global.verbosity() != Verbosity::quiet)
               std::cout << "wrote " << o->out << ": " << project.grains.size() << " grains, "

@@ -14,6 +14,7 @@
 #include "burrow/scene/movies.h"
 #include "burrow/scene/virtual_display.h"
 #include "commands.h"
+#include "output_guard.h"
 #include "size_option.h"
 
 namespace burrow::cli {
@@ -126,7 +127,9 @@ Command add_render_command(CLI::App& app, const GlobalOptions& global) {
             }
             TerminalProgress sink(global.verbosity(), CancelToken{});
             Progress progress = sink.progress();
+            refuse_overwriting("render", {{"--project", o->project}}, {{"--out", o->out}});
             const Project project = io::load_project(o->project, progress.sub_range(0, 0.05));
+            refuse_overwriting("render", scans_of(project), {{"--out", o->out}});
             // Checks the options and the data before a display or an encoder is started.
             (void)scene::movie_frame_count(project, kind, o->render);
             const auto display = scene::VirtualDisplay::ensure(o->render.width, o->render.height);

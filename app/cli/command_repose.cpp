@@ -11,6 +11,8 @@
 #include "burrow/io/project_file.h"
 #include "burrow/params/parameters_io.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 
 namespace burrow::cli {
 
@@ -43,12 +45,14 @@ Command add_repose_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--params", o->params, "TOML parameters (dem.*, bonds.*)");
   cmd->add_flag("--json", o->json, "print the measurement as JSON");
   return {cmd, [o, &global] {
+            refuse_overwriting("repose", {{"--params", o->params}}, {{"--out", o->out}});
+            const ProjectUpdate update("repose", o->out);
             const Parameters parameters =
                 o->params.empty() ? Parameters{} : load_parameters(o->params);
             TerminalProgress sink(global.verbosity(), CancelToken{});
             Progress progress = sink.progress();
             dem::PileResult r = dem::run_pile(parameters, o->pile, progress.sub_range(0, 0.97));
-            io::save_project(r.project, o->out, progress.sub_range(0.97, 1));
+            update.save(r.project, progress.sub_range(0.97, 1));
             sink.finish();
             constexpr double degrees = 180 / std::numbers::pi;
             const auto& m = r.measurement;

@@ -16,6 +16,8 @@
 #include "burrow/segment/grain_stage.h"
 #include "burrow/version.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 
 namespace burrow::cli {
 
@@ -60,6 +62,9 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--json", o->json, "print a summary as JSON");
   return {
       cmd, [o, size, &global] {
+        refuse_overwriting("segment", {{"--scan", o->scan}, {"--params", o->params}},
+                           {{"--out", o->out}, {"--labels-out", o->labels_out}});
+        const ProjectUpdate update("segment", o->out);
         const Parameters parameters = o->params.empty() ? Parameters{} : load_parameters(o->params);
         io::ReadOptions read;
         if (size->count() > 0)
@@ -148,7 +153,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
 
         const Project project =
             segment::make_segmented_project(std::move(stage), scan, o->scan, parameters, container);
-        io::save_project(project, o->out, progress.sub_range(0.98, 1.0));
+        update.save(project, progress.sub_range(0.98, 1.0));
         sink.finish();
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -4,12 +4,16 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
 #include "burrow/io/project_file.h"
 #include "burrow/params/parameters_io.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 
 namespace burrow::cli {
 
@@ -56,15 +60,27 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
             Progress progress = sink.progress();
             const auto started = std::chrono::steady_clock::now();
             const std::string out = o->out.empty() ? o->project : o->out;
-            Project project = io::load_project(o->project, progress.sub_range(0, 0.01));
+            const std::string checkpoint =
+                o->no_checkpoint ? std::string()
+                                 : (o->checkpoint.empty() ? out + ".checkpoint" : o->checkpoint);
+            std::vector<NamedPath> inputs{{"--params", o->params}};
+            if (out != o->project)
+              inputs.push_back({"--project", o->project});
+            refuse_overwriting("simulate", inputs, {{"--out", out}, {"--checkpoint", checkpoint}});
+            const ProjectUpdate update("simulate", out);
+            Project project = update.load(o->project, progress.sub_range(0, 0.01));
+            {
+              std::vector<NamedPath> scans = scans_of(project);
+              scans.push_back({"--project", o->project});
+              refuse_overwriting("simulate", scans, {{"--checkpoint", checkpoint}});
+            }
             const Parameters parameters =
                 o->params.empty() ? project.parameters : load_parameters(o->params);
             dem::SimulateOptions options;
             options.threads = o->threads;
             if (!o->frames.empty())
               std::tie(options.first_frame, options.last_frame) = parse_frames(o->frames);
-            if (!o->no_checkpoint)
-              options.checkpoint = o->checkpoint.empty() ? out + ".checkpoint" : o->checkpoint;
+            options.checkpoint = checkpoint;
             dem::SimulateResult result;
             try {
               result = dem::run_simulate_stage(project, parameters, options,
@@ -116,7 +132,7 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
                                      {"seconds", f.seconds}});
             }
             dem::apply_simulate_result(project, std::move(result), parameters);
-            io::save_project(project, out, progress.sub_range(0.98, 1));
+            update.save(project, progress.sub_range(0.98, 1));
             if (!options.checkpoint.empty())
               dem::remove_checkpoint(options.checkpoint);
             sink.finish();

@@ -12,6 +12,8 @@
 #include "burrow/params/parameters_io.h"
 #include "burrow/track/track_stage.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 
 namespace burrow::cli {
 
@@ -66,8 +68,12 @@ Command add_track_command(CLI::App& app, const GlobalOptions& global) {
             TerminalProgress sink(global.verbosity(), CancelToken{});
             Progress progress = sink.progress();
             const auto started = std::chrono::steady_clock::now();
+            const std::string out = o->out.empty() ? o->project : o->out;
+            refuse_overwriting("track", {{"--frames", o->frames}, {"--params", o->params}},
+                               {{"--out", out}});
+            const ProjectUpdate update("track", out);
             const track::FrameSeries series = track::find_frames(o->frames);
-            Project project = io::load_project(o->project, progress.sub_range(0, 0.02));
+            Project project = update.load(o->project, progress.sub_range(0, 0.02));
             const Parameters parameters =
                 o->params.empty() ? project.parameters : load_parameters(o->params);
             track::TrackOptions options;
@@ -90,8 +96,7 @@ Command add_track_command(CLI::App& app, const GlobalOptions& global) {
             for (const track::TrackedFrame& f : result.frames)
               j["frames"].push_back(frame_json(f));
             track::apply_track_result(project, std::move(result), parameters);
-            io::save_project(project, o->out.empty() ? o->project : o->out,
-                             progress.sub_range(0.97, 1));
+            update.save(project, progress.sub_range(0.97, 1));
             sink.finish();
             j["seconds"] =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -14,6 +14,8 @@
 #include "burrow/tunnel/statistics.h"
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
+#include "output_guard.h"
+#include "project_update.h"
 #include "terminal_progress.h"
 
 namespace burrow::cli {
@@ -150,6 +152,10 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
           throw ParameterError("tunnels: --removed needs --out P.burrow");
         if (!o->removed.empty() && !(o->voxel_size_mm > 0))
           throw ParameterError("tunnels: --removed needs --voxel-size MM (positive)");
+        const std::string out = o->out.empty() ? o->project : o->out;
+        refuse_overwriting("tunnels", {{"--removed", o->removed}, {"--params", o->params}},
+                           {{"--out", out}});
+        const ProjectUpdate update("tunnels", out);
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         const auto started = std::chrono::steady_clock::now();
@@ -161,7 +167,7 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
           input = std::filesystem::absolute(o->removed).string() + " (removal data)";
           p.set_provenance(make_provenance("track", p.parameters, {input}));
         } else {
-          p = io::load_project(o->project, progress.sub_range(0, 0.3));
+          p = update.load(o->project, progress.sub_range(0, 0.3));
           input = "stage:track";
         }
         if (!o->params.empty())
@@ -172,7 +178,7 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
         p.set_provenance(make_provenance("tunnels", p.parameters, {input}));
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        io::save_project(p, o->out.empty() ? o->project : o->out, progress.sub_range(0.8, 1));
+        update.save(p, progress.sub_range(0.8, 1));
         sink.finish();
         if (o->json) {
           nlohmann::json j = tunnels_json(p);
@@ -204,17 +210,25 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--tunnel", o->tunnel, "tunnel id")->required();
   cmd->add_option("--move", o->move, "K X Y Z: move knot K (from 0) to X Y Z (mm)")->expected(4);
   cmd->add_option("--insert", o->insert, "K X Y Z: insert a knot before knot K")->expected(4);
-  cmd->add_option("--delete", o->remove, "K: delete knot K (at least 4 remain)");
+  CLI::Option* remove =
+      cmd->add_option("--delete", o->remove, "K: delete knot K (at least 4 remain)");
   cmd->add_flag("--lock", o->lock, "lock the tunnel: knot edits are refused until --unlock");
   cmd->add_flag("--unlock", o->unlock, "unlock the tunnel");
   cmd->add_flag("--json", o->json, "print the re-derived tunnel as JSON");
   return {
-      cmd, [o, &global] {
+      cmd, [o, remove, &global] {
+        const bool deleting = remove->count() > 0;
         const int edits = (o->move.empty() ? 0 : 1) + (o->insert.empty() ? 0 : 1) +
-                          (o->remove >= 0 ? 1 : 0) + (o->lock ? 1 : 0) + (o->unlock ? 1 : 0);
-        if (edits != 1)
+                          (deleting ? 1 : 0) + (o->lock ? 1 : 0) + (o->unlock ? 1 : 0);
+        if (edits == 0)
           throw ParameterError("knots: give one of --move, --insert, --delete, --lock, --unlock");
-        Project p = io::load_project(o->project);
+        if (edits > 1)
+          throw ParameterError(
+              "knots: give one edit at a time; --move, --insert, --delete, --lock and --unlock "
+              "were given " +
+              std::to_string(edits) + " together");
+        const ProjectUpdate update("knots", o->project);
+        Project p = update.load(o->project);
         auto it = std::find_if(p.tunnels.begin(), p.tunnels.end(),
                                [&](const Tunnel& t) { return t.id == o->tunnel; });
         if (it == p.tunnels.end())
@@ -229,7 +243,7 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
           edit.kind = !o->move.empty()     ? tunnel::KnotEdit::Kind::move
                       : !o->insert.empty() ? tunnel::KnotEdit::Kind::insert
                                            : tunnel::KnotEdit::Kind::remove;
-          const double k = o->remove >= 0 ? o->remove : values[0];
+          const double k = deleting ? o->remove : values[0];
           if (k < 0 || k != std::floor(k))
             throw ParameterError("knots: knot " + std::to_string(k) +
                                  " is not a knot index (0, 1, 2, ...)");
@@ -238,7 +252,7 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
             edit.position = {values[1] * 1e-3, values[2] * 1e-3, values[3] * 1e-3};
         }
         tunnel::apply_knot_edit(t, edit, p.grains, p.excavation, p.parameters.tunnel);
-        io::save_project(p, o->project);
+        update.save(p);
         if (o->json) {
           Project one;
           one.tunnels = {t};

@@ -7,6 +7,7 @@
 #include "burrow/io/png.h"
 #include "burrow/io/volume_io.h"
 #include "commands.h"
+#include "output_guard.h"
 
 namespace burrow::cli {
 
@@ -47,6 +48,10 @@ Command add_volume_command(CLI::App& app, const GlobalOptions& global) {
 
   return {
       cmd, [o, info, slice, info_size, convert_size, &global] {
+        if (slice->parsed() || !info->parsed())
+          refuse_overwriting(slice->parsed() ? "volume slice" : "volume convert",
+                             {{slice->parsed() ? "FILE" : "IN", o->input}},
+                             {{slice->parsed() ? "--out" : "OUT", o->output}});
         if (slice->parsed()) {
           io::ReadOptions options;
           options.hdf5_dataset = o->dataset;

@@ -36,6 +36,7 @@ EOF
 for seed in 1 2 3 4 5; do
   if [[ ! -s tiny-$seed/demo.burrow ]]; then
     "$cli" demo --preset tiny --seed "$seed" --out "tiny-$seed" --no-gui --no-movies --no-repose \
+      --max-steps 0 \
       --threads "$threads" --json > "tiny-$seed.demo.json" 2> "tiny-$seed.demo.err"
   fi
   run "tiny-$seed.forces" "$cli" forces --project "tiny-$seed/demo.burrow" --json

@@ -17,6 +17,7 @@ add_executable(burrow_core_tests
   test_parameters.cpp
   test_progress.cpp
   test_project_file.cpp
+  test_file_guard.cpp
   test_label_statistics.cpp
   test_starter_sample.cpp
   test_volume_io.cpp

@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "burrow/analysis/evaluate.h"
 #include "burrow/error.h"
 #include "burrow/io/volume_io.h"
+#include "burrow/progress.h"
 #include "burrow/segment/segmentation.h"
 #include "burrow/synth/experiment.h"
 #include "burrow/synth/sphere_packing.h"
@@ -439,6 +441,67 @@ TEST(Experiment, TunnelsMayCrossButDoNotRunInsideOneAnother) {
   }
   fs::remove_all(dir);
   EXPECT_GE(tunnels, 12u);  // redrawn, not dropped: most seeds keep their three
+}
+
+/// Cancels the operation when a step whose name starts with `at` begins.
+struct CancelAt : ProgressSink {
+  std::string at;
+  CancelToken token;
+  explicit CancelAt(std::string step) : at(std::move(step)) {}
+  void on_progress(const ProgressEvent& e) override {
+    if (e.step.rfind(at, 0) == 0)
+      token.request();
+  }
+};
+
+// An experiment's folder is replaced whole or not at all: a cancel part-way leaves the
+// previous experiment as it was (never a scan of one seed beside the truth of another), a
+// run of fewer frames leaves none of the old ones, and a folder holding the user's own
+// files is refused rather than replaced.
+TEST(Experiment, TheFolderIsReplacedWholeOrNotAtAll) {
+  auto options = synth::experiment_preset("tiny");
+  options.hr_voxel_mm = options.lr_voxel_mm = 0.5;  // fast: the files, not the voxels
+  const fs::path parent =
+      fs::temp_directory_path() / ("burrow-exp-atomic-" + std::to_string(::getpid()));
+  fs::remove_all(parent);
+  const fs::path dir = parent / "exp";
+  options.seed = 1;
+  synth::write_experiment(options, dir);
+  const auto frames_in = [&] {
+    return std::distance(fs::directory_iterator(dir / "frames"), fs::directory_iterator());
+  };
+  const auto seed_of = [&] {
+    return nlohmann::json::parse(synth::read_truth(dir / "truth.h5").generator_json)["seed"]
+        .get<std::uint64_t>();
+  };
+  ASSERT_EQ(frames_in(), 4);
+
+  options.seed = 2;
+  CancelAt cancel("frame 2");
+  EXPECT_THROW(synth::write_experiment(options, dir, Progress(&cancel, cancel.token)), Cancelled);
+  EXPECT_EQ(seed_of(), 1u);
+  EXPECT_EQ(frames_in(), 4);
+  EXPECT_EQ(std::distance(fs::directory_iterator(parent), fs::directory_iterator()), 1)
+      << "a temporary was left beside the folder";
+
+  options.seed = 3;
+  options.frames = 2;
+  synth::write_experiment(options, dir);
+  EXPECT_EQ(seed_of(), 3u);
+  EXPECT_EQ(frames_in(), 2);
+  EXPECT_EQ(std::distance(fs::directory_iterator(parent), fs::directory_iterator()), 1);
+
+  std::ofstream(dir / "my-notes.txt") << "mine";
+  options.seed = 4;
+  try {
+    synth::write_experiment(options, dir);
+    ADD_FAILURE() << "a folder with the user's files was replaced";
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("my-notes.txt"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(dir / "my-notes.txt"));
+  EXPECT_EQ(seed_of(), 3u);
+  fs::remove_all(parent);
 }
 
 TEST(Experiment, BadOptionsAndPresetsAreRefused) {

@@ -19,6 +19,7 @@
 #include "burrow/dem/simulation.h"
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/io/file_guard.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 
@@ -300,6 +301,7 @@ struct RunPosition {
 
 void write_or_throw(const std::filesystem::path& path,
                     const std::function<void(std::ostream&)>& body) {
+  io::remove_stale_temporaries(path);
   io::AtomicReplacement replacement(path);
   {
     std::ofstream out(replacement.temporary(), std::ios::binary);

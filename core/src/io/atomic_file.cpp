@@ -11,6 +11,7 @@
 #include <string>
 
 #include "burrow/error.h"
+#include "burrow/io/file_guard.h"
 
 namespace burrow::io {
 
@@ -33,15 +34,33 @@ void fsync_path(const std::filesystem::path& path, bool directory) {
   }
 }
 
+/// `.NAME.KIND-PID-N` beside `target`: unique per process and per object, in the target's
+/// directory so that rename is atomic, and named so that remove_stale_temporaries finds it.
+std::filesystem::path sibling(const std::filesystem::path& target, const char* kind) {
+  static std::atomic<unsigned> counter{0};
+  const auto directory = target.has_parent_path() ? target.parent_path() : ".";
+  return directory / ("." + target.filename().string() + "." + kind + "-" +
+                      std::to_string(::getpid()) + "-" + std::to_string(counter++));
+}
+
+void fsync_tree(const std::filesystem::path& folder) {
+  std::error_code ec;
+  for (std::filesystem::recursive_directory_iterator it(folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    if (it->is_regular_file(ec))
+      fsync_path(it->path(), false);
+    else if (it->is_directory(ec))
+      fsync_path(it->path(), true);
+  }
+  if (ec)
+    throw FileError("cannot read back '" + folder.string() + "': " + ec.message());
+  fsync_path(folder, true);
+}
+
 }  // namespace
 
-AtomicReplacement::AtomicReplacement(std::filesystem::path target) : target_(std::move(target)) {
-  // Unique per process and per object, in the target's directory so that rename is atomic.
-  static std::atomic<unsigned> counter{0};
-  const auto directory = target_.has_parent_path() ? target_.parent_path() : ".";
-  temporary_ = directory / ("." + target_.filename().string() + ".tmp-" +
-                            std::to_string(::getpid()) + "-" + std::to_string(counter++));
-}
+AtomicReplacement::AtomicReplacement(std::filesystem::path target)
+    : target_(std::move(target)), temporary_(sibling(target_, "tmp")) {}
 
 AtomicReplacement::~AtomicReplacement() {
   if (!committed_) {
@@ -57,6 +76,42 @@ void AtomicReplacement::commit() {
   }
   committed_ = true;
   fsync_path(target_.has_parent_path() ? target_.parent_path() : ".", true);
+}
+
+AtomicFolder::AtomicFolder(std::filesystem::path target)
+    : target_(std::move(target)), temporary_(sibling(target_, "tmp")) {
+  remove_stale_temporaries(target_);
+  std::error_code ec;
+  std::filesystem::create_directories(temporary_, ec);
+  if (ec)
+    throw FileError("'" + target_.string() + "': cannot create the folder '" + temporary_.string() +
+                    "' to write it in: " + ec.message());
+}
+
+AtomicFolder::~AtomicFolder() {
+  if (!committed_) {
+    std::error_code ignored;
+    std::filesystem::remove_all(temporary_, ignored);
+  }
+}
+
+void AtomicFolder::commit() {
+  fsync_tree(temporary_);
+  std::error_code ec;
+  const bool replacing = std::filesystem::exists(target_, ec);
+  const std::filesystem::path aside = sibling(target_, "old");
+  if (replacing && std::rename(target_.c_str(), aside.c_str()) != 0)
+    throw FileError("cannot replace the folder '" + target_.string() + "': " + errno_text());
+  if (std::rename(temporary_.c_str(), target_.c_str()) != 0) {
+    const std::string error = errno_text();
+    if (replacing)
+      (void)std::rename(aside.c_str(), target_.c_str());  // as it was
+    throw FileError("cannot replace the folder '" + target_.string() + "': " + error);
+  }
+  committed_ = true;
+  fsync_path(target_.has_parent_path() ? target_.parent_path() : ".", true);
+  if (replacing)
+    std::filesystem::remove_all(aside, ec);  // the new folder is in place; a leftover is harmless
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view content) {

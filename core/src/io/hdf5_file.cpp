@@ -1,8 +1,38 @@
 #include "hdf5_file.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 
 namespace burrow::io::h5 {
+
+namespace {
+
+// HDF5's own shutdown at exit closes the files left open, and crashes on one whose flush
+// failed (a full disk). Every file Burrow writes is closed before it is used, so the
+// shutdown has nothing to do: it is skipped. Set before HDF5 starts (this library's load).
+[[maybe_unused]] const bool no_shutdown_at_exit = H5dont_atexit() >= 0;
+
+}  // namespace
+
+herr_t close_created_file(hid_t file) {
+  // A close whose flush fails leaves the file half taken down, and a second close crashes;
+  // so flush first, and when that fails, truncate the file before closing it.
+  if (H5Fflush(file, H5F_SCOPE_LOCAL) >= 0)
+    return H5Fclose(file);
+  if (const ssize_t length = H5Fget_name(file, nullptr, 0); length > 0) {
+    std::string name(static_cast<std::size_t>(length) + 1, '\0');
+    if (H5Fget_name(file, name.data(), name.size()) >= 0) {
+      name.resize(static_cast<std::size_t>(length));
+      (void)::truncate(name.c_str(), 0);
+    }
+  }
+  // HDF5 1.10 cannot close a file whose flush failed ("slist already enabled"): the
+  // file stays open, its space freed, until the process ends; H5dont_atexit (above)
+  // keeps HDF5's shutdown from crashing on it.
+  (void)H5Fclose(file);
+  return -1;  // the write failed all the same
+}
 
 QuietErrors::QuietErrors() {
   H5Eget_auto2(H5E_DEFAULT, &saved_function_, &saved_data_);
@@ -40,6 +70,15 @@ std::string error_stack_text() {
 
 void Context::fail(const std::string& what) const {
   const std::string hdf5 = error_stack_text();
+  // A full disk surfaces as a driver error whose text holds the whole write request.
+  if (hdf5.find("errno = 28,") != std::string::npos)
+    throw FileError("'" + file + "': " + what +
+                    ": the disk is full (no space left on the device); nothing was written, "
+                    "the file is as it was; free some space, or write elsewhere");
+  if (hdf5.find("errno = 27,") != std::string::npos)
+    throw FileError("'" + file + "': " + what +
+                    ": the file would pass this process's size limit (ulimit -f); nothing was "
+                    "written, the file is as it was");
   throw FileError("'" + file + "': " + what + (hdf5.empty() ? "" : " (HDF5: " + hdf5 + ")"));
 }
 

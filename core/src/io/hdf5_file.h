@@ -55,6 +55,14 @@ class Handle {
   Closer closer_{nullptr};
 };
 
+/// Closes a file this process created to write (an atomic save's temporary). When a write
+/// failed for want of space HDF5 cannot flush the file's metadata, and a close whose flush
+/// fails leaves the file half closed for the rest of the process (HDF5 1.10). So the file
+/// is flushed first; when that fails it is truncated (a temporary about to be removed: its
+/// space comes back at once) before the close, and -1 is returned. Use it as the Handle's
+/// closer of H5Fcreate's result.
+herr_t close_created_file(hid_t file);
+
 /// Silences HDF5's automatic error printing while alive; errors become exceptions.
 class QuietErrors {
  public:

@@ -102,7 +102,7 @@ class Hdf5VolumeWriter : public VolumeWriter {
     h5::QuietErrors quiet;
     file_ =
         Handle(H5Fcreate(replacement_.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-               H5Fclose);
+               h5::close_created_file);
     if (!file_.valid())
       ctx_.fail("cannot be created");
     const hsize_t dims[3] = {static_cast<hsize_t>(g.dims[2]), static_cast<hsize_t>(g.dims[1]),

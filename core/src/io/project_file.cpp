@@ -11,6 +11,7 @@
 
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
+#include "burrow/io/file_guard.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 #include "hdf5_file.h"
@@ -710,10 +711,11 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
   validate(project.parameters);
 
   h5::QuietErrors quiet;
+  remove_stale_temporaries(path);  // of saves killed before they committed
   AtomicReplacement replacement(path);
   {
     Handle file(H5Fcreate(replacement.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                H5Fclose);
+                h5::close_created_file);
     if (!file.valid()) {
       ctx.fail("cannot create '" + replacement.temporary().string() + "'");
     }

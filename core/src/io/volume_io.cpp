@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "burrow/error.h"
+#include "burrow/io/file_guard.h"
 #include "volume_backends.h"
 
 namespace burrow::io {
@@ -131,6 +132,7 @@ Volume read_volume(const fs::path& path, const ReadOptions& options, Progress pr
 std::unique_ptr<VolumeWriter> create_volume(const fs::path& path, const VolumeInfo& geometry,
                                             const WriteOptions& options) {
   detail::checked_volume_bytes(path, geometry.dims, geometry.type);
+  remove_stale_temporaries(path);  // of writes killed before they committed
   if (!geometry.spacing) {
     throw FileError("'" + path.string() + "': cannot write a volume without a voxel size");
   }

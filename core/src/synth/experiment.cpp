@@ -2,14 +2,17 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
+#include <string>
 #include <thread>
 #include <unordered_set>
+#include <vector>
 
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
@@ -564,7 +567,7 @@ class TruthWriter {
       : replacement_(path), ctx_{path.string()}, dims_(dims) {
     file_ = io::h5::Handle(
         H5Fcreate(replacement_.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-        H5Fclose);
+        io::h5::close_created_file);
     if (!file_.valid())
       ctx_.fail("cannot be created");
     const hsize_t shape[3] = {hsize_t(dims[2]), hsize_t(dims[1]), hsize_t(dims[0])};
@@ -652,11 +655,63 @@ void validate(const ExperimentOptions& o) {
     throw ParameterError("synth: packing fraction above 0.64 cannot be packed at random");
 }
 
+/// What write_experiment writes into its folder, and nothing else.
+constexpr std::array<const char*, 4> experiment_entries{"scan-hr.tif", "frames", "truth.h5",
+                                                        "removals.csv"};
+
+/// Refuses a folder that holds files synth does not write: replacing it whole would
+/// delete them.
+void check_replaceable(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec))
+    return;
+  if (!fs::is_directory(dir, ec))
+    throw ParameterError("synth: --out '" + dir.string() +
+                         "' is a file; expected a folder (new, empty or one synth wrote)");
+  std::vector<std::string> foreign;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (std::find_if(experiment_entries.begin(), experiment_entries.end(),
+                     [&](const char* e) { return name == e; }) == experiment_entries.end())
+      foreign.push_back(name);
+  }
+  if (ec)
+    throw FileError("'" + dir.string() + "': cannot read the folder: " + ec.message());
+  if (!foreign.empty()) {
+    std::sort(foreign.begin(), foreign.end());
+    std::string list;
+    for (std::size_t k = 0; k < std::min<std::size_t>(3, foreign.size()); ++k)
+      list += (k ? ", " : "") + foreign[k];
+    if (foreign.size() > 3)
+      list += " and " + std::to_string(foreign.size() - 3) + " more";
+    throw ParameterError("synth: --out '" + dir.string() + "' holds files synth does not write (" +
+                         list +
+                         "); the experiment replaces its folder whole, so give a new or empty "
+                         "folder, or one synth wrote");
+  }
+}
+
+ExperimentSummary write_experiment_into(const ExperimentOptions& o, const fs::path& dir,
+                                        Progress progress);
+
 }  // namespace
 
 ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& dir,
                                    Progress progress) {
   validate(o);
+  check_replaceable(dir);
+  // Written into a temporary folder and put in place whole: a cancel, a failure or a kill
+  // leaves the folder as it was, never a scan of one seed beside the truth of another.
+  io::AtomicFolder folder(dir);
+  ExperimentSummary summary = write_experiment_into(o, folder.temporary(), progress);
+  folder.commit();
+  return summary;
+}
+
+namespace {
+
+ExperimentSummary write_experiment_into(const ExperimentOptions& o, const fs::path& dir,
+                                        Progress progress) {
   const auto started = std::chrono::steady_clock::now();
   std::error_code ec;
   fs::create_directories(dir / "frames", ec);
@@ -890,6 +945,8 @@ ExperimentSummary write_experiment(const ExperimentOptions& o, const fs::path& d
   progress.update(1.0);
   return summary;
 }
+
+}  // namespace
 
 ExperimentTruth read_truth(const fs::path& path) {
   const io::h5::Context ctx{path.string()};

@@ -589,17 +589,21 @@ void MainWindow::open_project(const QString& path) {
   }
   auto loaded = std::make_shared<Project>();
   auto meshes = std::make_shared<std::shared_ptr<const scene::GrainMeshes>>();
+  auto stamp = std::make_shared<io::FileStamp>();
   const std::string file = file_to_load.toStdString();
   jobs_->start(
       tr("Opening %1").arg(QFileInfo(path).fileName()),
-      [loaded, meshes, file, detail = mesh_detail_](Progress progress) {
+      [loaded, meshes, stamp, file, project_file = path.toStdString(),
+       detail = mesh_detail_](Progress progress) {
+        *stamp = io::stamp_of(project_file);  // before reading: a write meanwhile shows later
         *loaded = io::load_project(file, progress.sub_range(0, 0.6));
         progress.begin_step("meshing the grains");
         *meshes = std::make_shared<const scene::GrainMeshes>(
             *loaded, mesh_detail_for(loaded->grains.size(), detail), progress.sub_range(0.6, 1.0));
       },
-      [this, loaded, meshes, path, recovered] {
+      [this, loaded, meshes, stamp, path, recovered] {
         path_ = path;
+        disk_stamp_ = *stamp;
         apply_project(std::make_shared<Project>(std::move(*loaded)), *meshes);
         undo_->clear();
         undo_->setClean();
@@ -637,6 +641,7 @@ void MainWindow::segment_scan(const QString& scan_path, double voxel_size_mm,
       },
       [this, result, meshes] {
         path_.clear();
+        disk_stamp_.reset();
         apply_project(std::make_shared<Project>(std::move(*result)), *meshes);
         undo_->clear();
         refresh_title();
@@ -880,15 +885,55 @@ void MainWindow::save_project(const QString& path) {
     save_as_action_->trigger();
     return;
   }
+  const std::string file = target.toStdString();
+  // A file that changed on disk since it was opened here (burrow-cli wrote it) is not
+  // replaced without asking: the other writer's work would be lost.
+  std::optional<io::FileStamp> expected;
+  if (target == path_ && disk_stamp_)
+    expected = *disk_stamp_;
+  else if (target != path_)
+    expected = io::stamp_of(file);  // Save As over a file: the one the dialog confirmed
+  if (expected && io::stamp_of(file) != *expected) {
+    const QString message = tr("%1 changed on disk since it was opened here (burrow-cli or "
+                               "another program wrote it).")
+                                .arg(QFileInfo(target).fileName());
+    if (!interactive_) {
+      report_error(message + tr(" Not saved: use Save As to keep both."));
+      return;
+    }
+    const auto answer = QMessageBox::question(
+        this, tr("Burrow"), message + tr(" Replace it with this project, losing those changes?"),
+        QMessageBox::Save | QMessageBox::Cancel, QMessageBox::Cancel);
+    if (answer != QMessageBox::Save) {
+      return;
+    }
+    expected = io::stamp_of(file);  // the user chose to replace what is there now
+  }
   // Edits are disabled while a job runs, so the worker may read the project in place.
   std::shared_ptr<const Project> snapshot = project_;
-  const std::string file = target.toStdString();
+  auto saved = std::make_shared<io::FileStamp>();
   jobs_->start(
       tr("Saving %1").arg(QFileInfo(target).fileName()),
-      [snapshot, file](Progress progress) { io::save_project(*snapshot, file, progress); },
-      [this, target] {
+      [snapshot, file, expected, saved](Progress progress) {
+        // The lock every Burrow writer holds (io::ProjectLock): a burrow-cli command that
+        // is updating the file would otherwise lose its work, or this save its.
+        std::string holder;
+        const auto lock = io::ProjectLock::try_acquire(file, "Burrow (the desktop app)", &holder);
+        if (!lock)
+          throw FileError("'" + file + "' is being written by " + holder +
+                          "; not saved (your edits are kept): save again when it has finished, "
+                          "or use Save As");
+        if (expected && io::stamp_of(file) != *expected)
+          throw FileError("'" + file +
+                          "' changed on disk just now; not saved (your edits are kept): use "
+                          "Save As to keep both");
+        io::save_project(*snapshot, file, progress);
+        *saved = io::stamp_of(file);
+      },
+      [this, target, saved] {
         QFile::remove(autosave_path());
         path_ = target;
+        disk_stamp_ = *saved;
         QFile::remove(autosave_path());
         undo_->setClean();
         remember_recent(target);
@@ -898,6 +943,9 @@ void MainWindow::save_project(const QString& path) {
 
 void MainWindow::set_project(Project project, const QString& path) {
   path_ = path;
+  disk_stamp_.reset();
+  if (!path.isEmpty())
+    disk_stamp_ = io::stamp_of(path.toStdString());
   auto shown = std::make_shared<Project>(std::move(project));
   auto meshes = shown->grains.size() == 0
                     ? nullptr

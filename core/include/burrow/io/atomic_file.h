@@ -30,6 +30,31 @@ class AtomicReplacement {
   bool committed_{false};
 };
 
+/// A folder written whole or not at all. The writer fills `temporary()`, a hidden
+/// `.NAME.tmp-PID-N` beside the target; `commit` flushes every file in it and puts it in
+/// the target's place: one rename when there is no target, else the old folder is renamed
+/// aside (`.NAME.old-PID-N`), the new one into place and the old one removed (a process
+/// killed between the two renames leaves the old folder aside; remove_stale_temporaries
+/// puts it back). Destroyed without a commit, the temporary is removed, and the target is
+/// as it was. Temporaries of dead processes beside the target are removed first.
+class AtomicFolder {
+ public:
+  explicit AtomicFolder(std::filesystem::path target);
+  ~AtomicFolder();
+  AtomicFolder(const AtomicFolder&) = delete;
+  AtomicFolder& operator=(const AtomicFolder&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& temporary() const { return temporary_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+  /// Throws FileError naming the target on failure; the target is then as it was.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temporary_;
+  bool committed_{false};
+};
+
 /// Writes `content` to `path` atomically. Throws FileError naming the path on failure.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 

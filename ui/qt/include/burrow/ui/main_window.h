@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 
+#include "burrow/io/file_guard.h"
 #include "burrow/model/project.h"
 #include "burrow/tunnel/knot_edit.h"
 
@@ -201,6 +202,9 @@ class MainWindow : public QMainWindow {
   std::shared_ptr<const scene::GrainMeshes> meshes_;
   std::vector<std::uint32_t> meshes_grain_ids_;  ///< the grains meshes_ was made for
   QString path_;
+  /// The project file as it was when opened or last saved here: a save over a file that
+  /// changed since (burrow-cli wrote it) asks first, and never overwrites it silently.
+  std::optional<io::FileStamp> disk_stamp_;
   bool interactive_{true};
 
   VtkView* view_{nullptr};
