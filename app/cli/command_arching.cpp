@@ -34,7 +34,9 @@ Command add_arching_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--nodes", o->arching.nodes, "surface nodes per grain")->capture_default_str();
   cmd->add_option("--settle-steps", o->arching.settle_steps, "steps settling the packing")
       ->capture_default_str();
-  cmd->add_option("--seed", o->arching.seed, "packing seed")->capture_default_str();
+  cmd->add_option("--seed", o->arching.seed, "packing seed")
+      ->check(seed_number)
+      ->capture_default_str();
   cmd->add_option("--frames", o->arching.frames, "excavation frames")->capture_default_str();
   cmd->add_option("--radius-mm", o->radius_mm, "tunnel radius (grain centres within are dug)")
       ->capture_default_str();

@@ -25,7 +25,9 @@ Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
   dem_cmd->add_option("--settle-steps", o->bench.settle_steps, "steps before timing")
       ->capture_default_str();
   dem_cmd->add_option("--steps", o->bench.timed_steps, "timed steps")->capture_default_str();
-  dem_cmd->add_option("--seed", o->bench.seed, "packing seed")->capture_default_str();
+  dem_cmd->add_option("--seed", o->bench.seed, "packing seed")
+      ->check(seed_number)
+      ->capture_default_str();
   dem_cmd->add_option("--also-threads", o->bench.also_threads,
                       "after the timed window, time one more on each of these thread counts");
   dem_cmd->add_option("--export-packing", o->bench.export_packing,

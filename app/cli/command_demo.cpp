@@ -154,7 +154,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--no-gui", o->no_gui, "do not open the desktop app afterwards");
   cmd->add_flag("--no-movies", o->no_movies, "skip rendering the movies and stills");
   cmd->add_flag("--no-repose", o->no_repose, "skip the angle-of-repose pile (pile.burrow)");
-  cmd->add_option("--seed", o->seed, "random seed of the experiment")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "random seed of the experiment")
+      ->check(seed_number)
+      ->capture_default_str();
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(20, 100000));
   cmd->add_option("--max-steps", o->max_steps,

@@ -29,7 +29,7 @@ Command add_repose_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<Options>();
   cmd->add_option("--out", o->out, "the pile's project (.burrow)")->required();
   cmd->add_option("--grains", o->pile.grains, "grains in the pile")->capture_default_str();
-  cmd->add_option("--seed", o->pile.seed, "random seed")->capture_default_str();
+  cmd->add_option("--seed", o->pile.seed, "random seed")->check(seed_number)->capture_default_str();
   cmd->add_option("--diameter-mm", o->pile.grain_diameter_mm, "mean volume-equivalent diameter")
       ->capture_default_str();
   cmd->add_option("--nodes", o->pile.nodes, "surface nodes per grain")->capture_default_str();

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <iomanip>
 #include <iostream>
@@ -99,6 +100,11 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
           const auto& c = o->container_mm;
           container = {
               {c[0] * 1e-3, c[1] * 1e-3, c[2] * 1e-3}, c[3] * 1e-3, c[4] * 1e-3, c[5] * 1e-3};
+          for (double v : c)
+            if (!std::isfinite(v) || std::abs(v) > 1e4)
+              throw ParameterError("segment: --container " + std::to_string(v) +
+                                   "; expected six finite lengths in mm (X Y Z of the floor's "
+                                   "centre, bottom radius, top radius, height), within 10 m");
           if (!(container.bottom_radius > 0 && container.top_radius > 0 && container.height > 0)) {
             throw ParameterError("segment: --container radii and height must be positive (mm)");
           }

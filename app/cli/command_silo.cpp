@@ -26,7 +26,9 @@ Command add_silo_command(CLI::App& app, const GlobalOptions& global) {
   o->silo.fill.nodes = 150;
   cmd->add_option("--grains", o->silo.fill.grains, "grains in the silo")->capture_default_str();
   cmd->add_option("--nodes", o->silo.fill.nodes, "surface nodes per grain")->capture_default_str();
-  cmd->add_option("--seed", o->silo.fill.seed, "random seed")->capture_default_str();
+  cmd->add_option("--seed", o->silo.fill.seed, "random seed")
+      ->check(seed_number)
+      ->capture_default_str();
   cmd->add_option("--diameter-mm", o->silo.fill.grain_diameter_mm, "mean grain diameter")
       ->capture_default_str();
   cmd->add_option("--radius-mm", o->silo.silo_radius_mm, "the silo's radius")

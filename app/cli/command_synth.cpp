@@ -24,6 +24,7 @@ Command add_synth_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"tiny", "demo", "paper"}))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "random seed: grains, tunnels and noise")
+      ->check(seed_number)
       ->capture_default_str();
   cmd->add_option("--grains", o->grains, "override the preset's number of grains")
       ->check(CLI::Range(2, 2000000));

@@ -18,6 +18,16 @@ struct GlobalOptions {
   }
 };
 
+/// Checks a --seed: a whole number ≥ 0 (CLI11 would read -1 into an unsigned seed as
+/// 18446744073709551615).
+inline const CLI::Validator seed_number(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+        return "a seed is a whole number from 0, not '" + text + "'";
+      return {};
+    },
+    "SEED");
+
 /// A command's body; its return value is the process's exit code.
 using CommandBody = std::function<int()>;
 

@@ -1,5 +1,5 @@
 foreach(case_name version help demo_and_info info_truncated info_foreign params volume_tifffile synth_tiny
-       segment_bad_input crosscheck_skimage real_removals verify_and_bench)
+       segment_bad_input data_safety crosscheck_skimage real_removals verify_and_bench)
   add_test(NAME cli_${case_name}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.sh $<TARGET_FILE:burrow-cli> ${case_name}
             ${CMAKE_CURRENT_BINARY_DIR}/work/${case_name})

@@ -558,6 +558,51 @@ PY
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     ;;
+  data_safety)
+    # What a newcomer or a careless script does to a user's files: an output named like an
+    # input, two writers, a save that runs out of room, hostile inputs.
+    "$cli" -q demo --preset starter --out st --no-gui || fail "starter project"
+    p=st/demo.burrow
+    cp "$p" keep.burrow
+    expect_error 1 "grains-csv 'st/demo.burrow' is the same file as --project" \
+      "$cli" -q export --project "$p" --grains-csv "$p"
+    ln -s demo.burrow st/link.burrow
+    expect_error 1 "is the same file as --project 'st/link.burrow'" \
+      "$cli" -q export --project st/link.burrow --contacts-csv "$p"
+    cmp -s "$p" keep.burrow || fail "an export replaced the project"
+    # A second writer is refused while the first holds the project's lock.
+    flock st/.demo.burrow.lock sleep 20 & holder=$!
+    sleep 0.5
+    expect_error 1 "'st/demo.burrow' is being written by" \
+      "$cli" -q knots --project "$p" --tunnel 1 --lock
+    kill "$holder"
+    # The final save runs out of room (the file-size limit, as a full disk would): exit 1 with
+    # one line, the old project as it was, no temporary left (it used to die of SIGSEGV in
+    # HDF5's shutdown, exit 139).
+    ( trap '' XFSZ; ulimit -f 1000; exec "$cli" -q demo --preset starter --out st --no-gui ) \
+      >out.txt 2>err.txt
+    rc=$?
+    [ "$rc" -eq 1 ] || fail "a save past the size limit exited $rc: $(cat err.txt)"
+    [ "$(wc -l <err.txt)" -eq 1 ] || fail "not one line: $(cat err.txt)"
+    grep -q "size limit" err.txt || fail "the message does not say why: $(cat err.txt)"
+    cmp -s "$p" keep.burrow || fail "the failed save changed the project"
+    ls -a st | grep -q "tmp-" && fail "a temporary was left: $(ls -a st)"
+    # Hostile inputs: refused with exit 1 and one line, nothing written.
+    mkdir pdir
+    expect_error 1 "'pdir' is a folder" "$cli" params --check pdir
+    expect_error 1 "'/dev/zero' is not a regular file" "$cli" params --check /dev/zero
+    expect_error 1 "'/dev/zero' is not a regular file" "$cli" volume info /dev/zero
+    mkfifo pipe.tif
+    expect_error 1 "'pipe.tif' is not a regular file" timeout 20 "$cli" volume info pipe.tif
+    expect_error 1 "unknown command 'frobnicate'; expected one of" "$cli" frobnicate
+    expect_error 1 "a seed is a whole number from 0, not '-1'" \
+      "$cli" synth --preset tiny --seed -1 --out never
+    [ ! -e never ] || fail "synth wrote with a refused seed"
+    printf 'id,x,y,z,removed_scan\n1,2,3,4,2147483648\n' > wrap.csv
+    expect_error 1 "removed_scan 2147483648; expected -1" \
+      "$cli" -q import --removals wrap.csv --voxel-size 0.07 --out wrap.burrow
+    [ ! -e wrap.burrow ] || fail "import wrote a project of a wrapped frame"
+    ;;
   segment_bad_input)
     # Scans with no grains, a single grain, all solid, NaN; a voxel size of zero.
     /usr/bin/python3 - <<'PY' || fail "writing bad scans"

@@ -82,12 +82,12 @@ Project full_project(std::size_t grains, std::size_t nodes_per_grain, std::int64
   for (std::size_t r = 0; r < grains; ++r) {
     t.id[r] = static_cast<std::uint32_t>(r + 1);
     t.voxel_count[r] = static_cast<std::int64_t>(rng() % 100000);
-    t.volume[r] = u(rng);
+    t.volume[r] = 1 + u(rng);  // sizes are at least 0 (the loader checks)
     t.centroid[r] = v3();
     t.principal_inertia[r] = v3();
     t.orientation[r] = q4();
-    t.radius[r] = u(rng);
-    t.equivalent_radius[r] = u(rng);
+    t.radius[r] = 1 + u(rng);
+    t.equivalent_radius[r] = 1 + u(rng);
     t.bounding_box[r] = {1, 2, 3, 4, 5, static_cast<std::int64_t>(r)};
     t.flags[r] = static_cast<std::uint32_t>(r % 32);
   }
@@ -259,6 +259,17 @@ TEST_F(ProjectFile, DuplicateIdsNonFiniteCentroidsAndDanglingContactsAreRefused)
   dangling.contacts.pairs.push_back({2, 999});
   dangling.contacts.area.push_back(1e-8);
   refused(dangling, "names grain 999, which is not in /grains");
+  Project negative = full_project(20, 4, 3);
+  negative.grains.radius[2] = -1e-3;
+  refused(negative, "/grains/radius_m: grain 3 (row 2) has -0.001");
+  for (const std::int32_t frame : {999, -999}) {
+    Project removed = full_project(20, 4, 3);
+    removed.excavation.removal_frame[4] = frame;
+    refused(removed, "/excavation/removal_frame: row 4 is " + std::to_string(frame));
+  }
+  Project flat = full_project(20, 4, 3);
+  flat.scans.front().volume.spacing[2] = 0;
+  refused(flat, "has a voxel size of 0.000000 mm along z");
   Project fine = full_project(20, 4, 3);
   io::save_project(fine, file("fine.burrow"));
   EXPECT_NO_THROW((void)io::load_project(file("fine.burrow")));

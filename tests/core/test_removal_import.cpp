@@ -54,7 +54,15 @@ TEST(RemovalImport, CsvErrorsNameFileAndLine) {
   expect_error("id,x,y,z,removed_scan\n1,2,3,4\n", "line 2: 4 fields, expected 5");
   expect_error("id,x,y,z,removed_scan\n1,2,nan,4,1\n", "line 2: 'nan' is not a finite number");
   expect_error("id,x,y,z,removed_scan\n1,2,3,4,1\n1,2,3,4,1\n", "line 3: grain id 1 appears twice");
-  expect_error("id,x,y,z,removed_scan\n1,2,3,4,-2\n", "line 2: id must be");
+  expect_error("id,x,y,z,removed_scan\n1,2,3,4,-2\n", "line 2: removed_scan -2; expected -1");
+  expect_error("id,x,y,z,removed_scan\n0,2,3,4,1\n", "line 2: id 0; expected a whole number");
+  // Past an int32 (it wrapped to −2147483648 and counted as removed) or a plausible series
+  // (a project of a million frames).
+  expect_error("id,x,y,z,removed_scan\n1,2,3,4,2147483648\n",
+               "line 2: removed_scan 2147483648; expected -1 (never removed) or a scan index "
+               "from 0 to 10000");
+  expect_error("id,x,y,z,removed_scan\n1,2,3,4,1000000\n", "removed_scan 1000000");
+  expect_error("id,x,y,z,removed_scan\n1,1e300,3,4,1\n", "line 2: x = 1e300");
   EXPECT_THROW((void)io::read_removal_csv(write("ok.csv", "id,x,y,z,removed_scan\n"), 0),
                ParameterError);
 }

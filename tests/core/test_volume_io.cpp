@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <tiffio.h>
 
 #include <cstring>
@@ -197,6 +198,19 @@ TEST_F(VolumeIo, FolderWithAGapOrMixedSlicesIsRefused) {
   fs::create_directories(dir_ / "empty");
   EXPECT_NE(error_of([&] { (void)io::probe_volume(dir_ / "empty"); }).find("no numbered"),
             std::string::npos);
+
+  // A folder of 3D stacks is not a folder of slices (page 0 of each would be read).
+  fs::create_directories(dir_ / "stacks");
+  io::write_volume(random_volume(VoxelType::uint8, {7, 5, 3}), dir_ / "stacks" / "s0.tif");
+  io::write_volume(random_volume(VoxelType::uint8, {7, 5, 3}), dir_ / "stacks" / "s1.tif");
+  message = error_of([&] { (void)io::probe_volume(dir_ / "stacks"); });
+  EXPECT_NE(message.find("s0.tif' holds more than one page (a 3D stack)"), std::string::npos)
+      << message;
+
+  // A pipe is refused without being opened: open() would wait for a writer, deaf to Ctrl-C.
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.tif").c_str(), 0600), 0);
+  message = error_of([&] { (void)io::probe_volume(dir_ / "pipe.tif"); });
+  EXPECT_NE(message.find("not a regular file"), std::string::npos) << message;
 }
 
 TEST_F(VolumeIo, RawSizeAndOverflowAreChecked) {
@@ -211,7 +225,22 @@ TEST_F(VolumeIo, RawSizeAndOverflowAreChecked) {
   std::ofstream(dir_ / "huge.raw.json")
       << R"({"dims": [4000000000, 4000000000, 4000000000], "type": "uint8"})";
   message = error_of([&] { (void)io::probe_volume(dir_ / "huge.raw"); });
-  EXPECT_NE(message.find("overflow"), std::string::npos) << message;
+  EXPECT_NE(message.find("expected at most 65536×65536 voxels a slice"), std::string::npos)
+      << message;
+  // A header of 100,000 × 100,000 pixels is refused before anything is allocated.
+  std::ofstream(dir_ / "wide.raw.json")
+      << R"({"dims": [100000, 100000, 1], "type": "uint16", "voxel_size_mm": [0.07, 0.07, 0.07]})";
+  std::ofstream(dir_ / "wide.raw") << "x";
+  message = error_of([&] { (void)io::probe_volume(dir_ / "wide.raw"); });
+  EXPECT_NE(message.find("100000×100000×1"), std::string::npos) << message;
+  // Voxel sizes no scanner has.
+  io::write_volume(original, dir_ / "good.raw");
+  for (const double mm : {1e300, 1e-300, -0.07})
+    EXPECT_NE(error_of([&] {
+                (void)io::probe_volume(dir_ / "good.raw", io::ReadOptions{.voxel_size_mm = mm});
+              }).find("expected between 1e-05 and 100 mm"),
+              std::string::npos)
+        << mm;
 
   std::ofstream(dir_ / "bad.raw") << "x";
   std::ofstream(dir_ / "bad.raw.json") << R"({"dims": [1, 1], "type": "uint8"})";

@@ -130,7 +130,17 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
   replacement.commit();
 }
 
-std::string read_text_file(const std::filesystem::path& path) {
+std::string read_text_file(const std::filesystem::path& path, std::uintmax_t largest_bytes) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::is_directory(status))
+    throw FileError("'" + path.string() + "' is a folder; expected a text file");
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw FileError("'" + path.string() +
+                    "' is not a regular file (a device or a pipe); expected a text file");
+  if (const auto bytes = std::filesystem::file_size(path, ec); !ec && bytes > largest_bytes)
+    throw FileError("'" + path.string() + "' is " + std::to_string(bytes) +
+                    " bytes; expected a text file of at most " + std::to_string(largest_bytes));
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw FileError("cannot open '" + path.string() + "': " + errno_text());

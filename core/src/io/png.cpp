@@ -64,8 +64,10 @@ void write_slice_png(const Volume& v, SliceAxis axis, std::int64_t index, bool l
                      const std::filesystem::path& path) {
   const int a = static_cast<int>(axis);
   if (!v.in_memory() || index < 0 || index >= v.dims[a]) {
-    throw FileError("'" + path.string() + "': slice " + std::to_string(index) +
-                    " is outside the volume (0.." + std::to_string(v.dims[a] - 1) + ")");
+    const std::string volume = v.source_path.empty() ? "the volume" : "'" + v.source_path + "'";
+    throw ParameterError(volume + ": slice " + std::to_string(index) + " along " + "xyz"[a] +
+                         " is outside it; expected 0 to " + std::to_string(v.dims[a] - 1) +
+                         " (nothing written to '" + path.string() + "')");
   }
   // Picture axes: (u, w) = (x, y) for z slices, (x, z) for y slices, (y, z) for x slices.
   const int u = axis == SliceAxis::x ? 1 : 0;

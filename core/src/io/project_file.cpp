@@ -12,6 +12,7 @@
 #include "burrow/error.h"
 #include "burrow/io/atomic_file.h"
 #include "burrow/io/file_guard.h"
+#include "burrow/io/volume_io.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 #include "hdf5_file.h"
@@ -769,6 +770,13 @@ void check_grains_and_contacts(const Context& ctx, const GrainTable& grains,
       ctx.fail("/grains: grain " + std::to_string(grains.id[row]) + " (row " + std::to_string(row) +
                ") has a centroid that is not a finite number; expected "
                "a position in m");
+    for (const auto& [name, column] :
+         {std::pair{"volume_m3", &grains.volume}, std::pair{"radius_m", &grains.radius},
+          std::pair{"equivalent_radius_m", &grains.equivalent_radius}})
+      if (row < column->size() && !((*column)[row] >= 0 && std::isfinite((*column)[row])))
+        ctx.fail("/grains/" + std::string(name) + ": grain " + std::to_string(grains.id[row]) +
+                 " (row " + std::to_string(row) + ") has " + std::to_string((*column)[row]) +
+                 "; expected a finite size of at least 0");
   }
   std::sort(ids.begin(), ids.end());
   for (std::size_t k = 1; k < ids.size(); ++k)
@@ -786,6 +794,38 @@ void check_grains_and_contacts(const Context& ctx, const GrainTable& grains,
         ctx.fail("/contacts: contact " + std::to_string(k) + " names grain " + std::to_string(id) +
                  ", which is not in /grains; expected contacts between "
                  "the table's grains");
+}
+
+/// Every removal names a frame of the excavation (or none).
+void check_excavation(const Context& ctx, const Excavation& excavation) {
+  std::int32_t last = -1;
+  for (const std::int32_t f : excavation.frame_indices)
+    last = std::max(last, f);
+  for (std::size_t row = 0; row < excavation.removal_frame.size(); ++row) {
+    const std::int32_t f = excavation.removal_frame[row];
+    if (f != Excavation::never_removed && (f < 0 || f > last))
+      ctx.fail("/excavation/removal_frame: row " + std::to_string(row) + " is " +
+               std::to_string(f) + "; expected " + std::to_string(Excavation::never_removed) +
+               " (never removed) or a frame of the excavation, 0 to " + std::to_string(last));
+  }
+}
+
+/// A scan's geometry is what every slice view and the tracking stand on.
+void check_scans(const Context& ctx, const std::vector<Scan>& scans) {
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    const Volume& v = scans[k].volume;
+    const std::string where = "/scans: scan " + std::to_string(k) + " ('" + scans[k].name + "')";
+    for (int axis = 0; axis < 3; ++axis) {
+      if (v.dims[axis] < 0 || v.dims[axis] > largest_slice_count)
+        ctx.fail(where + " has " + std::to_string(v.dims[axis]) + " voxels along " + "xyz"[axis] +
+                 "; expected 0 to " + std::to_string(largest_slice_count));
+      const double mm = v.spacing[axis] * 1e3;
+      if (v.voxel_count() > 0 && !(mm >= smallest_voxel_mm && mm <= largest_voxel_mm))
+        ctx.fail(where + " has a voxel size of " + std::to_string(mm) + " mm along " + "xyz"[axis] +
+                 "; expected " + std::to_string(smallest_voxel_mm) + " to " +
+                 std::to_string(largest_voxel_mm) + " mm");
+    }
+  }
 }
 
 }  // namespace
@@ -825,6 +865,8 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
     ctx.fail("/excavation/removal_frame has " + std::to_string(p.excavation.removal_frame.size()) +
              " rows but /grains has " + std::to_string(p.grains.size()));
   }
+  check_excavation(ctx, p.excavation);
+  check_scans(ctx, p.scans);
   p.tunnels = read_tunnels(ctx, f);
   // Straight stretches are derived from the stored samples, not stored.
   for (Tunnel& t : p.tunnels)

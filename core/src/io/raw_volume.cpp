@@ -59,6 +59,10 @@ class RawReader : public VolumeReader {
       }
       swap_ = endian == "big";
       header_ = j.value("header_bytes", std::int64_t{0});
+      if (header_ < 0 || header_ > (std::int64_t{1} << 40))
+        throw FileError("'" + sidecar.string() + "': \"header_bytes\" is " +
+                        std::to_string(header_) +
+                        "; expected the bytes before the voxels, from 0 to 2^40");
       if (j.contains("voxel_size_mm")) {
         const auto s = j.at("voxel_size_mm").get<std::vector<double>>();
         if (s.size() != 3)

@@ -94,16 +94,30 @@ RemovalData read_removal_csv(const std::filesystem::path& path, double voxel_siz
                       std::to_string(f.size()) + " fields, expected 5 (id,x,y,z,removed_scan)");
     const double id = number(f[0], path, line_number);
     const double frame = number(f[4], path, line_number);
-    if (id < 1 || id != std::floor(id) || id > 4e9 || frame < -1 || frame != std::floor(frame))
+    if (id < 1 || id != std::floor(id) || id > 4e9)
+      throw FileError("'" + path.string() + "' line " + std::to_string(line_number) + ": id " +
+                      f[0] + "; expected a whole number from 1 to 4000000000");
+    // Checked here, as a double: cast first, 2147483648 would wrap to a removal.
+    if (frame < -1 || frame != std::floor(frame) || frame > largest_scan_index)
       throw FileError("'" + path.string() + "' line " + std::to_string(line_number) +
-                      ": id must be a whole number ≥ 1 and removed_scan a whole number ≥ −1");
+                      ": removed_scan " + f[4] +
+                      "; expected -1 (never removed) or a scan index "
+                      "from 0 to " +
+                      std::to_string(largest_scan_index));
     if (!seen.insert(static_cast<std::uint32_t>(id)).second)
       throw FileError("'" + path.string() + "' line " + std::to_string(line_number) +
                       ": grain id " + f[0] + " appears twice");
     data.id.push_back(static_cast<std::uint32_t>(id));
-    data.centroid.push_back({number(f[1], path, line_number) * voxel_size,
-                             number(f[2], path, line_number) * voxel_size,
-                             number(f[3], path, line_number) * voxel_size});
+    Vec3 centroid{};
+    for (int axis = 0; axis < 3; ++axis) {
+      const double v = number(f[1 + axis], path, line_number);
+      if (!std::isfinite(v) || std::abs(v) > 1e9)
+        throw FileError("'" + path.string() + "' line " + std::to_string(line_number) + ": " +
+                        "xyz"[axis] + " = " + f[1 + axis] +
+                        "; expected a finite coordinate in voxels");
+      centroid[axis] = v * voxel_size;
+    }
+    data.centroid.push_back(centroid);
     data.removal_frame.push_back(static_cast<std::int32_t>(frame));
   }
   if (line_number == 0)
@@ -141,6 +155,10 @@ RemovalData read_removal_flags(const std::filesystem::path& positions,
     if (row.size() != columns || columns == 0)
       throw FileError("'" + flags.string() + "' line " + std::to_string(line) + ": " +
                       std::to_string(row.size()) + " flags, expected " + std::to_string(columns));
+    if (columns > static_cast<std::size_t>(largest_scan_index) + 1)
+      throw FileError("'" + flags.string() + "' line " + std::to_string(line) + ": " +
+                      std::to_string(columns) + " flags, one a scan; expected at most " +
+                      std::to_string(largest_scan_index + 1) + " (or give --max-frames)");
     std::int32_t first = Excavation::never_removed;
     for (std::size_t c = 0; c < row.size(); ++c) {
       const double v = number(row[c], flags, line);

@@ -340,6 +340,10 @@ class TiffSlicesReader : public VolumeReader {
         throw FileError("'" + folder.string() + "': slices with different names ('" + prefix +
                         "…' and '" + m[1].str() + "…'); expected one numbered series");
       }
+      if (m[2].length() > 12)
+        throw FileError("'" + folder.string() + "': slice '" + name +
+                        "' has a number of more than 12 digits; expected slices numbered "
+                        "0, 1, 2, … (or from any start)");
       by_number[std::stoll(m[2].str())] = entry.path();
     }
     if (by_number.empty()) {
@@ -360,6 +364,7 @@ class TiffSlicesReader : public VolumeReader {
     if (!tiff)
       fail(files_[0], "is not a readable TIFF file", m);
     layout_ = read_layout(tiff.get());
+    refuse_stack(tiff.get(), folder, files_[0]);
     info_.path = folder;
     info_.format = VolumeFormat::tiff_slices;
     info_.type = voxel_type_of(files_[0], layout_, m);
@@ -387,9 +392,18 @@ class TiffSlicesReader : public VolumeReader {
            m);
     }
     read_page(tiff.get(), layout_, out, file, "slice", m);
+    refuse_stack(tiff.get(), folder_, file);
   }
 
  private:
+  /// A folder of 3D stacks read as slices would take page 0 of each, silently.
+  static void refuse_stack(TIFF* tiff, const fs::path& folder, const fs::path& file) {
+    if (TIFFReadDirectory(tiff) == 1)
+      throw FileError("'" + folder.string() + "': '" + file.filename().string() +
+                      "' holds more than one page (a 3D stack), not a 2D slice; expected a "
+                      "folder of 2D slices, or give one stack itself as the scan");
+  }
+
   fs::path folder_;
   std::vector<fs::path> files_;
   PageLayout layout_;

@@ -52,6 +52,16 @@ std::uint64_t checked_volume_bytes(const fs::path& path, Index3 dims, VoxelType 
                     std::to_string(dims[1]) + "×" + std::to_string(dims[2]) +
                     "; expected positive sizes");
   }
+  // Before anything is allocated: a damaged or hostile header must not take the memory.
+  // The largest CT detectors are about 16,000 pixels wide.
+  if (dims[0] > largest_slice_side || dims[1] > largest_slice_side ||
+      dims[2] > largest_slice_count) {
+    throw FileError("'" + path.string() + "': dimensions " + std::to_string(dims[0]) + "×" +
+                    std::to_string(dims[1]) + "×" + std::to_string(dims[2]) +
+                    "; expected at most " + std::to_string(largest_slice_side) + "×" +
+                    std::to_string(largest_slice_side) + " voxels a slice and " +
+                    std::to_string(largest_slice_count) + " slices (a damaged header?)");
+  }
   std::uint64_t bytes = voxel_bytes(type);
   for (const auto d : dims) {
     if (__builtin_mul_overflow(bytes, static_cast<std::uint64_t>(d), &bytes) ||
@@ -68,14 +78,30 @@ std::uint64_t checked_volume_bytes(const fs::path& path, Index3 dims, VoxelType 
 
 namespace {
 
+std::string millimetres(double mm) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", mm);
+  return text;
+}
+
 void apply_options(VolumeReader& reader, const ReadOptions& options) {
   if (options.voxel_size_mm) {
     const double mm = *options.voxel_size_mm;
-    if (!(mm > 0) || !std::isfinite(mm)) {
-      throw FileError("'" + reader.info().path.string() + "': voxel size " + std::to_string(mm) +
-                      " mm given; expected a positive number of millimetres");
+    if (!(mm >= smallest_voxel_mm && mm <= largest_voxel_mm)) {
+      throw FileError("'" + reader.info().path.string() + "': voxel size " + millimetres(mm) +
+                      " mm given; expected between " + millimetres(smallest_voxel_mm) + " and " +
+                      millimetres(largest_voxel_mm) + " mm");
     }
     reader.override_spacing(Vec3{mm * 1e-3, mm * 1e-3, mm * 1e-3}, "user");
+  }
+  if (const auto& spacing = reader.info().spacing) {
+    for (const double m : *spacing)
+      if (!(m * 1e3 >= smallest_voxel_mm && m * 1e3 <= largest_voxel_mm))
+        throw FileError("'" + reader.info().path.string() + "': voxel size " +
+                        millimetres(m * 1e3) + " mm in its metadata (" +
+                        reader.info().spacing_source + "); expected between " +
+                        millimetres(smallest_voxel_mm) + " and " + millimetres(largest_voxel_mm) +
+                        " mm: give the right one (--voxel-size MM)");
   }
 }
 
@@ -83,8 +109,14 @@ void apply_options(VolumeReader& reader, const ReadOptions& options) {
 
 std::unique_ptr<VolumeReader> open_volume(const fs::path& path, const ReadOptions& options) {
   std::error_code ec;
-  if (!fs::exists(path, ec))
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status))
     throw FileError("'" + path.string() + "': no such file or folder");
+  // Asked before anything opens it: open() of a pipe blocks until a writer comes.
+  if (!fs::is_regular_file(status) && !fs::is_directory(status))
+    throw FileError("'" + path.string() +
+                    "' is not a regular file (a device, a pipe or a socket); expected a volume "
+                    "file or a folder of slices");
   std::unique_ptr<VolumeReader> reader;
   switch (volume_format_of(path)) {
     case VolumeFormat::tiff_stack:

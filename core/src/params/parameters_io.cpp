@@ -1,9 +1,12 @@
 #include "burrow/params/parameters_io.h"
 
 #include <toml++/toml.h>
+#include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <string>
+#include <system_error>
 #include <type_traits>
 
 #include "burrow/error.h"
@@ -13,11 +16,21 @@ namespace burrow {
 
 namespace {
 
+/// The shortest text that reads back as the same double (0.05, not 0.050000000000000003).
 std::string number_text(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
+  char text[64];
+  const auto [end, error] = std::to_chars(text, text + sizeof text, v);
+  return error == std::errc() ? std::string(text, end) : std::to_string(v);
+}
+
+template <typename T>
+std::string value_text(const T& v) {
+  if constexpr (std::is_same_v<T, bool>)
+    return v ? "true" : "false";
+  else if constexpr (std::is_same_v<T, double>)
+    return number_text(v);
+  else
+    return std::to_string(static_cast<std::int64_t>(v));
 }
 
 std::string unit_suffix(const ParameterSpec& spec, std::string_view before) {
@@ -122,14 +135,16 @@ Parameters parameters_from_toml(std::string_view toml_text, std::string_view sou
       unknown += (unknown.empty() ? "'" : ", '") + k + "'";
     }
     throw ParameterError(where + ": unknown parameter " + unknown +
-                         " (burrow-cli params --defaults lists every parameter)");
+                         " (burrow-cli params lists every parameter with its default)");
   }
   validate_at(parameters, where);
   return parameters;
 }
 
 Parameters load_parameters(const std::filesystem::path& path) {
-  return parameters_from_toml(io::read_text_file(path), path.string());
+  // A parameter file is a few kilobytes; a megabyte is something else given by mistake.
+  constexpr std::uintmax_t largest_bytes = 1 << 20;
+  return parameters_from_toml(io::read_text_file(path, largest_bytes), path.string());
 }
 
 std::string parameters_to_toml(const Parameters& parameters) {
@@ -139,10 +154,7 @@ std::string parameters_to_toml(const Parameters& parameters) {
   const Parameters defaults;
   std::vector<std::string> default_texts;
   visit_parameters(defaults, [&](const ParameterSpec&, const auto& field) {
-    std::ostringstream s;
-    s.precision(17);
-    s << std::boolalpha << field;
-    default_texts.push_back(s.str());
+    default_texts.push_back(value_text(field));
   });
   std::size_t index = 0;
   visit_parameters(parameters, [&](const ParameterSpec& spec, const auto& field) {
@@ -164,10 +176,7 @@ std::string parameters_to_toml(const Parameters& parameters) {
     if constexpr (std::is_same_v<T, bool>) {
       out << (field ? "true" : "false");
     } else if constexpr (std::is_same_v<T, double>) {
-      std::ostringstream s;
-      s.precision(17);
-      s << field;
-      std::string text = s.str();
+      std::string text = number_text(field);
       // TOML needs a decimal point or exponent to read the value back as a float.
       if (text.find_first_of(".eEn") == std::string::npos) {
         text += ".0";

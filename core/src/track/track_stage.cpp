@@ -113,6 +113,15 @@ TrackResult run_track_stage(const Project& project, const FrameSeries& series,
     throw ParameterError("the project has no grains; run burrow-cli segment (or import) first");
   if (series.frames.empty())
     throw ParameterError("no frames to track");
+  // The frames are registered against a model of the grains: without shapes (a project
+  // made from removal data) there is nothing to register against.
+  if (project.avatars.size() == 0 &&
+      std::none_of(project.grains.equivalent_radius.begin(), project.grains.equivalent_radius.end(),
+                   [](double r) { return r > 0; }))
+    throw ParameterError(
+        "the project's grains have no shapes (no avatars and no radii: made from removal data?); "
+        "tracking registers each frame against the segmented grains, so it needs a project "
+        "segmented from the first scan");
   TrackResult result;
   result.missing_frames = series.missing;
 

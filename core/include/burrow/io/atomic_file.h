@@ -1,6 +1,7 @@
 #pragma once
 // Writing files so that readers see either the old file or the complete new one.
 
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
 
@@ -58,7 +59,10 @@ class AtomicFolder {
 /// Writes `content` to `path` atomically. Throws FileError naming the path on failure.
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
-/// Reads a whole text file. Throws FileError naming the path when it cannot be read.
-[[nodiscard]] std::string read_text_file(const std::filesystem::path& path);
+/// Reads a whole text file of at most `largest_bytes`. Throws FileError naming the path
+/// when it cannot be read, is not a regular file (a folder, a device such as /dev/zero, a
+/// pipe) or is larger.
+[[nodiscard]] std::string read_text_file(const std::filesystem::path& path,
+                                         std::uintmax_t largest_bytes = std::uintmax_t{64} << 20);
 
 }  // namespace burrow::io

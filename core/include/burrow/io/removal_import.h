@@ -10,6 +10,11 @@
 
 namespace burrow::io {
 
+/// The largest scan index a removal may name: a time-lapse of ten thousand scans is more
+/// than any experiment (the paper's has 52); beyond it a file is damaged, and a project of
+/// as many frames would be made from it.
+inline constexpr std::int32_t largest_scan_index = 10000;
+
 /// Initial centroids and removal frames of grains, as read.
 struct RemovalData {
   std::vector<std::uint32_t> id;

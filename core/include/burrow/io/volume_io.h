@@ -23,6 +23,15 @@
 
 namespace burrow::io {
 
+/// Plausibility limits of a volume, checked before anything is allocated, so that a damaged
+/// header or a mistyped option is refused with its value instead of taking the memory: a
+/// voxel between 10 nm and 100 mm (given or in the metadata), at most 65,536 voxels along a
+/// slice (the widest CT detectors have about 16,000 pixels) and a million slices.
+inline constexpr double smallest_voxel_mm = 1e-5;
+inline constexpr double largest_voxel_mm = 100;
+inline constexpr std::int64_t largest_slice_side = 65536;
+inline constexpr std::int64_t largest_slice_count = 1'000'000;
+
 enum class VolumeFormat : std::uint8_t { tiff_stack, tiff_slices, raw, hdf5 };
 
 [[nodiscard]] const char* volume_format_name(VolumeFormat format);
