@@ -34,6 +34,7 @@
 #include "burrow/tunnel/tunnels.h"
 #include "commands.h"
 #include "demo_report.h"
+#include "project_update.h"
 #include "size_option.h"
 #ifdef BURROW_HAS_SCENE
 #include "burrow/io/png.h"
@@ -122,7 +123,7 @@ int write_starter(const DemoOptions& o, const Parameters& parameters, const fs::
   Project project = synth::make_starter_project(starter, progress.sub_range(0, 0.8));
   project.parameters = parameters;
   const fs::path path = dir / "demo.burrow";
-  io::save_project(project, path, progress.sub_range(0.8, 1.0));
+  ProjectUpdate(std::string("demo"), path).save(project, progress.sub_range(0.8, 1.0));
   sink.finish();
   if (o.json) {
     std::cout << nlohmann::json{{"project", path.string()},
@@ -204,6 +205,10 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           display = scene::VirtualDisplay::ensure(width, height);
         }
 #endif
+        // The demo's projects are written at the end, but locked now: a second demo into
+        // the same folder is refused at once, not after it has run.
+        ProjectUpdate update("demo", dir / "demo.burrow");
+        ProjectUpdate pile_update("demo", dir / "pile.burrow");
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         DemoReport report;
@@ -315,8 +320,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           pile_options.seed = o->seed;
           pile_options.threads = o->threads;
           pile = dem::run_pile(parameters, pile_options, progress.sub_range(0.8, 0.82));
-          const fs::path pile_path = dir / "pile.burrow";
-          io::save_project(pile->project, pile_path);
+          pile_update.save(pile->project);
           report.repose = pile->measurement;
           report.repose_converged = pile->converged;
           report.repose_grains = pile_options.grains;
@@ -330,7 +334,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
 
         t = {};
         const fs::path project_path = dir / "demo.burrow";
-        io::save_project(project, project_path, progress.sub_range(0.82, 0.83));
+        update.save(project, progress.sub_range(0.82, 0.83));
         record("save", t, project_path.filename().string());
         report.project = &project;
 

@@ -46,6 +46,20 @@ std::string escaped(const std::string& s) {
 
 constexpr double degrees = 180 / std::numbers::pi;
 
+/// The findings over seeds with the paper's protocol, measured by
+/// tests/benchmarks/findings.sh (docs/performance.md, "The findings over seeds",
+/// 2026-12-25), for a single run's figures to be read against.
+constexpr const char* findings_over_seeds =
+    "<p>Over seeds (<code>tests/benchmarks/findings.sh</code>, docs/performance.md \"The "
+    "findings over seeds\"): the <code>arching</code> packing, 0.73 ± 0.02 over five seeds, "
+    "every frame below 1; the demo preset's seed 1, 0.64 (0.50–0.85, all twelve frames below "
+    "1); the tiny preset, 1.08 ± 0.31 over five seeds — too few grains line its tunnel to "
+    "tell the finding from noise.</p>\n";
+constexpr const char* repose_over_seeds =
+    "<p>Over three seeds of this pile: 26.9° ± 0.6° dry, 33.2° ± 2.1° with moisture bonds; "
+    "the dry silo's critical hole lies between 3 and 4 grain diameters, moist sand arches "
+    "over every hole up to 5 (docs/performance.md, \"The findings over seeds\").</p>\n";
+
 }  // namespace
 
 void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
@@ -172,6 +186,18 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
         << number(f.depth_matched_ratio, "%.2f") << "</td></tr>\n";
     }
     h << "</table>\n";
+    double sum = 0;
+    int dug = 0, below = 0;
+    for (const auto& f : r.forces)
+      if (f.removed_so_far > 0 && std::isfinite(f.depth_matched_ratio)) {
+        sum += f.depth_matched_ratio;
+        ++dug;
+        below += f.depth_matched_ratio < 1 ? 1 : 0;
+      }
+    if (dug > 0)
+      h << "<p>This run: a mean depth-matched ratio of " << number(sum / dug, "%.2f") << " over "
+        << dug << " dug frames, " << below << " of them below 1.</p>\n";
+    h << findings_over_seeds;
   }
 
   if (r.repose_grains > 0) {
@@ -183,7 +209,8 @@ void write_demo_report(const DemoReport& r, const std::filesystem::path& path) {
       << number(r.repose.mean_angle_rad * degrees, "%.1f") << "° ± "
       << number(r.repose.std_angle_rad * degrees, "%.1f") << "° over " << r.repose.flanks
       << " flanks. The paper finds that ants dig at about the angle of repose: compare the "
-         "digging angles above.</p>\n";
+         "digging angles above.</p>\n"
+      << repose_over_seeds;
   }
   h << "<h2>Movies</h2>\n";
   for (const DemoMedia& m : r.media) {

@@ -575,7 +575,7 @@ PY
     sleep 0.5
     expect_error 1 "'st/demo.burrow' is being written by" \
       "$cli" -q knots --project "$p" --tunnel 1 --lock
-    kill "$holder"
+    pkill -P "$holder" sleep; kill "$holder" 2>/dev/null; wait "$holder" 2>/dev/null
     # The final save runs out of room (the file-size limit, as a full disk would): exit 1 with
     # one line, the old project as it was, no temporary left (it used to die of SIGSEGV in
     # HDF5's shutdown, exit 139).

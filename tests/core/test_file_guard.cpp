@@ -106,6 +106,9 @@ TEST(FileGuard, ASecondWriterIsRefusedNamingTheFirstUntilItLetsGo) {
     // Another project in the same folder is not locked.
     EXPECT_TRUE(io::ProjectLock::try_acquire(dir.path() / "q.burrow", "x").has_value());
   }
+  // Released, the note of who held it goes too: a later holder that is not Burrow (and
+  // writes none) is not named as the last one.
+  EXPECT_EQ(fs::file_size(io::ProjectLock::lock_path(p)), 0u);
   EXPECT_TRUE(io::ProjectLock::try_acquire(p, "burrow-cli tunnels").has_value());
   // The lock is not the project: locking never creates or touches it.
   EXPECT_FALSE(fs::exists(p));

@@ -1,18 +1,18 @@
 # Widget tests need a real X server with GLX (QOpenGLWidget does not work on Qt's
-# offscreen platform): they run under xvfb-run with the xcb platform and Mesa llvmpipe.
-find_program(XVFB_RUN xvfb-run REQUIRED)
+# offscreen platform): each runs under an Xvfb of its own (with_xvfb.sh) with the xcb
+# platform and Mesa llvmpipe.
+find_program(XVFB Xvfb REQUIRED)
 set(CMAKE_AUTOMOC ON)
 
 add_executable(burrow_ui_tests test_ui.cpp)
 target_link_libraries(burrow_ui_tests PRIVATE burrow_ui burrow_warnings Qt6::Test)
 vtk_module_autoinit(TARGETS burrow_ui_tests MODULES ${VTK_LIBRARIES})
 
-set(BURROW_XVFB ${XVFB_RUN} -a -s "-screen 0 1920x1080x24")
+set(BURROW_XVFB bash ${CMAKE_CURRENT_SOURCE_DIR}/with_xvfb.sh)
 set(BURROW_GUI_ENV "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1;XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config")
 
 add_test(NAME ui_widgets COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests>)
-# xvfb-run -a races when two start at once (both pick the same display): the tests that
-# start an X server take turns.
+# Each has its own display; they still take turns, for the two cores llvmpipe shares.
 set_tests_properties(ui_widgets PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300
                                            RESOURCE_LOCK xvfb)
 

@@ -28,6 +28,7 @@
 #include "burrow/dem/shapes.h"
 #include "burrow/dem/simulate_stage.h"
 #include "burrow/error.h"
+#include "burrow/io/file_guard.h"
 #include "burrow/io/project_file.h"
 #include "burrow/io/volume_io.h"
 #include "burrow/scene/virtual_display.h"
@@ -249,7 +250,51 @@ class UiTest : public QObject {
         QVERIFY(std::abs(loaded.avatars.phi[i] - shown.phi[i]) <= shown.grid_spacing[a] / 1000);
     loaded.avatars.phi = shown.phi;
     QCOMPARE(loaded, *window.project());
-    QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden).size(), 1);
+    // The project and the lock every writer takes (io::ProjectLock); no temporary.
+    QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
+             QStringList({".saved.burrow.lock", "saved.burrow"}));
+  }
+
+  // Another writer's work is never lost: a save while burrow-cli holds the project's lock
+  // is refused naming it, and a project that changed on disk since it was opened is not
+  // replaced without asking (here, without a display, not at all). The edits stay.
+  void a_save_never_overwrites_another_writers_work() {
+    QTemporaryDir dir;
+    const std::string path = dir.filePath("p.burrow").toStdString();
+    burrow::synth::StarterOptions options;
+    options.grains = 10;
+    burrow::io::save_project(burrow::synth::make_starter_project(options), path);
+    MainWindow window;
+    window.set_interactive(false);
+    window.open_project(QString::fromStdString(path));
+    window.jobs()->wait_for_idle();
+    QSignalSpy errors(&window, &MainWindow::error_reported);
+    {
+      const auto cli = burrow::io::ProjectLock::acquire(path, "burrow-cli simulate");
+      window.save_project();
+      window.jobs()->wait_for_idle();
+      QCOMPARE(errors.count(), 1);
+      QVERIFY2(errors.back().at(0).toString().contains("is being written by burrow-cli simulate"),
+               qPrintable(errors.back().at(0).toString()));
+    }
+    options.grains = 14;  // burrow-cli (or anything) replaces the file meanwhile
+    const burrow::Project theirs = burrow::synth::make_starter_project(options);
+    burrow::io::save_project(theirs, path);
+    window.save_project();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 2);
+    QVERIFY2(errors.back().at(0).toString().contains("changed on disk"),
+             qPrintable(errors.back().at(0).toString()));
+    QCOMPARE(burrow::io::load_project(path).grains.size(), theirs.grains.size());
+    // Saved elsewhere, it goes; saved there again from then on, too.
+    const QString other = dir.filePath("mine.burrow");
+    window.save_project(other);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 2);
+    QCOMPARE(window.project_path(), other);
+    window.save_project();
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 2);
   }
 
   void segmenting_a_scan_and_exporting_run_on_the_worker() {

@@ -69,7 +69,7 @@ std::optional<ProjectLock> ProjectLock::try_acquire(const fs::path& project,
       std::string who(text, n > 0 ? static_cast<std::size_t>(n) : 0);
       while (!who.empty() && (who.back() == '\n' || who.back() == '\0'))
         who.pop_back();
-      *held_by = who.empty() ? "another Burrow process" : who;
+      *held_by = who.empty() ? "another process" : who;
     }
     ::close(fd);
     return std::nullopt;
@@ -103,8 +103,7 @@ ProjectLock::ProjectLock(ProjectLock&& other) noexcept : fd_(other.fd_) {
 
 ProjectLock& ProjectLock::operator=(ProjectLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0)
-      ::close(fd_);
+    release();
     fd_ = other.fd_;
     other.fd_ = -1;
   }
@@ -112,8 +111,17 @@ ProjectLock& ProjectLock::operator=(ProjectLock&& other) noexcept {
 }
 
 ProjectLock::~ProjectLock() {
-  if (fd_ >= 0)
-    ::close(fd_);  // releases the flock
+  release();
+}
+
+void ProjectLock::release() noexcept {
+  if (fd_ < 0)
+    return;
+  // The note of who holds it goes with the lock: a later holder that writes none (a
+  // program that is not Burrow) must not be named as this one.
+  (void)::ftruncate(fd_, 0);
+  ::close(fd_);  // releases the flock
+  fd_ = -1;
 }
 
 namespace {

@@ -58,6 +58,7 @@ class ProjectLock {
 
  private:
   explicit ProjectLock(int fd) : fd_(fd) {}
+  void release() noexcept;
   int fd_ = -1;
 };
 
