@@ -41,7 +41,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
     std::vector<double> container_mm;
     bool json = false;
     bool no_avatars = false;
-    bool detect_container = false;
+    bool detect_container = false, no_container = false;
     bool no_repair = false;
   };
   auto o = std::make_shared<Options>();
@@ -54,7 +54,10 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
          "the frustum in the scan's frame, mm: X Y Z (centre of the bottom) R_BOTTOM R_TOP HEIGHT")
       ->expected(6);
   cmd->add_flag("--detect-container", o->detect_container,
-                "find the container (a frustum along z holding the sand) in the scan");
+                "find the container in the scan, and fail when there is none (by default it "
+                "is looked for, and a scan without one is segmented without)");
+  cmd->add_flag("--no-container", o->no_container,
+                "do not look for a container (the sand fills the scan; simulate needs one)");
   cmd->add_option("--out", o->out, "the project to write (.burrow)")->required();
   cmd->add_option("--labels-out", o->labels_out, "also write the labels (uint32 volume)");
   cmd->add_flag("--no-avatars", o->no_avatars, "segment and measure only (no level sets)");
@@ -92,9 +95,12 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
                       << " GB: lower block_memory_gb (the labels do not depend on it)\n"
                       << std::defaultfloat;
         }
-        if (o->detect_container && !o->container_mm.empty())
+        if (int(o->detect_container) + int(o->no_container) + int(!o->container_mm.empty()) > 1)
           throw ParameterError(
-              "segment: --container and --detect-container both given; expected one");
+              "segment: --container, --detect-container and --no-container go one at a time");
+        // The container is found by default: the sand's wall is in every scan of the
+        // method, and simulate needs it.
+        const bool find_container = o->container_mm.empty() && !o->no_container;
         Container container;
         if (!o->container_mm.empty()) {
           const auto& c = o->container_mm;
@@ -113,11 +119,17 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
             segment::run_grain_stage(scan, parameters, container,
                                      {.build_avatars = !o->no_avatars,
                                       .repair_labels = !o->no_repair,
-                                      .detect_container = o->detect_container},
+                                      .detect_container = find_container,
+                                      .container_optional = !o->detect_container},
                                      progress.sub_range(0.0, 0.95));
         container = stage.container;
         nlohmann::json detected;
-        if (o->detect_container) {
+        if (!stage.container_note.empty())
+          std::cerr << "burrow: warning: no container found (" << stage.container_note
+                    << "); segmented without one: simulate needs one (--container X Y Z R0 R1 "
+                       "H)\n";
+        const bool found = find_container && stage.container_note.empty();
+        if (found) {
           const segment::ContainerDetection& d = stage.detection;
           const Container& c = container;
           detected = {{"axis_center_mm",
@@ -183,7 +195,7 @@ Command add_segment_command(CLI::App& app, const GlobalOptions& global) {
         j["repair"] = repair;
         if (noise_sigma > 0)
           j["denoise"] = {{"noise_sigma", noise_sigma}, {"h", denoise_h}};
-        if (o->detect_container)
+        if (found)
           j["container"] = detected;
         if (project.porosity.measured())
           j["porosity"] = {{"bulk", project.porosity.bulk},

@@ -558,6 +558,32 @@ PY
     expect_error 1 "voxel size|--voxel-size" "$cli" import --removals "$data" --voxel-size 0 --out x.burrow -q
     [ ! -e x.burrow ] || fail "x.burrow written despite the error"
     ;;
+  readme_pipeline)
+    # The README's hand-run pipeline, exactly as a newcomer types it, and what it must give:
+    # the grains of the truth, the removals exact, a tunnel, every frame simulated.
+    "$cli" synth --preset tiny --out exp -q || fail "synth"
+    "$cli" segment --scan exp/scan-hr.tif --out exp.burrow -q 2>seg.err || fail "segment: $(cat seg.err)"
+    "$cli" track --project exp.burrow --frames exp/frames -q || fail "track"
+    "$cli" tunnels --project exp.burrow --json -q > tunnels.json || fail "tunnels"
+    "$cli" evaluate --truth exp/truth.h5 --project exp.burrow --json eval.json -q || fail "evaluate"
+    "$cli" simulate --project exp.burrow --json -q > simulate.json || fail "simulate"
+    "$cli" forces --project exp.burrow --json > forces.json || fail "forces"
+    /usr/bin/python3 - <<'PY' || fail "the README's pipeline results"
+import json
+e = json.load(open("eval.json"))
+g, r, tu = e["grains"], e["removal"], e["tunnels"]
+# 300 grains in the truth; the README's segment once gave 163 (no container found).
+assert g is not None and g["matched_grains"] >= 291, g
+assert r["exact_fraction"] >= 0.95 and r["false_removal_fraction"] <= 0.01, r
+assert tu["found"] >= 1 and tu["invented"] == 0, tu
+t = json.load(open("tunnels.json"))
+assert len(t["tunnels"]) >= 1, t
+m = json.load(open("simulate.json"))
+assert len(m["frames"]) == 5 and all(f["converged"] for f in m["frames"]), m["frames"]
+f = json.load(open("forces.json"))
+assert len(f["frames"]) == 5, f
+PY
+    ;;
   data_safety)
     # What a newcomer or a careless script does to a user's files: an output named like an
     # input, two writers, a save that runs out of room, hostile inputs.

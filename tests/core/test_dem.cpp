@@ -521,6 +521,7 @@ TEST(DemSimulateStage, AnEnergyJumpIsWarnedNamingFrameStepAndGrain) {
   MessageLog quiet;
   const SimulateResult rest = run_simulate_stage(calm, calm.parameters, {}, Progress(&quiet, {}));
   EXPECT_EQ(quiet.count("energy jump"), 0u);
+  EXPECT_EQ(quiet.count("deep overlap"), 0u);
   EXPECT_TRUE(rest.report.front().converged);
 
   Project unstable = cubes_on_the_floor();
@@ -539,6 +540,34 @@ TEST(DemSimulateStage, AnEnergyJumpIsWarnedNamingFrameStepAndGrain) {
       EXPECT_NE(line.find("frame 0, step "), std::string::npos) << line;
       EXPECT_NE(line.find(": grain "), std::string::npos) << line;
       break;
+    }
+}
+
+// A cube set 0.1 mm into the one below it (a twentieth of its bounding radius, beyond a
+// tenth of the 0.25 that stops a run): the run goes on, and says where, once a frame.
+TEST(DemSimulateStage, ADeepOverlapIsWarnedNamingBothGrains) {
+  Project p = cubes_on_the_floor();
+  AvatarSet avatars;
+  for (std::size_t a = 0; a < p.avatars.size(); ++a) {
+    const AvatarView v = p.avatars.view(a);
+    Vec3 x = p.avatars.center_of_mass[a];
+    if (a == 3)
+      x = {p.avatars.center_of_mass[0][0], p.avatars.center_of_mass[0][1], 2.9e-3};
+    avatars.append(p.avatars.grain_id[a], v.grid_dims, v.grid_spacing, v.grid_origin, v.phi,
+                   v.nodes, p.avatars.mass[a], x, p.avatars.principal_inertia[a],
+                   p.avatars.orientation[a]);
+  }
+  p.avatars = std::move(avatars);
+  p.grains.centroid[3] = p.avatars.center_of_mass[3];
+  MessageLog log;
+  (void)run_simulate_stage(p, p.parameters, {}, Progress(&log, {}));
+  ASSERT_EQ(log.count("deep overlap"), 1u);
+  for (const std::string& line : log.lines)
+    if (line.find("deep overlap") != std::string::npos) {
+      EXPECT_NE(line.find("frame 0, step 100: a deep overlap: grain "), std::string::npos) << line;
+      EXPECT_NE(line.find("grain 1"), std::string::npos) << line;
+      EXPECT_NE(line.find("grain 4"), std::string::npos) << line;
+      EXPECT_NE(line.find("overlap by 0.1"), std::string::npos) << line;
     }
 }
 

@@ -275,6 +275,27 @@ TEST_F(ProjectFile, DuplicateIdsNonFiniteCentroidsAndDanglingContactsAreRefused)
   EXPECT_NO_THROW((void)io::load_project(file("fine.burrow")));
 }
 
+// 64 KB of random bytes written into the middle of a project (a disk, a copy, a stray
+// program): the datasets' checksums refuse it on load instead of reading noise.
+TEST_F(ProjectFile, BytesDamagedAfterTheSaveAreCaughtByTheChecksums) {
+  const Project p = full_project(2000, 100, 10);
+  io::save_project(p, file("p.burrow"));
+  const auto size = fs::file_size(file("p.burrow"));
+  {
+    std::fstream f(file("p.burrow"), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size / 2));
+    std::mt19937 rng(3);
+    std::string noise(65536, '\0');
+    for (char& c : noise)
+      c = static_cast<char>(rng());
+    f.write(noise.data(), static_cast<std::streamsize>(noise.size()));
+  }
+  ASSERT_EQ(fs::file_size(file("p.burrow")), size);
+  const std::string message = load_error(file("p.burrow"));
+  EXPECT_NE(message.find("p.burrow"), std::string::npos) << message;
+  EXPECT_NE(message.find("does not match its checksum"), std::string::npos) << message;
+}
+
 TEST_F(ProjectFile, NewerSchemaIsRefusedWithTheReason) {
   io::save_project(Project{}, file("new.burrow"));
   const hid_t f = H5Fopen(file("new.burrow").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);

@@ -651,7 +651,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       run.contact_step_ratio = 0;
     }
     bool converged = false;
-    bool warned_step = false, warned_energy = false;
+    bool warned_step = false, warned_energy = false, warned_overlap = false;
     double window_ratio = sim.statistics().window_unbalanced_force_ratio;
     while (run.frame_steps < max_steps) {
       const std::int64_t n = std::min(chunk, max_steps - run.frame_steps);
@@ -675,6 +675,25 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
                       "smaller dem.time_step_factor)",
                       frame, static_cast<long long>(run.frame_steps),
                       sim.statistics().largest_contact_nodes, sim.statistics().contact_step_ratio);
+        progress.message(line);
+      }
+      // Deeper than a tenth of the limit that stops the run (check_health): at rest under
+      // gravity a node sinks a fraction of a micrometre, so this is a grain pushed into
+      // another, and its forces are far from the grains' weights.
+      if (!warned_overlap && sim.statistics().window_deepest_overlap > 0.1 * max_overlap) {
+        warned_overlap = true;
+        const StepStatistics& st = sim.statistics();
+        const std::string other = st.deepest_overlap_second == StepStatistics::no_body
+                                      ? "a container wall"
+                                      : grain_name(project, pm.model, st.deepest_overlap_second);
+        char line[400];
+        std::snprintf(line, sizeof line,
+                      "warning: frame %d, step %lld: a deep overlap: %s and %s overlap by %.3g "
+                      "mm, more than a tenth of the limit that stops the run "
+                      "(dem.max_overlap_fraction); the contact forces there are suspect",
+                      frame, static_cast<long long>(run.frame_steps),
+                      grain_name(project, pm.model, st.deepest_overlap_first).c_str(),
+                      other.c_str(), st.window_deepest_overlap * 1e3);
         progress.message(line);
       }
       if (!warned_energy) {

@@ -109,8 +109,20 @@ void write_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t 
                const void* data, std::uint64_t rows, std::size_t columns) {
   const std::array<hsize_t, 2> dims{rows, columns};
   Handle space(H5Screate_simple(columns == 1 ? 1 : 2, dims.data(), nullptr), H5Sclose);
+  // Every dataset carries Fletcher-32 checksums, which HDF5 verifies on every read: a file
+  // damaged after it was written (a disk, a copy, a stray write into it) is refused, not
+  // read as numbers. The filter needs chunks: about 4 MiB each.
+  Handle create(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (rows > 0) {
+    const std::size_t row_bytes = std::max<std::size_t>(1, H5Tget_size(type) * columns);
+    const std::array<hsize_t, 2> chunk{
+        std::clamp<hsize_t>((std::size_t{4} << 20) / row_bytes, 1, rows), columns};
+    if (H5Pset_chunk(create.get(), columns == 1 ? 1 : 2, chunk.data()) < 0 ||
+        H5Pset_fletcher32(create.get()) < 0)
+      ctx.fail("cannot set up dataset '" + name + "'");
+  }
   Handle set(
-      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
       H5Dclose);
   if (!set.valid()) {
     ctx.fail("cannot create dataset '" + name + "'");
@@ -150,6 +162,11 @@ std::uint64_t read_shape(const Context& ctx, hid_t parent, const std::string& na
 void read_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t type, void* data) {
   Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!set.valid() || H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
+    if (error_stack_text().find("Fletcher32") != std::string::npos)
+      ctx.fail("dataset '" + name +
+               "' does not match its checksum: the file was damaged after it was written "
+               "(a disk, a copy, another program writing into it); expected the file as "
+               "Burrow saved it");
     ctx.fail("cannot read dataset '" + name + "' (file truncated or damaged?)");
   }
 }

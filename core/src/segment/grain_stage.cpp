@@ -76,9 +76,18 @@ GrainStageResult run_grain_stage(const Volume& scan, const Parameters& parameter
   }
   out.container = container;
   if (options.detect_container) {
-    out.detection =
-        detect_container(*grey, scan.source_path, progress.sub_range(begin, begin + 0.02));
-    out.container = out.detection.container;
+    try {
+      out.detection =
+          detect_container(*grey, scan.source_path, progress.sub_range(begin, begin + 0.02));
+      out.container = out.detection.container;
+    } catch (const Cancelled&) {
+      throw;
+    } catch (const Error& e) {
+      if (!options.container_optional)
+        throw;
+      out.detection = {};
+      out.container_note = e.what();
+    }
     begin += 0.02;
   }
   out.segmentation =

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 
 #include "burrow/avatar/contraction.h"
 #include "burrow/model/avatar.h"
@@ -23,6 +24,10 @@ struct GrainStageOptions {
   /// Find the container in the scan (segment::detect_container, after the denoising)
   /// instead of taking one; the container argument must then be undefined.
   bool detect_container = false;
+  /// With detect_container: a scan in which no container is found (grains without a wall
+  /// around them) is segmented without one, and `container_note` says why, instead of
+  /// failing.
+  bool container_optional = false;
 };
 
 struct GrainStageResult {
@@ -31,10 +36,12 @@ struct GrainStageResult {
   AvatarSet avatars;
   std::size_t avatars_failed = 0;  ///< grains flagged non-physical for want of an avatar
   avatar::ContractionResult contraction;
-  PorosityField porosity;          ///< grey-level porosity of the sand (segment::measure_porosity)
-  LabelRepairReport repair;        ///< cut and merged grains found (and mended unless told not to)
-  Container container;             ///< the container the stage used: given, or found in the scan
-  ContainerDetection detection;    ///< with detect_container: the fit (slices 0 otherwise)
+  PorosityField porosity;        ///< grey-level porosity of the sand (segment::measure_porosity)
+  LabelRepairReport repair;      ///< cut and merged grains found (and mended unless told not to)
+  Container container;           ///< the container the stage used: given, or found in the scan
+  ContainerDetection detection;  ///< with detect_container: the fit (slices 0 otherwise)
+  /// With container_optional, why no container was found (empty when one was).
+  std::string container_note;
   double denoise_noise_sigma = 0;  ///< σ of the noise non-local means removed; 0: not denoised
   double denoise_h = 0;            ///< the filter's h (grey values)
 };
