@@ -207,8 +207,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
 #endif
         // The demo's projects are written at the end, but locked now: a second demo into
         // the same folder is refused at once, not after it has run.
-        ProjectUpdate update("demo", dir / "demo.burrow");
-        ProjectUpdate pile_update("demo", dir / "pile.burrow");
+        std::optional<ProjectUpdate> update(std::in_place, "demo", dir / "demo.burrow");
+        std::optional<ProjectUpdate> pile_update(std::in_place, "demo", dir / "pile.burrow");
         TerminalProgress sink(global.verbosity(), CancelToken{});
         Progress progress = sink.progress();
         DemoReport report;
@@ -320,7 +320,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           pile_options.seed = o->seed;
           pile_options.threads = o->threads;
           pile = dem::run_pile(parameters, pile_options, progress.sub_range(0.8, 0.82));
-          pile_update.save(pile->project);
+          pile_update->save(pile->project);
           report.repose = pile->measurement;
           report.repose_converged = pile->converged;
           report.repose_grains = pile_options.grains;
@@ -334,7 +334,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
 
         t = {};
         const fs::path project_path = dir / "demo.burrow";
-        update.save(project, progress.sub_range(0.82, 0.83));
+        update->save(project, progress.sub_range(0.82, 0.83));
         record("save", t, project_path.filename().string());
         report.project = &project;
 
@@ -441,6 +441,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
           }
           std::cout << format("  %-11s %7.1f s\n", "total", total);
         }
+        // Written: the locks go before the app opens the project, which saves it itself.
+        update.reset();
+        pile_update.reset();
         if (!o->no_gui && user_display) {
           return open_in_app(project_path);
         }

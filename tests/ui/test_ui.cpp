@@ -331,6 +331,14 @@ class UiTest : public QObject {
     QFile csv(dir.filePath("g.csv"));
     QVERIFY(csv.open(QIODevice::ReadOnly));
     QCOMPARE(csv.readAll().count('\n'), 2);  // header and one grain
+    // An export over the scan the project was made from is refused; the scan stays.
+    const auto scan_bytes = QFileInfo(path).size();
+    window.export_project(MainWindow::ExportFormat::grains_csv, path);
+    window.jobs()->wait_for_idle();
+    QCOMPARE(errors.count(), 1);
+    QVERIFY(errors.back().at(0).toString().contains("is the project or one of its scans"));
+    QCOMPARE(QFileInfo(path).size(), scan_bytes);
+    errors.clear();
     // A scan with nothing in it: an error naming the file, the project unchanged.
     burrow::Volume empty =
         burrow::Volume::allocate({20, 20, 20}, {7e-5, 7e-5, 7e-5}, burrow::VoxelType::uint8);

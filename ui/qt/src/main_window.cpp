@@ -814,6 +814,21 @@ void MainWindow::refresh_tunnel_views(bool plots) {
 void MainWindow::export_project(ExportFormat format, const QString& path) {
   std::shared_ptr<const Project> snapshot = project_;
   const std::string target = path.toStdString();
+  // An export never replaces the project or a scan it was made from (the file dialog's
+  // "replace?" does not know which files those are).
+  std::vector<std::string> inputs;
+  if (!path_.isEmpty())
+    inputs.push_back(path_.toStdString());
+  for (const Scan& scan : snapshot->scans)
+    if (!scan.volume.source_path.empty())
+      inputs.push_back(scan.volume.source_path);
+  for (const std::string& input : inputs)
+    if (io::same_file(input, target)) {
+      report_error(tr("Not exported: %1 is the project or one of its scans; choose another "
+                      "file.")
+                       .arg(path));
+      return;
+    }
   jobs_->start(
       tr("Exporting %1").arg(QFileInfo(path).fileName()),
       [snapshot, target, format](Progress progress) {
