@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -125,12 +126,18 @@ TEST(FileGuard, TemporariesOfDeadProcessesAreRemovedOthersKept) {
   write(dir.path() / (".p.burrow.tmp-" + alive + "-7"), "a save under way");
   write(dir.path() / (".q.burrow.tmp-" + dead + "-0"), "another file's");
   write(dir.path() / (".p.burrow.tmp-" + dead), "not a temporary's name");
+  write(dir.path() / (".p.burrow.tmp-" + dead + "-2"), "written a moment ago");
+  // Left an hour ago; the last one just now (a process elsewhere sharing the folder).
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    if (entry.path().filename() != ".p.burrow.tmp-" + dead + "-2")
+      fs::last_write_time(entry.path(), fs::file_time_type::clock::now() - std::chrono::hours(1));
   io::remove_stale_temporaries(p);
   EXPECT_FALSE(fs::exists(dir.path() / (".p.burrow.tmp-" + dead + "-0")));
   EXPECT_FALSE(fs::exists(dir.path() / (".p.burrow.tmp-" + dead + "-1")));
   EXPECT_TRUE(fs::exists(dir.path() / (".p.burrow.tmp-" + alive + "-7")));
   EXPECT_TRUE(fs::exists(dir.path() / (".q.burrow.tmp-" + dead + "-0")));
   EXPECT_TRUE(fs::exists(dir.path() / (".p.burrow.tmp-" + dead)));
+  EXPECT_TRUE(fs::exists(dir.path() / (".p.burrow.tmp-" + dead + "-2")));
   EXPECT_EQ(read(p), "project");
 }
 
@@ -167,6 +174,7 @@ TEST(FileGuard, AFolderSetAsideByAProcessThatDiedIsPutBack) {
   const fs::path aside = dir.path() / (".exp.old-" + std::to_string(dead_pid()) + "-0");
   fs::create_directories(aside);
   write(aside / "truth.h5", "old truth");
+  fs::last_write_time(aside, fs::file_time_type::clock::now() - std::chrono::hours(1));
   io::remove_stale_temporaries(target);
   EXPECT_EQ(read(target / "truth.h5"), "old truth");
   EXPECT_FALSE(fs::exists(aside));

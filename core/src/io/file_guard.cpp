@@ -146,6 +146,15 @@ bool process_is_dead(long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
 }
 
+/// Not written to for ten minutes: a process id is only this machine's (another machine,
+/// or container, writing into a shared folder has its own), and a temporary being written
+/// changes every few seconds.
+bool untouched_for_a_while(const fs::path& path) {
+  std::error_code ec;
+  const auto written = fs::last_write_time(path, ec);
+  return !ec && fs::file_time_type::clock::now() - written > std::chrono::minutes(10);
+}
+
 }  // namespace
 
 void remove_stale_temporaries(const fs::path& target) {
@@ -159,9 +168,11 @@ void remove_stale_temporaries(const fs::path& target) {
     const std::string entry = it->path().filename().string();
     if (entry.size() < 2 || entry[0] != '.')
       continue;
-    if (const long pid = temporary_owner(entry, temporary); pid > 0 && process_is_dead(pid))
+    if (const long pid = temporary_owner(entry, temporary);
+        pid > 0 && process_is_dead(pid) && untouched_for_a_while(it->path()))
       stale.push_back(it->path());
-    else if (const long old = temporary_owner(entry, previous); old > 0 && process_is_dead(old))
+    else if (const long old = temporary_owner(entry, previous);
+             old > 0 && process_is_dead(old) && untouched_for_a_while(it->path()))
       replaced.push_back(it->path());
   }
   std::error_code ignored;

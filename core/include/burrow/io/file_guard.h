@@ -64,7 +64,8 @@ class ProjectLock {
 
 /// Removes the temporaries that dead processes left beside `target` (`.NAME.tmp-PID-N`,
 /// files or folders of an atomic write killed before it committed). A temporary whose
-/// process still runs is left alone.
+/// process still runs, or that was written to in the last ten minutes (a process of another
+/// machine or container writing into a shared folder), is left alone.
 void remove_stale_temporaries(const std::filesystem::path& target);
 
 }  // namespace burrow::io
