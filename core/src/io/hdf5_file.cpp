@@ -3,10 +3,40 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstring>
 
 namespace burrow::io::h5 {
 
 namespace {
+
+constexpr const char* checksum_attribute = "checksum";
+constexpr const char* checksum_bytes_attribute = "checksum_bytes";
+
+/// A 64-bit hash of `bytes` bytes in the style of xxHash64: four independent lanes of
+/// multiply–rotate over 8-byte words (memory speed, several GB/s), then a mix. Detects any
+/// change of the bytes but a 2⁻⁶⁴ chance; not a cryptographic hash.
+std::uint64_t checksum(const void* data, std::uint64_t bytes) {
+  constexpr std::uint64_t p1 = 0x9E3779B185EBCA87ull, p2 = 0xC2B2AE3D27D4EB4Full;
+  const auto* b = static_cast<const unsigned char*>(data);
+  std::uint64_t lane[4] = {p1 + p2, p2, 0, 0 - p1};
+  std::uint64_t i = 0;
+  for (; i + 32 <= bytes; i += 32)
+    for (int k = 0; k < 4; ++k) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, b + i + 8 * k, 8);
+      lane[k] = std::rotl(lane[k] + word * p2, 31) * p1;
+    }
+  std::uint64_t h = std::rotl(lane[0], 1) + std::rotl(lane[1], 7) + std::rotl(lane[2], 12) +
+                    std::rotl(lane[3], 18) + bytes;
+  for (; i < bytes; ++i)
+    h = (h ^ b[i]) * p1;
+  h ^= h >> 33;
+  h *= p2;
+  h ^= h >> 29;
+  h *= p1;
+  return h ^ (h >> 32);
+}
 
 // HDF5's own shutdown at exit closes the files left open, and crashes on one whose flush
 // failed (a full disk). Every file Burrow writes is closed before it is used, so the
@@ -109,20 +139,8 @@ void write_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t 
                const void* data, std::uint64_t rows, std::size_t columns) {
   const std::array<hsize_t, 2> dims{rows, columns};
   Handle space(H5Screate_simple(columns == 1 ? 1 : 2, dims.data(), nullptr), H5Sclose);
-  // Every dataset carries Fletcher-32 checksums, which HDF5 verifies on every read: a file
-  // damaged after it was written (a disk, a copy, a stray write into it) is refused, not
-  // read as numbers. The filter needs chunks: about 4 MiB each.
-  Handle create(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  if (rows > 0) {
-    const std::size_t row_bytes = std::max<std::size_t>(1, H5Tget_size(type) * columns);
-    const std::array<hsize_t, 2> chunk{
-        std::clamp<hsize_t>((std::size_t{4} << 20) / row_bytes, 1, rows), columns};
-    if (H5Pset_chunk(create.get(), columns == 1 ? 1 : 2, chunk.data()) < 0 ||
-        H5Pset_fletcher32(create.get()) < 0)
-      ctx.fail("cannot set up dataset '" + name + "'");
-  }
   Handle set(
-      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
   if (!set.valid()) {
     ctx.fail("cannot create dataset '" + name + "'");
@@ -130,6 +148,14 @@ void write_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t 
   if (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
     ctx.fail("cannot write dataset '" + name + "'");
   }
+  // Every dataset carries a checksum of its values, verified when it is read: a file damaged
+  // after it was written (a disk, a copy, a stray write into it) is refused, not read as
+  // numbers. Computed here at memory speed; HDF5's Fletcher-32 filter needs chunks, which
+  // made saving 4× and loading 3× slower at the paper's scale.
+  const std::uint64_t bytes = rows * columns * H5Tget_size(type);
+  write_attribute(ctx, set.get(), checksum_attribute,
+                  static_cast<std::int64_t>(checksum(data, bytes)));
+  write_attribute(ctx, set.get(), checksum_bytes_attribute, static_cast<std::int64_t>(bytes));
   if (!set.close()) {
     ctx.fail("cannot write dataset '" + name + "'");
   }
@@ -162,13 +188,25 @@ std::uint64_t read_shape(const Context& ctx, hid_t parent, const std::string& na
 void read_raw(const Context& ctx, hid_t parent, const std::string& name, hid_t type, void* data) {
   Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!set.valid() || H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    if (error_stack_text().find("Fletcher32") != std::string::npos)
-      ctx.fail("dataset '" + name +
-               "' does not match its checksum: the file was damaged after it was written "
-               "(a disk, a copy, another program writing into it); expected the file as "
-               "Burrow saved it");
     ctx.fail("cannot read dataset '" + name + "' (file truncated or damaged?)");
   }
+  // Files before 2026-12-25 carry none; a dataset read as another type than it was
+  // written (the same bytes are not compared) is not checked either.
+  if (!has_attribute(set.get(), checksum_attribute))
+    return;
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  const auto points = H5Sget_simple_extent_npoints(space.get());
+  const std::uint64_t bytes =
+      static_cast<std::uint64_t>(std::max<hssize_t>(0, points)) * H5Tget_size(type);
+  if (static_cast<std::int64_t>(bytes) !=
+      read_int_attribute(ctx, set.get(), checksum_bytes_attribute))
+    return;
+  if (static_cast<std::int64_t>(checksum(data, bytes)) !=
+      read_int_attribute(ctx, set.get(), checksum_attribute))
+    ctx.fail("dataset '" + name +
+             "' does not match its checksum: the file was damaged after it was written (a "
+             "disk, a copy, another program writing into it); expected the file as Burrow "
+             "saved it");
 }
 
 namespace {
