@@ -597,11 +597,13 @@ PY
       "$cli" -q export --project st/link.burrow --contacts-csv "$p"
     cmp -s "$p" keep.burrow || fail "an export replaced the project"
     # A second writer is refused while the first holds the project's lock.
-    flock st/.demo.burrow.lock sleep 20 & holder=$!
+    # (flock from util-linux; the subshell becomes the sleep that holds the lock, so that
+    # killing it lets go.)
+    ( exec 9>st/.demo.burrow.lock; flock 9; exec sleep 20 ) & holder=$!
     sleep 0.5
     expect_error 1 "'st/demo.burrow' is being written by" \
       "$cli" -q knots --project "$p" --tunnel 1 --lock
-    pkill -P "$holder" sleep; kill "$holder" 2>/dev/null; wait "$holder" 2>/dev/null
+    kill "$holder" 2>/dev/null; wait "$holder" 2>/dev/null
     # The final save runs out of room (the file-size limit, as a full disk would): exit 1 with
     # one line, the old project as it was, no temporary left (it used to die of SIGSEGV in
     # HDF5's shutdown, exit 139).
