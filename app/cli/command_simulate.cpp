@@ -68,7 +68,7 @@ Command add_simulate_command(CLI::App& app, const GlobalOptions& global) {
               inputs.push_back({"--project", o->project});
             refuse_overwriting("simulate", inputs, {{"--out", out}, {"--checkpoint", checkpoint}});
             const ProjectUpdate update("simulate", out);
-            Project project = update.load(o->project, progress.sub_range(0, 0.01));
+            Project project = io::load_project(o->project, progress.sub_range(0, 0.01));
             {
               std::vector<NamedPath> scans = scans_of(project);
               scans.push_back({"--project", o->project});

@@ -73,7 +73,7 @@ Command add_track_command(CLI::App& app, const GlobalOptions& global) {
                                {{"--out", out}});
             const ProjectUpdate update("track", out);
             const track::FrameSeries series = track::find_frames(o->frames);
-            Project project = update.load(o->project, progress.sub_range(0, 0.02));
+            Project project = io::load_project(o->project, progress.sub_range(0, 0.02));
             const Parameters parameters =
                 o->params.empty() ? project.parameters : load_parameters(o->params);
             track::TrackOptions options;

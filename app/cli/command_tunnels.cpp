@@ -167,7 +167,7 @@ Command add_tunnels_command(CLI::App& app, const GlobalOptions& global) {
           input = std::filesystem::absolute(o->removed).string() + " (removal data)";
           p.set_provenance(make_provenance("track", p.parameters, {input}));
         } else {
-          p = update.load(o->project, progress.sub_range(0, 0.3));
+          p = io::load_project(o->project, progress.sub_range(0, 0.3));
           input = "stage:track";
         }
         if (!o->params.empty())
@@ -228,7 +228,7 @@ Command add_knots_command(CLI::App& app, const GlobalOptions& global) {
               "were given " +
               std::to_string(edits) + " together");
         const ProjectUpdate update("knots", o->project);
-        Project p = update.load(o->project);
+        Project p = io::load_project(o->project);
         auto it = std::find_if(p.tunnels.begin(), p.tunnels.end(),
                                [&](const Tunnel& t) { return t.id == o->tunnel; });
         if (it == p.tunnels.end())

@@ -13,10 +13,6 @@ ProjectUpdate::ProjectUpdate(std::string command, std::filesystem::path out)
       lock_(io::ProjectLock::acquire(out_, "burrow-cli " + command_)),
       stamp_(io::stamp_of(out_)) {}
 
-Project ProjectUpdate::load(const std::filesystem::path& in, Progress progress) const {
-  return io::load_project(in, progress);
-}
-
 void ProjectUpdate::save(const Project& project, Progress progress) const {
   if (io::stamp_of(out_) == stamp_) {
     io::save_project(project, out_, progress);

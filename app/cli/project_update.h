@@ -20,9 +20,6 @@ class ProjectUpdate {
   /// FileError naming the project and the process that holds its lock when another does.
   ProjectUpdate(std::string command, std::filesystem::path out);
 
-  /// Loads a project (`out` itself, or another one the command reads).
-  [[nodiscard]] Project load(const std::filesystem::path& in, Progress progress = {}) const;
-
   /// Saves `project` atomically to `out`. When `out` changed on disk since the lock was
   /// taken, it is left alone: the project is saved beside it (`NAME.COMMAND-PID.burrow`)
   /// and FileError names both.

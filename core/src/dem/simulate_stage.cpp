@@ -390,6 +390,14 @@ std::string grain_name(const Project& project, const DemModel& model, std::uint3
   return "grain " + std::to_string(project.grains.id[row]);
 }
 
+/// The other side of the deepest overlap of the window: a grain, or the container's wall.
+std::string deepest_overlap_partner(const Project& project, const DemModel& model,
+                                    const StepStatistics& s) {
+  return s.deepest_overlap_second == StepStatistics::no_body
+             ? "a container wall"
+             : grain_name(project, model, s.deepest_overlap_second);
+}
+
 /// Stops a run whose state went bad, before anything of it is checkpointed: a state that
 /// is no longer finite, or two bodies sunk into each other deeper than `max_overlap`.
 void check_health(const Project& project, const Simulation& sim, std::int32_t frame,
@@ -407,9 +415,7 @@ void check_health(const Project& project, const Simulation& sim, std::int32_t fr
     char depth[96];
     std::snprintf(depth, sizeof depth, " overlap by %.4g mm (the limit is %.4g mm, ",
                   s.window_deepest_overlap * 1e3, max_overlap * 1e3);
-    const std::string other = s.deepest_overlap_second == StepStatistics::no_body
-                                  ? "a container wall"
-                                  : grain_name(project, model, s.deepest_overlap_second);
+    const std::string other = deepest_overlap_partner(project, model, s);
     throw NumericalError(where + grain_name(project, model, s.deepest_overlap_first) + " and " +
                          other + depth +
                          "dem.max_overlap_fraction of the smallest grain radius); suspect two "
@@ -683,9 +689,7 @@ SimulateResult run_in_arena(const Project& project, const Parameters& parameters
       if (!warned_overlap && sim.statistics().window_deepest_overlap > 0.1 * max_overlap) {
         warned_overlap = true;
         const StepStatistics& st = sim.statistics();
-        const std::string other = st.deepest_overlap_second == StepStatistics::no_body
-                                      ? "a container wall"
-                                      : grain_name(project, pm.model, st.deepest_overlap_second);
+        const std::string other = deepest_overlap_partner(project, pm.model, st);
         char line[400];
         std::snprintf(line, sizeof line,
                       "warning: frame %d, step %lld: a deep overlap: %s and %s overlap by %.3g "

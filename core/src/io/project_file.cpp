@@ -820,7 +820,7 @@ void check_scans(const Context& ctx, const std::vector<Scan>& scans) {
         ctx.fail(where + " has " + std::to_string(v.dims[axis]) + " voxels along " + "xyz"[axis] +
                  "; expected 0 to " + std::to_string(largest_slice_count));
       const double mm = v.spacing[axis] * 1e3;
-      if (v.voxel_count() > 0 && !(mm >= smallest_voxel_mm && mm <= largest_voxel_mm))
+      if (v.voxel_count() > 0 && !plausible_voxel_mm(mm))
         ctx.fail(where + " has a voxel size of " + std::to_string(mm) + " mm along " + "xyz"[axis] +
                  "; expected " + std::to_string(smallest_voxel_mm) + " to " +
                  std::to_string(largest_voxel_mm) + " mm");

@@ -87,7 +87,7 @@ std::string millimetres(double mm) {
 void apply_options(VolumeReader& reader, const ReadOptions& options) {
   if (options.voxel_size_mm) {
     const double mm = *options.voxel_size_mm;
-    if (!(mm >= smallest_voxel_mm && mm <= largest_voxel_mm)) {
+    if (!plausible_voxel_mm(mm)) {
       throw FileError("'" + reader.info().path.string() + "': voxel size " + millimetres(mm) +
                       " mm given; expected between " + millimetres(smallest_voxel_mm) + " and " +
                       millimetres(largest_voxel_mm) + " mm");
@@ -96,7 +96,7 @@ void apply_options(VolumeReader& reader, const ReadOptions& options) {
   }
   if (const auto& spacing = reader.info().spacing) {
     for (const double m : *spacing)
-      if (!(m * 1e3 >= smallest_voxel_mm && m * 1e3 <= largest_voxel_mm))
+      if (!plausible_voxel_mm(m * 1e3))
         throw FileError("'" + reader.info().path.string() + "': voxel size " +
                         millimetres(m * 1e3) + " mm in its metadata (" +
                         reader.info().spacing_source + "); expected between " +

@@ -932,12 +932,7 @@ void MainWindow::save_project(const QString& path) {
       [snapshot, file, expected, saved](Progress progress) {
         // The lock every Burrow writer holds (io::ProjectLock): a burrow-cli command that
         // is updating the file would otherwise lose its work, or this save its.
-        std::string holder;
-        const auto lock = io::ProjectLock::try_acquire(file, "Burrow (the desktop app)", &holder);
-        if (!lock)
-          throw FileError("'" + file + "' is being written by " + holder +
-                          "; not saved (your edits are kept): save again when it has finished, "
-                          "or use Save As");
+        const io::ProjectLock lock = io::ProjectLock::acquire(file, "Burrow (the desktop app)");
         if (expected && io::stamp_of(file) != *expected)
           throw FileError("'" + file +
                           "' changed on disk just now; not saved (your edits are kept): use "

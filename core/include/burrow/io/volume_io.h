@@ -32,6 +32,11 @@ inline constexpr double largest_voxel_mm = 100;
 inline constexpr std::int64_t largest_slice_side = 65536;
 inline constexpr std::int64_t largest_slice_count = 1'000'000;
 
+/// Whether a voxel edge of `mm` millimetres is within the limits above (false for NaN).
+[[nodiscard]] constexpr bool plausible_voxel_mm(double mm) {
+  return mm >= smallest_voxel_mm && mm <= largest_voxel_mm;
+}
+
 enum class VolumeFormat : std::uint8_t { tiff_stack, tiff_slices, raw, hdf5 };
 
 [[nodiscard]] const char* volume_format_name(VolumeFormat format);
