@@ -15,6 +15,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BURROW_WERROR "Treat compiler warnings as errors" OFF)
 option(BURROW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BURROW_FUZZ "Build the libFuzzer harnesses (clang only) with ASan and UBSan" OFF)
+option(BURROW_TSAN "Build with ThreadSanitizer" OFF)
 option(BURROW_BUILD_UI "Build the VTK scene, the Qt widgets and the desktop app" ON)
 option(BURROW_BUILD_TESTS "Build the tests" ON)
 option(BURROW_BUILD_BENCHMARKS "Build the benchmark executable" ON)

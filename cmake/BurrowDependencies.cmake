@@ -18,6 +18,27 @@ find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKDistanceMap ITKMathematica
                                         ITKWatersheds ITKConnectedComponents ITKLabelMap
                                         ITKRegistrationMethodsv4 ITKMetricsv4 ITKOptimizersv4
                                         ITKTransform)
+# Debian's ITK 5.2 was built with GCC, and its compiler-detection header knows no other
+# compiler ("Unsupported compiler"). Clang (the fuzz preset) reads a copy of it that takes
+# clang for the GCC it imitates; core/CMakeLists.txt adds it to the files that include ITK.
+set(BURROW_ITK_CLANG_OPTIONS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  find_file(BURROW_ITK_DETECTION_HEADER itk_compiler_detection.h PATHS ${ITK_INCLUDE_DIRS}
+            NO_DEFAULT_PATH REQUIRED)
+  get_filename_component(itk_include_dir ${BURROW_ITK_DETECTION_HEADER} DIRECTORY)
+  file(READ ${BURROW_ITK_DETECTION_HEADER} itk_detection)
+  set(gnu_only "#  if ITK_COMPILER_IS_GNU\n\n#    include \"compilers/ITK_COMPILER_INFO_GNU_CXX.h\"")
+  set(gnu_or_clang "#  if ITK_COMPILER_IS_GNU || ITK_COMPILER_IS_Clang\n\n#    include \"${itk_include_dir}/compilers/ITK_COMPILER_INFO_GNU_CXX.h\"")
+  string(FIND "${itk_detection}" "${gnu_only}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${BURROW_ITK_DETECTION_HEADER} is not the one expected; clang cannot use it")
+  endif()
+  string(REPLACE "${gnu_only}" "${gnu_or_clang}" itk_detection "${itk_detection}")
+  set(itk_for_clang ${CMAKE_BINARY_DIR}/itk-for-clang/itk_compiler_detection.h)
+  file(WRITE ${itk_for_clang} "${itk_detection}")
+  # The copy's include guard keeps ITK's own out; a GCC 10 version passes its checks (from 11 glibc uses attributes clang lacks).
+  set(BURROW_ITK_CLANG_OPTIONS -include ${itk_for_clang} -fgnuc-version=10)
+endif()
 
 if(BURROW_BUILD_UI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Charts Test)

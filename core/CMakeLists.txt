@@ -18,6 +18,7 @@ add_library(burrow_core SHARED
   src/io/file_guard.cpp
   src/io/hdf5_file.cpp
   src/io/project_file.cpp
+  src/io/project_seal.cpp
   src/io/volume_io.cpp
   src/io/scan_slabs.cpp
   src/io/tiff_volume.cpp
@@ -109,6 +110,10 @@ target_include_directories(burrow_core
 target_link_libraries(burrow_core
   PRIVATE burrow_warnings HDF5::HDF5 Eigen3::Eigen tomlplusplus::tomlplusplus TIFF::TIFF ZLIB::ZLIB TBB::tbb OpenVDB::openvdb ${ITK_LIBRARIES}
           nlohmann_json::nlohmann_json)
+
+# Only registration includes ITK's headers (see BURROW_ITK_CLANG_OPTIONS).
+set_source_files_properties(src/track/registration.cpp PROPERTIES
+  COMPILE_OPTIONS "${BURROW_ITK_CLANG_OPTIONS}")
 
 install(TARGETS burrow_core
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/burrow COMPONENT runtime NAMELINK_SKIP)

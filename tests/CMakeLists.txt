@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(fuzz)
 if(BURROW_BUILD_UI)
   add_subdirectory(ui)
   add_subdirectory(packaging)

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "burrow/io/file_guard.h"
 #include "burrow/io/project_file.h"
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
@@ -25,6 +26,19 @@ Command add_version_command(CLI::App& app, const GlobalOptions&) {
               std::cout << "burrow " << version_string << " (project schema "
                         << io::project_schema_version << ")\n";
             }
+            return 0;
+          }};
+}
+
+Command add_reseal_command(CLI::App& app, const GlobalOptions&) {
+  auto* cmd = app.add_subcommand(
+      "reseal", "accept a change another program (h5py) made to a project: check it, seal it");
+  auto path = std::make_shared<std::string>();
+  cmd->add_option("PROJECT", *path, "the .burrow project file")->required();
+  return {cmd, [path] {
+            const io::ProjectLock lock = io::ProjectLock::acquire(*path, "burrow-cli reseal");
+            io::reseal_project(*path);
+            std::cout << *path << ": checked and sealed\n";
             return 0;
           }};
 }

@@ -38,6 +38,7 @@ struct Command {
 };
 
 Command add_info_command(CLI::App& app, const GlobalOptions& global);
+Command add_reseal_command(CLI::App& app, const GlobalOptions& global);
 Command add_version_command(CLI::App& app, const GlobalOptions& global);
 Command add_demo_command(CLI::App& app, const GlobalOptions& global);
 Command add_params_command(CLI::App& app, const GlobalOptions& global);

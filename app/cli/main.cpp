@@ -24,16 +24,17 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "print no progress")->configurable(false);
   app.add_flag("-v,--verbose", global.verbose, "print every progress report");
 
-  std::vector<Command> commands{add_version_command(app, global), add_info_command(app, global),
-                                add_params_command(app, global),  add_volume_command(app, global),
-                                add_synth_command(app, global),   add_evaluate_command(app, global),
-                                add_segment_command(app, global), add_export_command(app, global),
-                                add_import_command(app, global),  add_track_command(app, global),
-                                add_tunnels_command(app, global), add_knots_command(app, global),
-                                add_verify_command(app, global),  add_simulate_command(app, global),
-                                add_bench_command(app, global),   add_forces_command(app, global),
-                                add_repose_command(app, global),  add_silo_command(app, global),
-                                add_arching_command(app, global), add_demo_command(app, global)};
+  std::vector<Command> commands{add_version_command(app, global),  add_info_command(app, global),
+                                add_reseal_command(app, global),   add_params_command(app, global),
+                                add_volume_command(app, global),   add_synth_command(app, global),
+                                add_evaluate_command(app, global), add_segment_command(app, global),
+                                add_export_command(app, global),   add_import_command(app, global),
+                                add_track_command(app, global),    add_tunnels_command(app, global),
+                                add_knots_command(app, global),    add_verify_command(app, global),
+                                add_simulate_command(app, global), add_bench_command(app, global),
+                                add_forces_command(app, global),   add_repose_command(app, global),
+                                add_silo_command(app, global),     add_arching_command(app, global),
+                                add_demo_command(app, global)};
 #ifdef BURROW_HAS_SCENE
   commands.push_back(add_render_command(app, global));
 #endif

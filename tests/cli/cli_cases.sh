@@ -195,6 +195,9 @@ shutil.copy("d/demo.burrow", "plain.burrow")
 with h5py.File("plain.burrow", "a") as f:
     del f["simulation"]
 '
+    # An edit by another program breaks the seal; reseal accepts it after checking it loads.
+    expect_error 1 "plain.burrow.*changed since Burrow saved it.*reseal it" "$cli" info plain.burrow
+    "$cli" reseal plain.burrow > /dev/null || fail "reseal after an h5py edit"
     expect_error 1 "no simulation frames; run burrow-cli simulate" "$cli" render --project plain.burrow --movie surface --out x.mp4 -q
     ls -a | grep -E "x\.(mp4|avi)|part" && fail "a refused render left files: $(ls -a)"
     # Ctrl-C stops a render with exit 130 and leaves no movie.

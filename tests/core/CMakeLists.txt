@@ -51,3 +51,23 @@ add_test(NAME core_links_no_qt_or_vtk
   COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:burrow_core>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_core_links.cmake)
 set_tests_properties(core_links_no_qt_or_vtk PROPERTIES LABELS core)
+
+# ThreadSanitizer (the tsan preset): the tests whose work runs on several threads — the
+# engine's kernels and the stage around them, the watershed, the non-local means, the
+# avatars, cancellation across threads (docs/development.md "ThreadSanitizer").
+if(BURROW_TSAN)
+  set(threaded_tests
+    DemEngine.TrajectoriesAreBitIdenticalForAnyThreadCount
+    DemFire.RunsAreBitIdenticalForAnyThreadCount
+    DemSleep.SleepingRunsAreBitIdenticalForAnyThreadCount
+    DemSimulateStage.LiveSnapshotsShowTheRunningStateAndChangeNothing
+    DemSimulateStage.AnInterruptedRunResumesToTheSameFrames
+    MarkerWatershed.TheLabelsDoNotDependOnTheThreads
+    NonLocalMeans.TheSameForAnySlabSizeAndThreadCount
+    Avatar.ResultDoesNotDependOnTheThreadCountOrOrder
+    Progress.CancellationCrossesThreads)
+  list(JOIN threaded_tests ":" filter)
+  add_test(NAME tsan_core_threads COMMAND burrow_core_tests --gtest_filter=${filter})
+  set_tests_properties(tsan_core_threads PROPERTIES LABELS threads TIMEOUT 3600 ENVIRONMENT
+    "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
+endif()

@@ -355,3 +355,24 @@ TEST(Avatar, RefusesLabelsThatAreNotUint32) {
 
 }  // namespace
 }  // namespace burrow
+
+namespace burrow {
+namespace {
+
+// Found by fuzz_project_values: a project's grid dims of 2^62 × 4 × 1 multiplied to 2^64,
+// which wraps to 0 (signed overflow, undefined) and matched an avatar of no cells.
+TEST(AvatarSet, HugeGridDimsAreInconsistentNotAnOverflow) {
+  AvatarSet set;
+  const std::vector<float> phi(8, -1e-4f);
+  const std::vector<std::array<float, 3>> nodes(4, {0, 0, 0});
+  set.append(1, {2, 2, 2}, 1e-4, {0, 0, 0}, phi, nodes, 1e-6, {0, 0, 0}, {1, 1, 1},
+             Quat{1, 0, 0, 0});
+  ASSERT_TRUE(set.consistent());
+  set.grid_dims[0] = {std::int64_t{1} << 62, 4, 1};
+  set.phi.clear();
+  set.phi_offset = {0, 0};
+  EXPECT_FALSE(set.consistent());
+}
+
+}  // namespace
+}  // namespace burrow

@@ -275,25 +275,87 @@ TEST_F(ProjectFile, DuplicateIdsNonFiniteCentroidsAndDanglingContactsAreRefused)
   EXPECT_NO_THROW((void)io::load_project(file("fine.burrow")));
 }
 
+// Writes `bytes` at `offset` of a file, in place.
+void overwrite(const fs::path& path, std::uint64_t offset, const std::string& bytes) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(static_cast<std::streamoff>(offset));
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Makes a project look written before seals (a user block of zeros), for tests that edit
+// it with HDF5 to make a file Burrow would not write.
+void forget_seal(const fs::path& path) {
+  overwrite(path, 0, std::string(512, '\0'));
+}
+
+std::string noise(std::size_t bytes) {
+  std::mt19937 rng(3);
+  std::string text(bytes, '\0');
+  for (char& c : text)
+    c = static_cast<char>(rng());
+  return text;
+}
+
 // 64 KB of random bytes written into the middle of a project (a disk, a copy, a stray
-// program): the datasets' checksums refuse it on load instead of reading noise.
-TEST_F(ProjectFile, BytesDamagedAfterTheSaveAreCaughtByTheChecksums) {
+// program): the seal refuses it before HDF5 reads it (a damaged object header can make
+// HDF5 1.10 read out of bounds: found by fuzz_project_file), and in a file without a seal
+// the datasets' checksums refuse it instead of reading noise.
+TEST_F(ProjectFile, BytesDamagedAfterTheSaveAreCaughtByTheSealAndTheChecksums) {
   const Project p = full_project(2000, 100, 10);
   io::save_project(p, file("p.burrow"));
+  std::string seal(512, '\0');
+  std::ifstream(file("p.burrow"), std::ios::binary).read(seal.data(), 512);
+  EXPECT_EQ(seal.substr(0, 20), "BURROW-SEAL 1\nbytes ");
   const auto size = fs::file_size(file("p.burrow"));
-  {
-    std::fstream f(file("p.burrow"), std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(size / 2));
-    std::mt19937 rng(3);
-    std::string noise(65536, '\0');
-    for (char& c : noise)
-      c = static_cast<char>(rng());
-    f.write(noise.data(), static_cast<std::streamsize>(noise.size()));
-  }
+  overwrite(file("p.burrow"), size / 2, noise(65536));
   ASSERT_EQ(fs::file_size(file("p.burrow")), size);
-  const std::string message = load_error(file("p.burrow"));
+  std::string message = load_error(file("p.burrow"));
+  EXPECT_NE(message.find("p.burrow': changed since Burrow saved it"), std::string::npos) << message;
+  forget_seal(file("p.burrow"));
+  message = load_error(file("p.burrow"));
   EXPECT_NE(message.find("p.burrow"), std::string::npos) << message;
   EXPECT_NE(message.find("does not match its checksum"), std::string::npos) << message;
+
+  // One byte, anywhere after the seal; a truncation; a damaged seal.
+  io::save_project(p, file("p.burrow"));
+  overwrite(file("p.burrow"), size - 1, std::string(1, '\x5a'));
+  EXPECT_NE(load_error(file("p.burrow")).find("changed since Burrow saved it"), std::string::npos);
+  io::save_project(p, file("p.burrow"));
+  fs::resize_file(file("p.burrow"), size - 4096);
+  message = load_error(file("p.burrow"));
+  EXPECT_NE(message.find("has " + std::to_string(size - 4096) + " bytes, but was saved with " +
+                         std::to_string(size) + " (truncated"),
+            std::string::npos)
+      << message;
+  io::save_project(p, file("p.burrow"));
+  overwrite(file("p.burrow"), 20, "x");
+  EXPECT_NE(load_error(file("p.burrow")).find("its seal (the first 512 bytes) is damaged"),
+            std::string::npos);
+  // A file without a seal (written before seals) loads as it did.
+  io::save_project(p, file("p.burrow"));
+  forget_seal(file("p.burrow"));
+  EXPECT_EQ(io::load_project(file("p.burrow")), p);
+}
+
+// An edit made on purpose with HDF5 breaks the seal; reseal_project accepts it once the
+// file passes every other check, and refuses a file that does not.
+TEST_F(ProjectFile, ResealAcceptsAnEditThatLoads) {
+  const Project p = full_project(10, 4, 2);
+  io::save_project(p, file("p.burrow"));
+  {
+    const hid_t f = H5Fopen(file("p.burrow").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, "tunnels", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  EXPECT_NE(load_error(file("p.burrow")).find("reseal it"), std::string::npos);
+  io::reseal_project(file("p.burrow"));
+  EXPECT_TRUE(io::load_project(file("p.burrow")).tunnels.empty());
+
+  io::save_project(p, file("q.burrow"));
+  overwrite(file("q.burrow"), fs::file_size(file("q.burrow")) / 2, noise(4096));
+  EXPECT_THROW(io::reseal_project(file("q.burrow")), FileError);
+  EXPECT_NE(load_error(file("q.burrow")).find("changed since Burrow saved it"), std::string::npos);
 }
 
 TEST_F(ProjectFile, NewerSchemaIsRefusedWithTheReason) {
@@ -304,6 +366,7 @@ TEST_F(ProjectFile, NewerSchemaIsRefusedWithTheReason) {
   H5Awrite(attribute, H5T_NATIVE_INT64, &future);
   H5Aclose(attribute);
   H5Fclose(f);
+  forget_seal(file("new.burrow"));
   const std::string message = load_error(file("new.burrow"));
   EXPECT_NE(message.find("schema " + std::to_string(future)), std::string::npos) << message;
   EXPECT_NE(message.find("update Burrow"), std::string::npos) << message;
@@ -378,6 +441,7 @@ TEST_F(ProjectFile, QuantisedLevelSetsAreWithinAThousandthOfACell) {
   H5Dclose(d);
   H5Sclose(space);
   H5Fclose(f);
+  forget_seal(file("q.burrow"));
   EXPECT_EQ(io::load_project(file("q.burrow")).avatars.phi, p.avatars.phi);
 }
 

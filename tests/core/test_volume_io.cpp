@@ -246,6 +246,20 @@ TEST_F(VolumeIo, RawSizeAndOverflowAreChecked) {
   std::ofstream(dir_ / "bad.raw.json") << R"({"dims": [1, 1], "type": "uint8"})";
   EXPECT_NE(error_of([&] { (void)io::probe_volume(dir_ / "bad.raw"); }).find("3 values"),
             std::string::npos);
+  // Found by fuzz_raw_volume: a fractional or huge count was converted to int64 (0.5 became
+  // 0; 5e22 is undefined behaviour).
+  for (const char* dims : {"[2, 0.5, 1]", "[2, 5e22, 1]", "[2, 18446744073709551615, 1]"}) {
+    std::ofstream(dir_ / "bad.raw.json") << R"({"type": "uint8", "dims": )" << dims << "}";
+    message = error_of([&] { (void)io::probe_volume(dir_ / "bad.raw"); });
+    EXPECT_NE(message.find("\"dims\" holds"), std::string::npos) << message;
+    EXPECT_NE(message.find("expected a whole number"), std::string::npos) << message;
+  }
+  std::ofstream(dir_ / "bad.raw.json")
+      << R"({"type": "uint8", "dims": [1, 1, 1], "header_bytes": 0.5})";
+  EXPECT_NE(error_of([&] {
+              (void)io::probe_volume(dir_ / "bad.raw");
+            }).find("\"header_bytes\" holds 0.5"),
+            std::string::npos);
 }
 
 TEST_F(VolumeIo, BigEndianRawIsSwapped) {

@@ -34,3 +34,17 @@ add_test(NAME app_screenshot
           -P ${CMAKE_CURRENT_SOURCE_DIR}/app_screenshot.cmake)
 set_tests_properties(app_screenshot PROPERTIES LABELS ui ENVIRONMENT "${BURROW_GUI_ENV}" TIMEOUT 300
                                                RESOURCE_LOCK xvfb)
+
+# ThreadSanitizer (the tsan preset): the app's work off the GUI thread — the job runner,
+# the plots' worker and the live simulation snapshots (docs/development.md).
+if(BURROW_TSAN)
+  add_test(NAME tsan_ui_threads
+    COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests> jobs_run_off_the_gui_thread_and_cancel_cleanly)
+  add_test(NAME tsan_ui_view_threads
+    COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_view_tests>
+            the_plots_are_computed_on_a_worker_and_the_latest_request_wins
+            a_running_simulation_shows_live_snapshots_and_cancel_leaves_the_project)
+  set_tests_properties(tsan_ui_threads tsan_ui_view_threads PROPERTIES LABELS threads TIMEOUT 3600
+    RESOURCE_LOCK xvfb ENVIRONMENT
+    "${BURROW_GUI_ENV};TSAN_OPTIONS=halt_on_error=1:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
+endif()

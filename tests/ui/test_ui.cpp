@@ -250,9 +250,10 @@ class UiTest : public QObject {
         QVERIFY(std::abs(loaded.avatars.phi[i] - shown.phi[i]) <= shown.grid_spacing[a] / 1000);
     loaded.avatars.phi = shown.phi;
     QCOMPARE(loaded, *window.project());
-    // The project and the lock every writer takes (io::ProjectLock); no temporary.
+    // The project, the lock every writer takes (io::ProjectLock) and the lock of the
+    // autosave this window alone writes; no temporary.
     QCOMPARE(QDir(dir.path()).entryList(QDir::Files | QDir::Hidden),
-             QStringList({".saved.burrow.lock", "saved.burrow"}));
+             QStringList({".saved.burrow.autosave.lock", ".saved.burrow.lock", "saved.burrow"}));
   }
 
   // Another writer's work is never lost: a save while burrow-cli holds the project's lock

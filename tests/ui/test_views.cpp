@@ -514,6 +514,32 @@ class ViewsTest : public QObject {
     QVERIFY(!window.isWindowModified());
   }
 
+  // Two windows on one project: only the first autosaves; the second's autosave would
+  // replace the first's unsaved edits, which a crash of the first would then lose.
+  void only_one_window_autosaves_a_project() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath("p.burrow");
+    QVERIFY(QFile::copy(project_path_, path));
+    MainWindow first;
+    first.set_interactive(false);
+    first.open_project(path);
+    first.jobs()->wait_for_idle();
+    MainWindow second;
+    second.set_interactive(false);
+    second.open_project(path);
+    second.jobs()->wait_for_idle();
+    QVERIFY(first.autosaves());
+    QVERIFY(!second.autosaves());
+    first.rename_project("first's edit");
+    first.autosave();
+    first.jobs()->wait_for_idle();
+    second.rename_project("second's edit");
+    second.autosave();
+    second.jobs()->wait_for_idle();
+    QCOMPARE(burrow::io::load_project(first.autosave_path().toStdString()).name,
+             std::string("first's edit"));
+  }
+
  private:
   QTemporaryDir dir_;
   QString project_path_;

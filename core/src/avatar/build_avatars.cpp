@@ -13,6 +13,7 @@
 
 #include "burrow/avatar/level_set.h"
 #include "burrow/error.h"
+#include "parallel.h"
 
 namespace burrow::avatar {
 
@@ -132,7 +133,7 @@ OneAvatar build_one(const Volume& labels, std::span<const std::uint32_t> voxels,
   const Index3 lo{box[0] - pad, box[1] - pad, box[2] - pad};
   const Index3 crop_dims{box[3] - box[0] + 1 + 2 * pad, box[4] - box[1] + 1 + 2 * pad,
                          box[5] - box[2] + 1 + 2 * pad};
-  const auto [nx, ny, nz] = labels.dims;
+  const std::int64_t nx = labels.dims[0], ny = labels.dims[1], nz = labels.dims[2];
 
   const Eigen::Matrix3d rotation =
       Eigen::Quaterniond(grains.orientation[row][0], grains.orientation[row][1],
@@ -287,13 +288,13 @@ AvatarBuild build_avatars(const Volume& labels, const GrainTable& grains,
     progress.check_cancelled();
     const std::size_t end = std::min(grains.size(), begin + chunk);
     built.assign(end - begin, OneAvatar{});
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                        Scratch& s = scratch.local();
-                        for (std::size_t row = range.begin(); row != range.end(); ++row)
-                          built[row - begin] =
-                              build_one(labels, voxels, grains, row, parameters, s);
-                      });
+    parallel::for_each(tbb::blocked_range<std::size_t>(begin, end),
+                       [&](const tbb::blocked_range<std::size_t>& range) {
+                         Scratch& s = scratch.local();
+                         for (std::size_t row = range.begin(); row != range.end(); ++row)
+                           built[row - begin] =
+                               build_one(labels, voxels, grains, row, parameters, s);
+                       });
     for (std::size_t row = begin; row < end; ++row) {
       OneAvatar& a = built[row - begin];
       if (!a.ok) {

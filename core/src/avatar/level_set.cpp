@@ -10,7 +10,7 @@ namespace burrow::avatar {
 
 LevelSetSample sample(const LevelSetRef& grid, const Vec3& p) {
   LevelSetSample out;
-  const auto [nx, ny, nz] = grid.dims;
+  const std::int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   if (nx < 2 || ny < 2 || nz < 2)
     return out;
   std::array<double, 3> u{};
@@ -71,7 +71,7 @@ bool inside_solid(float phi) {
 }  // namespace
 
 void reinitialise(LevelSetGrid& grid, std::vector<float>& scratch) {
-  const auto [nx, ny, nz] = grid.dims;
+  const std::int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   const std::size_t count = grid.phi.size();
   assert(static_cast<std::int64_t>(count) == nx * ny * nz);
   // Per sample: closest point (3), squared distance (1) and its refinement (1).
@@ -253,7 +253,7 @@ void reinitialise(LevelSetGrid& grid, std::vector<float>& scratch) {
 MassProperties integrate_mass_properties(const LevelSetRef& grid, double density,
                                          double heaviside_width) {
   assert(heaviside_width > 0);
-  const auto [nx, ny, nz] = grid.dims;
+  const std::int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   const double h = grid.spacing, eps = heaviside_width;
   // Coordinates relative to the grid centre keep the second moments free of cancellation.
   const Vec3 centre{grid.origin[0] + 0.5 * h * double(nx - 1),

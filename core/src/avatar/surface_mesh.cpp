@@ -32,7 +32,7 @@ void extract_surface(const LevelSetRef& full, std::uint32_t grain_id, TriangleMe
               s * i + full.dims[0] * (s * j + full.dims[1] * s * k))]);
     grid.phi = coarse;
   }
-  const auto [nx, ny, nz] = grid.dims;
+  const std::int64_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   if (nx < 2 || ny < 2 || nz < 2)
     return;
   const auto span = static_cast<std::uint64_t>(2 + nx + nx * ny);

@@ -9,6 +9,7 @@
 
 #include "engine.h"
 #include "nodes_in_sphere.h"
+#include "parallel.h"
 #include "trilinear_cell.h"
 
 namespace burrow::dem {
@@ -76,7 +77,7 @@ void Simulation::Impl::create_bonds() {
         mark[p] = has_bond;
     }
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     for (std::size_t p = range.begin(); p < range.end(); ++p) {
       const Pair& pair = pairs[p];
       // Two sleeping grains have not moved since a pass looked at them (to within the
@@ -174,7 +175,7 @@ void Simulation::Impl::update_bonds() {
   const double kn = law.normal_stiffness, ks = law.shear_stiffness;
   const double bend_stiffness = kn / law.area * geo.I, twist_stiffness = ks / law.area * geo.J;
   const double sigma_c = law.normal_strength / law.area, tau_c = law.shear_strength / law.area;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, bonds.size(), 64), [&](const auto& range) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, bonds.size(), 64), [&](const auto& range) {
     for (std::size_t i = range.begin(); i < range.end(); ++i) {
       Bond& bond = bonds[i];
       BondResult& out = bond_results[i];

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "engine.h"
+#include "parallel.h"
 
 namespace burrow::dem {
 
@@ -70,7 +71,7 @@ void build_body_lists(BodyLists& lists, std::size_t bodies, std::size_t items, G
 bool Simulation::Impl::moved_past_skin() const {
   const double limit2 = 0.25 * model.verlet_skin * model.verlet_skin;
   const std::size_t n = model.size();
-  return tbb::parallel_reduce(
+  return parallel::reduce(
       tbb::blocked_range<std::size_t>(0, n, 4096), false,
       [&](const tbb::blocked_range<std::size_t>& r, bool any) {
         for (std::size_t i = r.begin(); i < r.end() && !any; ++i)
@@ -149,19 +150,19 @@ void Simulation::Impl::rebuild_candidates() {
           }
         }
   };
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t a = r.begin(); a < r.end(); ++a) {
-                        std::uint32_t count = 0;
-                        if (state.alive[a])
-                          visit_partners(a, [&](std::uint32_t) { ++count; });
-                        partner_offset[a + 1] = count;
-                      }
-                    });
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, n, 256),
+                     [&](const tbb::blocked_range<std::size_t>& r) {
+                       for (std::size_t a = r.begin(); a < r.end(); ++a) {
+                         std::uint32_t count = 0;
+                         if (state.alive[a])
+                           visit_partners(a, [&](std::uint32_t) { ++count; });
+                         partner_offset[a + 1] = count;
+                       }
+                     });
   for (std::size_t a = 0; a < n; ++a)
     partner_offset[a + 1] += partner_offset[a];
   partners.resize(partner_offset[n]);
-  tbb::parallel_for(
+  parallel::for_each(
       tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t a = r.begin(); a < r.end(); ++a) {
           if (!state.alive[a])

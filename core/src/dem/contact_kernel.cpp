@@ -9,6 +9,7 @@
 
 #include "engine.h"
 #include "nodes_in_sphere.h"
+#include "parallel.h"
 #include "trilinear_cell.h"
 
 namespace burrow::dem {
@@ -256,7 +257,7 @@ void Simulation::Impl::compute_pair_contacts() {
     law.normal_stiffness *= 0.5;
     law.shear_stiffness *= 0.5;
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, pairs.size(), 16), [&](const auto& range) {
     // One lookup of this thread's buffers a range, not a pair.
     std::vector<NodeHit>& hits = node_hits.local();
     PairScratch scratch{near_nodes.local(), near_node_copies.local()};
@@ -336,7 +337,7 @@ void Simulation::Impl::compute_pair_contacts() {
 
 void Simulation::Impl::compute_wall_contacts() {
   const double dt = step_size();
-  tbb::parallel_for(
+  parallel::for_each(
       tbb::blocked_range<std::size_t>(0, wall_pairs.size(), 8), [&](const auto& range) {
         std::vector<NodeHit>& hits = node_hits.local();
         for (std::size_t p = range.begin(); p < range.end(); ++p) {

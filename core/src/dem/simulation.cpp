@@ -11,6 +11,7 @@
 #include "burrow/dem/contact_damping.h"
 #include "burrow/error.h"
 #include "engine.h"
+#include "parallel.h"
 
 namespace burrow::dem {
 
@@ -52,7 +53,7 @@ void Simulation::Impl::resolve_shapes() {
   // In a cell, each component of the trilinear gradient is a weighted mean of the four
   // differences along that axis, so the cell's largest differences bound it; the largest
   // such bound over the cells holds along any segment in the grid.
-  tbb::parallel_for(std::size_t{0}, shapes.size(), [&](std::size_t a) {
+  parallel::for_each(std::size_t{0}, shapes.size(), [&](std::size_t a) {
     ShapeRef& s = shapes[a];
     const std::int64_t sy = s.nx, sz = s.nx * s.ny;
     float worst2 = 0;
@@ -80,7 +81,7 @@ void Simulation::Impl::resolve_shapes() {
 }
 
 void Simulation::Impl::precompute_kinematics() {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 1024), [&](const auto& r) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, model.size(), 1024), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       rotation[i] = rotation_matrix(state.orientation[i]);
       omega_world[i] = mul(rotation[i], state.angular_velocity[i]);
@@ -89,7 +90,7 @@ void Simulation::Impl::precompute_kinematics() {
 }
 
 void Simulation::Impl::sum_body_forces() {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       if (!state.alive[i]) {
         net_force[i] = net_torque[i] = Vec3{0, 0, 0};
@@ -135,7 +136,7 @@ void Simulation::Impl::fire_mix(double& keep, double& steer) {
   fire_power.resize(model.size());
   fire_speed2.resize(model.size());
   fire_force2.resize(model.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       fire_power[i] = fire_speed2[i] = fire_force2[i] = 0;
       if (!state.alive[i] || model.fixed[i] || state.sleep[i] != 0)
@@ -191,7 +192,7 @@ void Simulation::Impl::integrate() {
   const double sleep_speed2 = sleep.velocity * sleep.velocity;
   const double calm_force = sleep.sleep_ratio * mean_contact_force;
   const double wake_force = sleep.wake_ratio * mean_contact_force;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, model.size(), 256), [&](const auto& r) {
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       body_translational[i] = body_rotational[i] = body_gravitational[i] = 0;
       if (!state.alive[i])

@@ -13,6 +13,13 @@ namespace {
 constexpr const char* checksum_attribute = "checksum";
 constexpr const char* checksum_bytes_attribute = "checksum_bytes";
 
+// HDF5's own shutdown at exit closes the files left open, and crashes on one whose flush
+// failed (a full disk). Every file Burrow writes is closed before it is used, so the
+// shutdown has nothing to do: it is skipped. Set before HDF5 starts (this library's load).
+[[maybe_unused]] const bool no_shutdown_at_exit = H5dont_atexit() >= 0;
+
+}  // namespace
+
 /// A 64-bit hash of `bytes` bytes in the style of xxHash64: four independent lanes of
 /// multiply–rotate over 8-byte words (memory speed, several GB/s), then a mix. Detects any
 /// change of the bytes but a 2⁻⁶⁴ chance; not a cryptographic hash.
@@ -37,13 +44,6 @@ std::uint64_t checksum(const void* data, std::uint64_t bytes) {
   h *= p1;
   return h ^ (h >> 32);
 }
-
-// HDF5's own shutdown at exit closes the files left open, and crashes on one whose flush
-// failed (a full disk). Every file Burrow writes is closed before it is used, so the
-// shutdown has nothing to do: it is skipped. Set before HDF5 starts (this library's load).
-[[maybe_unused]] const bool no_shutdown_at_exit = H5dont_atexit() >= 0;
-
-}  // namespace
 
 herr_t close_created_file(hid_t file) {
   // A close whose flush fails leaves the file half taken down, and a second close crashes;

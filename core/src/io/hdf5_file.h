@@ -63,6 +63,10 @@ class Handle {
 /// closer of H5Fcreate's result.
 herr_t close_created_file(hid_t file);
 
+/// A 64-bit hash of `bytes` bytes (see hdf5_file.cpp): what the datasets' checksum
+/// attributes and the project's seal (project_seal.h) hold.
+[[nodiscard]] std::uint64_t checksum(const void* data, std::uint64_t bytes);
+
 /// Silences HDF5's automatic error printing while alive; errors become exceptions.
 class QuietErrors {
  public:

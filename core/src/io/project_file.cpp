@@ -16,7 +16,9 @@
 #include "burrow/params/parameters_io.h"
 #include "burrow/version.h"
 #include "hdf5_file.h"
+#include "parallel.h"
 #include "project_groups.h"
+#include "project_seal.h"
 
 namespace burrow::io {
 
@@ -165,7 +167,7 @@ void write_avatars(const Context& ctx, hid_t file, const AvatarSet& a) {
     // to 1/1024 cell, and ±64 cells of range (farther samples are clamped; contacts only
     // look within a cell or two of the surface).
     LargeVector<std::int16_t> quantised(a.phi.size());
-    tbb::parallel_for(std::size_t{0}, a.size(), [&](std::size_t i) {
+    parallel::for_each(std::size_t{0}, a.size(), [&](std::size_t i) {
       const auto per_metre = static_cast<float>(phi_quanta_per_cell / a.grid_spacing[i]);
       const float* phi = a.phi.data();
       std::int16_t* out = quantised.data();
@@ -305,7 +307,10 @@ void write_provenance(const Context& ctx, hid_t file, const std::vector<Provenan
 
 // ---------------------------------------------------------------------------- reading
 
-Handle open_project_file(const std::filesystem::path& path, const Context& ctx) {
+enum class Seal : std::uint8_t { check, ignore };
+
+Handle open_project_file(const std::filesystem::path& path, const Context& ctx,
+                         Seal seal = Seal::check) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw FileError("'" + path.string() + "': no such file");
@@ -319,6 +324,9 @@ Handle open_project_file(const std::filesystem::path& path, const Context& ctx) 
       throw FileError("'" + path.string() + "': cannot be opened for reading");
     }
   }
+  // Before HDF5 parses anything: a damaged file can make it read out of bounds.
+  if (seal == Seal::check)
+    (void)detail::check_seal(path);
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   if (is_hdf5 <= 0) {
     H5Eclear2(H5E_DEFAULT);
@@ -479,7 +487,7 @@ AvatarSet read_avatars(const Context& ctx, hid_t file) {
         ctx.fail("/avatars/phi_offset decreases");
     }
     a.phi.resize(quantised.size());
-    tbb::parallel_for(std::size_t{0}, a.phi_offset.size() - 1, [&](std::size_t i) {
+    parallel::for_each(std::size_t{0}, a.phi_offset.size() - 1, [&](std::size_t i) {
       const auto metres_per_quantum = static_cast<float>(a.grid_spacing[i] / quanta);
       const std::int16_t* in = quantised.data();
       float* phi = a.phi.data();
@@ -715,8 +723,12 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
   remove_stale_temporaries(path);  // of saves killed before they committed
   AtomicReplacement replacement(path);
   {
-    Handle file(H5Fcreate(replacement.temporary().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                h5::close_created_file);
+    Handle creation(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    if (!creation.valid() || H5Pset_userblock(creation.get(), detail::seal_bytes) < 0)
+      ctx.fail("cannot prepare the project's seal");
+    Handle file(
+        H5Fcreate(replacement.temporary().c_str(), H5F_ACC_TRUNC, creation.get(), H5P_DEFAULT),
+        h5::close_created_file);
     if (!file.valid()) {
       ctx.fail("cannot create '" + replacement.temporary().string() + "'");
     }
@@ -752,6 +764,7 @@ void save_project(const Project& project, const std::filesystem::path& path, Pro
       ctx.fail("cannot finish writing the project (disk full?)");
     }
   }
+  detail::write_seal(replacement.temporary());
   replacement.commit();
   progress.update(1.0);
 }
@@ -830,10 +843,12 @@ void check_scans(const Context& ctx, const std::vector<Scan>& scans) {
 
 }  // namespace
 
-Project load_project(const std::filesystem::path& path, Progress progress) {
+namespace {
+
+Project read_project(const std::filesystem::path& path, Progress progress, Seal seal) {
   const Context ctx{path.string()};
   h5::QuietErrors quiet;
-  Handle file = open_project_file(path, ctx);
+  Handle file = open_project_file(path, ctx, seal);
   const hid_t f = file.get();
   progress.begin_step("loading project");
   Project p;
@@ -878,6 +893,29 @@ Project load_project(const std::filesystem::path& path, Progress progress) {
   p.simulation_frames = read_simulation(ctx, f, sim_progress);
   progress.update(1.0);
   return p;
+}
+
+}  // namespace
+
+Project load_project(const std::filesystem::path& path, Progress progress) {
+  return read_project(path, std::move(progress), Seal::check);
+}
+
+void reseal_project(const std::filesystem::path& path) {
+  const Context ctx{path.string()};
+  {
+    h5::QuietErrors quiet;
+    Handle file = open_project_file(path, ctx, Seal::ignore);
+    Handle creation(H5Fget_create_plist(file.get()), H5Pclose);
+    hsize_t user_block = 0;
+    if (!creation.valid() || H5Pget_userblock(creation.get(), &user_block) < 0 ||
+        user_block < detail::seal_bytes)
+      throw FileError("'" + path.string() +
+                      "': has no room for a seal (written before seals); it is read as it is");
+  }
+  // Every check of a load but the seal's: what is sealed must be a project.
+  (void)read_project(path, {}, Seal::ignore);
+  detail::write_seal(path);
 }
 
 ProjectSummary summarize_project(const std::filesystem::path& path) {

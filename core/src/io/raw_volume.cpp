@@ -30,6 +30,18 @@ void swap_bytes(std::span<std::byte> data, std::size_t width) {
   }
 }
 
+// A count in the sidecar: JSON has one number type, and a fractional or out-of-range value
+// must not become whatever a conversion to int64 makes of it.
+std::int64_t whole_number(const nlohmann::json& value, const fs::path& sidecar, const char* key) {
+  if (value.is_number_integer() &&
+      (!value.is_number_unsigned() ||
+       value.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT64_MAX))) {
+    return value.get<std::int64_t>();
+  }
+  throw FileError("'" + sidecar.string() + "': \"" + key + "\" holds " + value.dump() +
+                  "; expected a whole number");
+}
+
 class RawReader : public VolumeReader {
  public:
   explicit RawReader(const fs::path& path) : path_(path) {
@@ -47,10 +59,11 @@ class RawReader : public VolumeReader {
       return j.at(key);
     };
     try {
-      const auto dims = need("dims").get<std::vector<std::int64_t>>();
-      if (dims.size() != 3)
+      const nlohmann::json& dims = need("dims");
+      if (!dims.is_array() || dims.size() != 3)
         throw FileError("'" + sidecar.string() + "': \"dims\" must have 3 values");
-      info_.dims = {dims[0], dims[1], dims[2]};
+      for (std::size_t axis = 0; axis < 3; ++axis)
+        info_.dims[axis] = whole_number(dims[axis], sidecar, "dims");
       info_.type = voxel_type_from_name(need("type").get<std::string>());
       const std::string endian = j.value("endianness", "little");
       if (endian != "little" && endian != "big") {
@@ -58,7 +71,8 @@ class RawReader : public VolumeReader {
                         "', expected little or big");
       }
       swap_ = endian == "big";
-      header_ = j.value("header_bytes", std::int64_t{0});
+      header_ =
+          j.contains("header_bytes") ? whole_number(j["header_bytes"], sidecar, "header_bytes") : 0;
       if (header_ < 0 || header_ > (std::int64_t{1} << 40))
         throw FileError("'" + sidecar.string() + "': \"header_bytes\" is " +
                         std::to_string(header_) +

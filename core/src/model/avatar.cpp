@@ -64,7 +64,10 @@ bool AvatarSet::consistent() const {
   }
   for (std::size_t a = 0; a < n; ++a) {
     const auto& d = grid_dims[a];
-    if (d[0] < 0 || d[1] < 0 || d[2] < 0 || phi_offset[a + 1] < phi_offset[a] ||
+    // A grain's grid is a few hundred cells a side; the bound keeps the product exact.
+    constexpr std::int64_t largest_side = std::int64_t{1} << 20;
+    if (d[0] < 0 || d[1] < 0 || d[2] < 0 || d[0] > largest_side || d[1] > largest_side ||
+        d[2] > largest_side || phi_offset[a + 1] < phi_offset[a] ||
         node_offset[a + 1] < node_offset[a] ||
         phi_offset[a + 1] - phi_offset[a] != static_cast<std::uint64_t>(d[0] * d[1] * d[2])) {
       return false;

@@ -46,23 +46,24 @@ VoxelType voxel_type_from_name(const std::string& name) {
                        "' (expected uint8, uint16, float32 or uint32)");
 }
 
+// Only the assertions below use these; release builds compile them out.
 namespace {
 template <typename T>
 constexpr VoxelType voxel_type_of();
 template <>
-constexpr VoxelType voxel_type_of<std::uint8_t>() {
+[[maybe_unused]] constexpr VoxelType voxel_type_of<std::uint8_t>() {
   return VoxelType::uint8;
 }
 template <>
-constexpr VoxelType voxel_type_of<std::uint16_t>() {
+[[maybe_unused]] constexpr VoxelType voxel_type_of<std::uint16_t>() {
   return VoxelType::uint16;
 }
 template <>
-constexpr VoxelType voxel_type_of<float>() {
+[[maybe_unused]] constexpr VoxelType voxel_type_of<float>() {
   return VoxelType::float32;
 }
 template <>
-constexpr VoxelType voxel_type_of<std::uint32_t>() {
+[[maybe_unused]] constexpr VoxelType voxel_type_of<std::uint32_t>() {
   return VoxelType::uint32;
 }
 }  // namespace

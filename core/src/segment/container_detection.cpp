@@ -12,6 +12,7 @@
 
 #include "burrow/error.h"
 #include "burrow/io/scan_slabs.h"
+#include "parallel.h"
 
 namespace burrow::segment {
 
@@ -35,7 +36,7 @@ std::vector<SliceOutline> slice_outlines(const Volume& scan, double threshold) {
   io::for_each_slab(
       scan, io::pass_slab_slices(scan),
       [&](const io::SlabView& slab, std::int64_t z_begin, std::int64_t z_end) {
-        tbb::parallel_for(z_begin, z_end, [&](std::int64_t k) {
+        parallel::for_each(z_begin, z_end, [&](std::int64_t k) {
           const auto nx = static_cast<std::size_t>(n[0]), ny = static_cast<std::size_t>(n[1]);
           std::vector<std::uint8_t> bright(nx * ny), grain(nx * ny, 0);
           const std::size_t base = static_cast<std::size_t>(k) * nx * ny;
@@ -92,7 +93,7 @@ struct SlicePoints {
 std::vector<SlicePoints> farthest_points(const std::vector<SliceOutline>& outlines, double cx,
                                          double cy) {
   std::vector<SlicePoints> out(outlines.size());
-  tbb::parallel_for(std::size_t{0}, outlines.size(), [&](std::size_t k) {
+  parallel::for_each(std::size_t{0}, outlines.size(), [&](std::size_t k) {
     SlicePoints& s = out[k];
     s.radius.fill(-1);
     s.solid = outlines[k].solid;

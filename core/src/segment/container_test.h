@@ -17,7 +17,7 @@ class ContainerTest {
   ContainerTest(const Volume& scan, const Container& c, double margin) : defined_(c.defined()) {
     if (!defined_)
       return;
-    const auto [nx, ny, nz] = scan.dims;
+    const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
     xx_.resize(static_cast<std::size_t>(nx));
     yy_.resize(static_cast<std::size_t>(ny));
     rr_.resize(static_cast<std::size_t>(nz));

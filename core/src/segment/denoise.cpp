@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "burrow/error.h"
+#include "parallel.h"
 
 namespace burrow::segment {
 
@@ -66,7 +67,7 @@ void store(Volume& volume, std::size_t index, float value) {
 double estimate_noise_sigma(const Volume& scan) {
   if (!scan.in_memory())
     throw FileError("'" + scan.source_path + "': the scan is not in memory");
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
   if (nx < 3 || ny < 3 || nz < 1) {
     throw FileError("'" + scan.source_path + "': " + std::to_string(nx) + "x" + std::to_string(ny) +
                     " slices are too small to estimate the noise; expected "
@@ -121,7 +122,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
   if (!(result.h > 0))
     return result;  // a noise-free scan: nothing to remove
 
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
   const std::int64_t r = o.patch_radius, s = o.search_radius, halo = r + s;
   const std::int64_t slab = std::min(o.slab_slices, nz);
   // The slab's voxels with a halo on every side (faces repeated), and the squared patch
@@ -145,7 +146,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
 
   for (std::int64_t z0 = 0, slab_index = 0; z0 < nz; z0 += slab, ++slab_index) {
     const std::int64_t slices = std::min(slab, nz - z0);
-    tbb::parallel_for(std::int64_t{0}, pz, [&](std::int64_t c) {
+    parallel::for_each(std::int64_t{0}, pz, [&](std::int64_t c) {
       const std::int64_t z = std::clamp<std::int64_t>(z0 - halo + c, 0, nz - 1);
       for (std::int64_t b = 0; b < py; ++b) {
         const std::int64_t y = std::clamp<std::int64_t>(b - halo, 0, ny - 1);
@@ -167,7 +168,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
             continue;
           const std::int64_t shift = (dz * py + dy) * px + dx;
           // Squared differences along each row of the region the patches cover, summed in x.
-          tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rz), [&](const auto& range) {
+          parallel::for_each(tbb::blocked_range<std::int64_t>(0, rz), [&](const auto& range) {
             std::vector<float>& squared = row_scratch.local();
             squared.resize(static_cast<std::size_t>(rx));
             for (std::int64_t c = range.begin(); c < range.end(); ++c)
@@ -187,7 +188,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
                 }
               }
           });
-          tbb::parallel_for(std::int64_t{0}, rz, [&](std::int64_t c) {
+          parallel::for_each(std::int64_t{0}, rz, [&](std::int64_t c) {
             for (std::int64_t j = 0; j < ny; ++j) {
               float* out = sum_y.data() + (c * ny + j) * nx;
               const float* in = sum_x.data() + (c * ry + j) * nx;
@@ -199,7 +200,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
               }
             }
           });
-          tbb::parallel_for(std::int64_t{0}, slices, [&](std::int64_t k) {
+          parallel::for_each(std::int64_t{0}, slices, [&](std::int64_t k) {
             for (std::int64_t j = 0; j < ny; ++j) {
               const float* in = sum_y.data() + (k * ny + j) * nx;
               const float* candidate =
@@ -222,7 +223,7 @@ NonLocalMeansResult non_local_means(const Volume& scan, const NonLocalMeansOptio
           progress.update((double(slab_index) + double(done) / double(offsets)) / double(slabs));
           progress.check_cancelled();
         }
-    tbb::parallel_for(std::int64_t{0}, slices, [&](std::int64_t k) {
+    parallel::for_each(std::int64_t{0}, slices, [&](std::int64_t k) {
       for (std::int64_t j = 0; j < ny; ++j) {
         const float* centre = u.data() + ((k + halo) * py + (j + halo)) * px + halo;
         const std::size_t row = static_cast<std::size_t>((k * ny + j) * nx);

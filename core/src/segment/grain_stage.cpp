@@ -21,7 +21,7 @@ void flag_container_contact(GrainTable& grains, const Volume& labels, const Cont
   std::unordered_map<std::uint32_t, std::size_t> row_of;
   for (std::size_t r = 0; r < grains.size(); ++r)
     row_of.emplace(grains.id[r], r);
-  const auto [nx, ny, nz] = labels.dims;
+  const std::int64_t nx = labels.dims[0], ny = labels.dims[1], nz = labels.dims[2];
   const std::span<const std::uint32_t> v = labels.as<std::uint32_t>();
   std::size_t at = 0;
   for (std::int64_t k = 0; k < nz; ++k) {

@@ -13,7 +13,7 @@ ContactList find_label_contacts(const Volume& labels, std::int64_t min_faces, Pr
                     std::string(voxel_type_name(labels.type)));
   }
   progress.begin_step("finding contacts");
-  const auto [nx, ny, nz] = labels.dims;
+  const std::int64_t nx = labels.dims[0], ny = labels.dims[1], nz = labels.dims[2];
   const std::span<const std::uint32_t> v = labels.as<std::uint32_t>();
   // Faces per unordered pair, keyed a << 32 | b with a < b; per face direction because
   // the face area differs with anisotropic spacing.

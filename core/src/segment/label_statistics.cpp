@@ -24,7 +24,7 @@ LabelStatistics::~LabelStatistics() = default;
 
 void LabelStatistics::add_moments(std::span<const std::uint32_t> slab, std::int64_t z_begin) {
   assert(!finished_);
-  const auto [nx, ny, nz] = dims_;
+  const std::int64_t nx = dims_[0], ny = dims_[1];
   const std::int64_t slices = static_cast<std::int64_t>(slab.size()) / (nx * ny);
   for (std::int64_t k = 0; k < slices; ++k) {
     const std::int64_t z = z_begin + k;
@@ -105,7 +105,7 @@ void LabelStatistics::finish_moments() {
 
 void LabelStatistics::add_radii(std::span<const std::uint32_t> slab, std::int64_t z_begin) {
   assert(finished_);
-  const auto [nx, ny, nz] = dims_;
+  const std::int64_t nx = dims_[0], ny = dims_[1];
   const std::int64_t slices = static_cast<std::int64_t>(slab.size()) / (nx * ny);
   std::uint32_t last_label = 0;
   std::size_t last_row = 0;

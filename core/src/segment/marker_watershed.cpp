@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "burrow/error.h"
+#include "parallel.h"
 
 namespace burrow::segment::detail {
 
@@ -140,8 +141,8 @@ struct Tile {
 // The squared distance along x (two passes per row), then the envelopes along y and z over
 // tiles of 32 neighbouring columns, so that every strided read takes a whole cache line.
 void squared_distance_map(std::uint16_t* d2, Index3 dims, const Progress& progress) {
-  const auto [nx, ny, nz] = dims;
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  parallel::for_each(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
     for (std::int64_t r = rows.begin(); r < rows.end(); ++r) {
       std::uint16_t* row = d2 + r * nx;
       constexpr std::int64_t far = 256;  // 256² exceeds the cap
@@ -164,7 +165,7 @@ void squared_distance_map(std::uint16_t* d2, Index3 dims, const Progress& progre
   for (const bool along_z : {false, true}) {
     const std::int64_t n = along_z ? nz : ny, stride = along_z ? nx * ny : nx;
     const std::int64_t lines = along_z ? ny : nz, line_stride = along_z ? nx : nx * ny;
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, lines * chunks), [&](const auto& range) {
+    parallel::for_each(tbb::blocked_range<std::int64_t>(0, lines * chunks), [&](const auto& range) {
       Tile& tile = tiles.local();
       tile.column.resize(static_cast<std::size_t>(n * tile_width));
       for (std::int64_t t = range.begin(); t < range.end(); ++t) {
@@ -196,7 +197,7 @@ void squared_distance_map(std::uint16_t* d2, Index3 dims, const Progress& progre
 // (Vincent 1993: a raster and an anti-raster scan, then a queue for what they missed).
 void reconstruct(Watershed& w, const Grid& grid, const std::vector<float>& distance_of, float h,
                  const Progress& progress) {
-  const auto [nx, ny, nz] = w.dims;
+  const std::int64_t nx = w.dims[0], ny = w.dims[1], nz = w.dims[2];
   const std::uint16_t* d2 = w.squared_distance.data();
   float* r = w.reconstruction.data();
   const std::uint64_t n = grid.voxels();
@@ -258,8 +259,8 @@ std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progres
   const float* r = w.reconstruction.data();
   std::uint32_t* labels = w.labels.data();
   const std::uint64_t n = grid.voxels();
-  const auto [nx, ny, nz] = w.dims;
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
+  const std::int64_t nx = w.dims[0], ny = w.dims[1], nz = w.dims[2];
+  parallel::for_each(tbb::blocked_range<std::int64_t>(0, ny * nz), [&](const auto& rows) {
     for (std::int64_t row = rows.begin(); row < rows.end(); ++row) {
       const std::int64_t j = row % ny, k = row / ny;
       for (std::int64_t i = 0; i < nx; ++i) {
@@ -304,7 +305,7 @@ std::size_t label_maxima(Watershed& w, const Grid& grid, const Progress& progres
     if (p % report_every == 0)
       progress.check_cancelled();
   }
-  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n), [&](const auto& range) {
+  parallel::for_each(tbb::blocked_range<std::uint64_t>(0, n), [&](const auto& range) {
     for (std::uint64_t p = range.begin(); p < range.end(); ++p)
       labels[p] = labels[p] == visited ? unvisited : labels[p];
   });

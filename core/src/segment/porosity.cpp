@@ -9,6 +9,7 @@
 #include "burrow/error.h"
 #include "burrow/io/scan_slabs.h"
 #include "container_test.h"
+#include "parallel.h"
 
 namespace burrow::segment {
 
@@ -37,7 +38,7 @@ PorosityField measure_porosity(const Volume& scan, const GreyPeaks& peaks,
   io::for_each_slab(scan, io::pass_slab_slices(scan),
                     [&](const io::SlabView& slab, std::int64_t z_begin, std::int64_t z_end) {
                       progress.check_cancelled();
-                      tbb::parallel_for(z_begin, z_end, [&](std::int64_t k) {
+                      parallel::for_each(z_begin, z_end, [&](std::int64_t k) {
                         double solid = 0;
                         std::size_t voxels = 0;
                         std::size_t index = static_cast<std::size_t>(k) * plane;
@@ -90,7 +91,7 @@ PorosityField measure_porosity(const Volume& scan, const GreyPeaks& peaks,
     progress.check_cancelled();
     const std::int64_t k_begin = wk * w[2], k_end = std::min(n[2], (wk + 1) * w[2]);
     const io::SlabView slab = slabs.slices(k_begin, k_end);
-    tbb::parallel_for(std::int64_t{0}, f.dims[1], [&](std::int64_t wj) {
+    parallel::for_each(std::int64_t{0}, f.dims[1], [&](std::int64_t wj) {
       double row = 0;
       std::size_t row_counted = 0;
       for (std::int64_t wi = 0; wi < f.dims[0]; ++wi) {

@@ -17,6 +17,7 @@
 #include "burrow/segment/label_statistics.h"
 #include "container_test.h"
 #include "marker_watershed.h"
+#include "parallel.h"
 
 namespace burrow::segment {
 
@@ -116,7 +117,7 @@ struct BlockPlan {
 // is still split for the cores when every part owns at least four overlaps of slices, so that
 // the slices read twice cost less than the second core gives.
 BlockPlan plan_blocks(const Volume& scan, const SegmentationParameters& s) {
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
   const std::int64_t overlap = s.block_overlap_voxels;
   BlockPlan plan;
   plan.parallel = static_cast<std::size_t>(std::max<std::int64_t>(1, s.parallel_blocks));
@@ -274,7 +275,7 @@ std::size_t relabel_by_size(std::uint32_t* labels, std::size_t n, std::size_t co
 std::vector<std::uint8_t> container_mask(const Volume& scan, const Container& c, double margin) {
   std::vector<std::uint8_t> inside(static_cast<std::size_t>(scan.voxel_count()), 0);
   const ContainerTest test(scan, c, margin);
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
   std::size_t index = 0;
   for (std::int64_t k = 0; k < nz; ++k)
     for (std::int64_t j = 0; j < ny; ++j)
@@ -284,9 +285,10 @@ std::vector<std::uint8_t> container_mask(const Volume& scan, const Container& c,
 }
 
 GreyPeaks find_grey_peaks(const Volume& scan, const Container& container) {
-  const auto [lo, hi] = grey_range(scan);
+  const auto grey = grey_range(scan);
+  const double lo = grey.first, hi = grey.second;
   const ContainerTest inside(scan, container, scan.spacing[0]);
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1];
   std::vector<double> histogram(histogram_bins, 0);
   io::for_each_slab(
       scan, io::pass_slab_slices(scan),
@@ -313,7 +315,7 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
   progress.begin_step("normalising grey values");
   result.peaks = find_grey_peaks(scan, container);
   const ContainerTest inside(scan, container, scan.spacing[0]);
-  const auto [nx, ny, nz] = scan.dims;
+  const std::int64_t nx = scan.dims[0], ny = scan.dims[1], nz = scan.dims[2];
   const double scale = (p.normalisation.solid_grey - p.normalisation.pore_grey) /
                        (result.peaks.solid - result.peaks.pore);
   const double threshold = 0.5 * (p.normalisation.pore_grey + p.normalisation.solid_grey);
@@ -379,13 +381,13 @@ SegmentationResult segment_scan(const Volume& scan, const Parameters& p, const C
                      : "blocks " + std::to_string(first + 1) + "-" + std::to_string(first + batch) +
                            " of " + std::to_string(blocks.size()));
     }
-    tbb::parallel_for(std::size_t{0}, batch, [&](std::size_t t) {
+    parallel::for_each(std::size_t{0}, batch, [&](std::size_t t) {
       counts[t] = fill_mask(watersheds[t], blocks[first + t]);
     });
     batch_progress.check_cancelled();
     // The first block reports; the others only listen for a cancel (the sink is not called
     // from two threads).
-    tbb::parallel_for(std::size_t{0}, batch, [&](std::size_t t) {
+    parallel::for_each(std::size_t{0}, batch, [&](std::size_t t) {
       detail::marker_watershed(watersheds[t], p.segmentation.h_maxima_voxels,
                                t == 0 ? batch_progress : Progress(nullptr, progress.token()));
     });

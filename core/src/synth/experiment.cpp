@@ -335,7 +335,7 @@ template <typename LabelSink>
 void render_scan(const GranularSample& s, const std::vector<std::uint8_t>& present,
                  const ScanGeometry& g, io::VolumeWriter& writer, LabelSink&& label_sink,
                  RenderStats* stats, Progress progress) {
-  const auto [nx, ny, nz] = g.dims;
+  const std::int64_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
   const std::int64_t plane = nx * ny;
   std::vector<float> kernel;
   gaussian_kernel(g.blur_sigma_voxels, kernel);

@@ -1,4 +1,5 @@
 #include "burrow/track/local_shifts.h"
+#include "parallel.h"
 
 #include <tbb/parallel_for.h>
 
@@ -27,7 +28,7 @@ std::vector<GrainShift> local_shifts(const ReferenceModel& model, const FrameSam
   constexpr double not_matched = std::numeric_limits<double>::quiet_NaN();
   std::vector<Vec3> shift(chosen.size(), Vec3{not_matched, not_matched, not_matched});
   const Lattice& l = model.lattice;
-  tbb::parallel_for(std::size_t{0}, chosen.size(), [&](std::size_t c) {
+  parallel::for_each(std::size_t{0}, chosen.size(), [&](std::size_t c) {
     const std::size_t r = chosen[c];
     const Vec3& centre = grains.centroid[r];
     const double reach = grains.radius[r] + 1.5 * l.spacing;

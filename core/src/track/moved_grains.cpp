@@ -7,6 +7,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "parallel.h"
 #include "track/grain_shapes.h"
 
 namespace burrow::track {
@@ -73,7 +74,7 @@ std::vector<std::uint8_t> moved_grains(const GrainTable& grains, const AvatarSet
   const std::vector<GrainShape> shapes = make_grain_shapes(grains, avatars);
   const PresentGrains occupancy(grains, present);
   const double h = model.lattice.spacing;
-  tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t c) {
+  parallel::for_each(std::size_t{0}, candidates.size(), [&](std::size_t c) {
     const std::size_t r = candidates[c];
     const GrainShape& shape = shapes[r];
     // The template: points inside the grain and in a shell two voxels thick around it.

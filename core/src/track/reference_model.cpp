@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "burrow/error.h"
+#include "parallel.h"
 #include "track/grain_shapes.h"
 
 namespace burrow::track {
@@ -104,7 +105,7 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
       in_slab[static_cast<std::size_t>(boxes[r].lo[2] / thickness)].push_back(r);
   for (int colour = 0; colour < 2; ++colour) {
     progress.check_cancelled();
-    tbb::parallel_for(std::int64_t{0}, (slabs + 1 - colour) / 2, [&](std::int64_t half) {
+    parallel::for_each(std::int64_t{0}, (slabs + 1 - colour) / 2, [&](std::int64_t half) {
       const std::int64_t slab = 2 * half + colour;
       if (slab >= slabs)
         return;
@@ -134,7 +135,7 @@ ReferenceModel build_reference_model(const GrainTable& grains, const AvatarSet& 
     return Packed{static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j),
                   static_cast<std::uint16_t>(k)};
   };
-  tbb::parallel_for(
+  parallel::for_each(
       tbb::blocked_range<std::size_t>(0, shapes.size(), 64),
       [&](const tbb::blocked_range<std::size_t>& range) {
         std::vector<std::pair<float, Packed>> candidates;

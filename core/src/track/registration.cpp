@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "burrow/error.h"
+#include "parallel.h"
 #include "track/rigid_math.h"
 
 namespace burrow::track {
@@ -42,7 +43,7 @@ void block_average(const Index3& n, int factor, Value value, std::vector<float>&
   const Index3 m{(n[0] + factor - 1) / factor, (n[1] + factor - 1) / factor,
                  (n[2] + factor - 1) / factor};
   out.resize(static_cast<std::size_t>(m[0] * m[1] * m[2]));
-  tbb::parallel_for(std::int64_t{0}, m[2], [&](std::int64_t k) {
+  parallel::for_each(std::int64_t{0}, m[2], [&](std::int64_t k) {
     for (std::int64_t j = 0; j < m[1]; ++j)
       for (std::int64_t i = 0; i < m[0]; ++i) {
         double sum = 0;

@@ -9,6 +9,7 @@
 
 #include "burrow/error.h"
 #include "burrow/model/excavation.h"
+#include "parallel.h"
 
 namespace burrow::track {
 
@@ -27,24 +28,24 @@ double median(std::vector<double> v) {
 std::vector<float> core_means(const ReferenceModel& model, const FrameSampler& frame) {
   const std::size_t grains = model.core_offset.size() - 1;
   std::vector<float> means(grains, std::numeric_limits<float>::quiet_NaN());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grains, 256),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-                      for (std::size_t r = range.begin(); r != range.end(); ++r) {
-                        double sum = 0;
-                        std::size_t inside = 0;
-                        const std::size_t begin = model.core_offset[r],
-                                          end = model.core_offset[r + 1];
-                        for (std::size_t p = begin; p < end; ++p) {
-                          const float g = frame.at(model.point(model.core_points[p]));
-                          if (!std::isnan(g)) {
-                            sum += g;
-                            ++inside;
-                          }
-                        }
-                        if (2 * inside >= end - begin && inside > 0)
-                          means[r] = static_cast<float>(sum / double(inside));
-                      }
-                    });
+  parallel::for_each(tbb::blocked_range<std::size_t>(0, grains, 256),
+                     [&](const tbb::blocked_range<std::size_t>& range) {
+                       for (std::size_t r = range.begin(); r != range.end(); ++r) {
+                         double sum = 0;
+                         std::size_t inside = 0;
+                         const std::size_t begin = model.core_offset[r],
+                                           end = model.core_offset[r + 1];
+                         for (std::size_t p = begin; p < end; ++p) {
+                           const float g = frame.at(model.point(model.core_points[p]));
+                           if (!std::isnan(g)) {
+                             sum += g;
+                             ++inside;
+                           }
+                         }
+                         if (2 * inside >= end - begin && inside > 0)
+                           means[r] = static_cast<float>(sum / double(inside));
+                       }
+                     });
   return means;
 }
 

@@ -807,7 +807,9 @@ std::vector<Tunnel> detect_tunnels(const GrainTable& grains, const Excavation& e
     return p.front_frames > 0 ? track.front_since(p.front_frames)
                               : std::numeric_limits<std::int32_t>::min();
   };
-  for (const auto& [frame, rows] : by_frame) {
+  for (const auto& frame_rows : by_frame) {
+    const std::int32_t frame = frame_rows.first;
+    const auto& rows = frame_rows.second;
     // The tracks' fronts as they stand before this frame (its clusters only narrow them).
     PointGrid tracked(track_link);
     for (const Track& track : tracks) {

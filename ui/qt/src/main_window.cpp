@@ -572,8 +572,10 @@ void MainWindow::open_project(const QString& path) {
   QString file_to_load = path;
   bool recovered = false;
   const QString autosave = path + ".autosave";
+  // An autosave whose lock another window holds is that window's, not a crashed session's.
   if (interactive_ && QFileInfo::exists(autosave) &&
-      QFileInfo(autosave).lastModified() > QFileInfo(path).lastModified()) {
+      QFileInfo(autosave).lastModified() > QFileInfo(path).lastModified() &&
+      io::ProjectLock::try_acquire(autosave.toStdString(), "Burrow (checking the autosave)")) {
     const auto answer =
         QMessageBox::question(this, tr("Burrow"),
                               tr("%1 has unsaved edits from %2 (autosaved). Open them?")
@@ -604,6 +606,7 @@ void MainWindow::open_project(const QString& path) {
       [this, loaded, meshes, stamp, path, recovered] {
         path_ = path;
         disk_stamp_ = *stamp;
+        claim_autosave();
         apply_project(std::make_shared<Project>(std::move(*loaded)), *meshes);
         undo_->clear();
         undo_->setClean();
@@ -941,10 +944,13 @@ void MainWindow::save_project(const QString& path) {
         *saved = io::stamp_of(file);
       },
       [this, target, saved] {
-        QFile::remove(autosave_path());
+        if (autosave_lock_)
+          QFile::remove(autosave_path());
         path_ = target;
         disk_stamp_ = *saved;
-        QFile::remove(autosave_path());
+        claim_autosave();
+        if (autosave_lock_)
+          QFile::remove(autosave_path());
         undo_->setClean();
         remember_recent(target);
         refresh_title();
@@ -956,6 +962,7 @@ void MainWindow::set_project(Project project, const QString& path) {
   disk_stamp_.reset();
   if (!path.isEmpty())
     disk_stamp_ = io::stamp_of(path.toStdString());
+  claim_autosave();
   auto shown = std::make_shared<Project>(std::move(project));
   auto meshes = shown->grains.size() == 0
                     ? nullptr
@@ -1299,8 +1306,19 @@ QString MainWindow::autosave_path() const {
   return QDir(folder).filePath("untitled.burrow.autosave");
 }
 
+void MainWindow::claim_autosave() {
+  autosave_lock_.reset();
+  std::string held_by;
+  autosave_lock_ =
+      io::ProjectLock::try_acquire(autosave_path().toStdString(), "Burrow autosave", &held_by);
+  if (!autosave_lock_)
+    status_text_->setText(tr("Autosave is off in this window: %1 (save by hand)")
+                              .arg(QString::fromStdString(held_by)));
+}
+
 void MainWindow::autosave() {
-  if (undo_->isClean() || jobs_->busy() || drag_ || project_->grains.size() == 0) {
+  if (!autosave_lock_ || undo_->isClean() || jobs_->busy() || drag_ ||
+      project_->grains.size() == 0) {
     return;  // nothing to save, or not now (the next tick tries again)
   }
   std::shared_ptr<const Project> snapshot = project_;
@@ -1453,7 +1471,8 @@ void MainWindow::closeEvent(QCloseEvent* event) {
   jobs_->cancel();
   jobs_->wait_for_idle();
   if (!undo_->isClean()) {
-    QFile::remove(autosave_path());  // discarded on purpose
+    if (autosave_lock_)
+      QFile::remove(autosave_path());  // discarded on purpose
   }
   if (interactive_) {
     QSettings settings;

@@ -23,8 +23,15 @@ void save_project(const Project& project, const std::filesystem::path& path,
                   Progress progress = {});
 
 /// Reads a project. Throws FileError naming the path when the file does not exist, is
-/// not HDF5, is not a Burrow project, is truncated or damaged, or has a newer schema.
+/// not HDF5, is not a Burrow project, is truncated or damaged (its seal, a checksum of the
+/// whole file, is checked before HDF5 reads it), or has a newer schema.
 [[nodiscard]] Project load_project(const std::filesystem::path& path, Progress progress = {});
+
+/// Accepts a change another program made to a project (h5py, h5repack): the file must
+/// load with every check but its seal (see docs/file-format.md "The seal"), then its seal
+/// is written anew in place. Throws FileError naming the path when it does not load or has
+/// no room for a seal.
+void reseal_project(const std::filesystem::path& path);
 
 /// What `info` prints without loading the bulk arrays.
 struct ProjectSummary {

@@ -138,8 +138,12 @@ class MainWindow : public QMainWindow {
   /// Where unsaved edits are autosaved (beside the project file, or in the app's data
   /// folder for an untitled project).
   [[nodiscard]] QString autosave_path() const;
-  /// Writes the autosave now (on the worker; skipped when nothing is unsaved or a job runs).
+  /// Writes the autosave now (on the worker; skipped when nothing is unsaved or a job runs,
+  /// and in a window that does not hold the autosave's lock: see claim_autosave).
   void autosave();
+  /// Whether this window autosaves: only one window may write a project's autosave, or a
+  /// second would replace the first's unsaved edits (and a crash would lose them).
+  [[nodiscard]] bool autosaves() const { return autosave_lock_.has_value(); }
   /// Shows `settings` in the 3D view and its panels (the time bar's scan, the Display
   /// panel's choices, the selected tunnel), as if chosen there.
   void set_display(const scene::ExplorerSettings& settings);
@@ -205,6 +209,9 @@ class MainWindow : public QMainWindow {
   /// The project file as it was when opened or last saved here: a save over a file that
   /// changed since (burrow-cli wrote it) asks first, and never overwrites it silently.
   std::optional<io::FileStamp> disk_stamp_;
+  /// The lock of autosave_path(), held while this window has the project open; empty when
+  /// another window (or another Burrow) holds it: this one then does not autosave.
+  std::optional<io::ProjectLock> autosave_lock_;
   bool interactive_{true};
 
   VtkView* view_{nullptr};
@@ -232,6 +239,9 @@ class MainWindow : public QMainWindow {
   QAction* save_action_{nullptr};
   QAction* save_as_action_{nullptr};
   QTimer* autosave_timer_{nullptr};
+  /// Takes the lock of the current autosave_path() (after the path changed), or says in
+  /// the status bar who holds it.
+  void claim_autosave();
   int mesh_detail_{0};
 
   struct KnotDrag {
