@@ -34,6 +34,8 @@ const std::string& template_project() {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // an edit of a deleted target fails quietly
     const fs::path path = burrow::fuzz::scratch_file("template.burrow");
     burrow::io::save_project(burrow::fuzz::small_project(), path);
+    // Unedited, it must load, or every input would stop at the same refusal.
+    (void)burrow::io::load_project(path);
     std::ifstream in(path, std::ios::binary);
     std::string all{std::istreambuf_iterator<char>(in), {}};
     std::fill_n(all.begin(), seal_bytes, '\0');  // as written before seals: edits keep it valid

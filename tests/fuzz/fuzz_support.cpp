@@ -92,7 +92,7 @@ burrow::Project small_project() {
                                                            .voxel_size_mm = 0.25});
   const auto rows = static_cast<std::uint32_t>(p.grains.size());
   for (std::uint32_t r = 0; r + 1 < rows; ++r) {
-    p.contacts.pairs.push_back({r, r + 1});
+    p.contacts.pairs.push_back({p.grains.id[r], p.grains.id[r + 1]});  // by id
     p.contacts.area.push_back(1e-7);
   }
   p.excavation.frame_indices = {1, 2};

@@ -7,6 +7,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <span>
 #include <string_view>
@@ -22,12 +24,15 @@ namespace burrow::fuzz {
 /// Writes `bytes` to `path`, replacing it.
 void write_file(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 
-/// Runs `read`; a burrow::Error is an accepted answer to a bad input.
+/// Runs `read`; a burrow::Error is an accepted answer to a bad input (printed when the
+/// environment has BURROW_FUZZ_SAY, to see how far inputs get).
 template <class Read>
 void accept_user_errors(Read&& read) {
   try {
     read();
-  } catch (const burrow::Error&) {
+  } catch (const burrow::Error& e) {
+    if (std::getenv("BURROW_FUZZ_SAY"))
+      std::fprintf(stderr, "refused: %s\n", e.what());
   }
 }
 
