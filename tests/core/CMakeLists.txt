@@ -69,5 +69,5 @@ if(BURROW_TSAN)
   list(JOIN threaded_tests ":" filter)
   add_test(NAME tsan_core_threads COMMAND burrow_core_tests --gtest_filter=${filter})
   set_tests_properties(tsan_core_threads PROPERTIES LABELS threads TIMEOUT 3600 ENVIRONMENT
-    "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
+    "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:history_size=7:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
 endif()

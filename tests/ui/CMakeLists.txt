@@ -46,5 +46,5 @@ if(BURROW_TSAN)
             a_running_simulation_shows_live_snapshots_and_cancel_leaves_the_project)
   set_tests_properties(tsan_ui_threads tsan_ui_view_threads PROPERTIES LABELS threads TIMEOUT 3600
     RESOURCE_LOCK xvfb ENVIRONMENT
-    "${BURROW_GUI_ENV};TSAN_OPTIONS=halt_on_error=1:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
+    "${BURROW_GUI_ENV};TSAN_OPTIONS=halt_on_error=1:history_size=7:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
 endif()

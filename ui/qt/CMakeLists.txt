@@ -3,6 +3,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(burrow_ui SHARED
   include/burrow/ui/vtk_view.h
   include/burrow/ui/job_runner.h
+  include/burrow/ui/gui_mailbox.h
   include/burrow/ui/main_window.h
   include/burrow/ui/movie_export_dialog.h
   include/burrow/ui/explorer_controls.h
@@ -14,6 +15,7 @@ add_library(burrow_ui SHARED
   include/burrow/ui/parameters_dialog.h
   src/vtk_view.cpp
   src/job_runner.cpp
+  src/gui_mailbox.cpp
   src/main_window.cpp
   src/movie_export_dialog.cpp
   src/explorer_controls.cpp

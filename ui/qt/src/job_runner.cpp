@@ -5,6 +5,7 @@
 #include <QMetaObject>
 
 #include "burrow/error.h"
+#include "burrow/ui/gui_mailbox.h"
 
 namespace burrow::ui {
 
@@ -16,22 +17,20 @@ class JobRunner::Sink : public ProgressSink {
     const QString step = QString::fromStdString(e.step);
     const QString detail = QString::fromStdString(e.detail);
     const double fraction = e.fraction;
-    QMetaObject::invokeMethod(
-        runner_,
-        [r = runner_, fraction, step, detail] { Q_EMIT r->progressed(fraction, step, detail); },
-        Qt::QueuedConnection);
+    runner_->mailbox_->post(
+        [r = runner_, fraction, step, detail] { Q_EMIT r->progressed(fraction, step, detail); });
   }
   void on_message(std::string_view message) override {
     const QString text = QString::fromUtf8(message.data(), static_cast<qsizetype>(message.size()));
-    QMetaObject::invokeMethod(
-        runner_, [r = runner_, text] { Q_EMIT r->messaged(r->name_, text); }, Qt::QueuedConnection);
+    runner_->mailbox_->post([r = runner_, text] { Q_EMIT r->messaged(r->name_, text); });
   }
 
  private:
   JobRunner* runner_;
 };
 
-JobRunner::JobRunner(QObject* parent) : QObject(parent), sink_(std::make_unique<Sink>(this)) {}
+JobRunner::JobRunner(QObject* parent)
+    : QObject(parent), sink_(std::make_unique<Sink>(this)), mailbox_(new GuiMailbox(this)) {}
 
 JobRunner::~JobRunner() {
   token_.request();
@@ -66,12 +65,9 @@ bool JobRunner::start(const QString& name, Work work, Apply apply, bool reads_pr
     } catch (const std::exception& e) {
       message = QStringLiteral("internal error: %1").arg(QString::fromStdString(e.what()));
     }
-    QMetaObject::invokeMethod(
-        this,
-        [this, name, ok, cancelled, message, apply = std::move(apply)]() mutable {
-          deliver(name, ok, cancelled, message, std::move(apply));
-        },
-        Qt::QueuedConnection);
+    mailbox_->post([this, name, ok, cancelled, message, apply = std::move(apply)]() mutable {
+      deliver(name, ok, cancelled, message, std::move(apply));
+    });
   });
   return true;
 }

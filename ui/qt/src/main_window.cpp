@@ -57,6 +57,7 @@
 #include "burrow/tunnel/tunnels.h"
 #include "burrow/ui/cross_section_view.h"
 #include "burrow/ui/explorer_controls.h"
+#include "burrow/ui/gui_mailbox.h"
 #include "burrow/ui/job_runner.h"
 #include "burrow/ui/movie_export_dialog.h"
 #include "burrow/ui/parameters_dialog.h"
@@ -157,7 +158,7 @@ class ParametersCommand : public QUndoCommand {
 };
 
 MainWindow::MainWindow(QWidget* parent)
-    : QMainWindow(parent), project_(std::make_shared<Project>()) {
+    : QMainWindow(parent), project_(std::make_shared<Project>()), mailbox_(new GuiMailbox(this)) {
   setObjectName("MainWindow");
   setAcceptDrops(true);
   resize(1280, 800);
@@ -708,8 +709,7 @@ void MainWindow::simulate_excavation() {
       live_posted_ = true;
     }
     if (post) {
-      QMetaObject::invokeMethod(
-          this, [this] { show_live_frame(); }, Qt::QueuedConnection);
+      mailbox_->post([this] { show_live_frame(); });
     }
   };
   jobs_->start(

@@ -1,5 +1,7 @@
 #include "burrow/ui/plots_panel.h"
 
+#include "burrow/ui/gui_mailbox.h"
+
 #include <QBarCategoryAxis>
 #include <QBarSeries>
 #include <QBarSet>
@@ -176,7 +178,7 @@ QString plot_svg(const PlotData& plot, int width, int height) {
   return svg;
 }
 
-PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
+PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent), mailbox_(new GuiMailbox(this)) {
   setObjectName("plotsPanel");
   auto* column = new QVBoxLayout(this);
   column->setContentsMargins(2, 2, 2, 2);
@@ -278,10 +280,8 @@ void PlotsPanel::start_pending() {
       plots[static_cast<std::size_t>(along_tunnel)] = message;
       failed = true;
     }
-    QMetaObject::invokeMethod(
-        this,
-        [this, plots = std::move(plots), failed]() mutable { receive(std::move(plots), failed); },
-        Qt::QueuedConnection);
+    mailbox_->post(
+        [this, plots = std::move(plots), failed]() mutable { receive(std::move(plots), failed); });
   });
   pending_.reset();
 }

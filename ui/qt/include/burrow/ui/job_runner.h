@@ -16,6 +16,8 @@
 
 namespace burrow::ui {
 
+class GuiMailbox;
+
 class JobRunner : public QObject {
   Q_OBJECT
 
@@ -53,6 +55,7 @@ class JobRunner : public QObject {
   void deliver(const QString& name, bool ok, bool cancelled, const QString& message, Apply apply);
 
   std::unique_ptr<Sink> sink_;
+  GuiMailbox* mailbox_;  ///< the worker's results and progress, to this (the GUI) thread
   std::thread worker_;
   CancelToken token_;
   bool busy_{false};

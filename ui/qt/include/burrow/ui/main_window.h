@@ -33,6 +33,8 @@ struct ExplorerSettings;
 
 namespace burrow::ui {
 
+class GuiMailbox;
+
 struct MovieExportRequest;
 class CrossSectionView;
 class DisplayPanel;
@@ -254,6 +256,7 @@ class MainWindow : public QMainWindow {
   std::optional<std::array<int, 2>> press_at_;  ///< where a plain left press began (a click?)
 
   // Snapshots of a running simulation: written by the worker, read on the GUI thread.
+  GuiMailbox* mailbox_;  ///< wakes the GUI thread for a new snapshot
   std::mutex live_mutex_;
   std::shared_ptr<SimulationFrame> live_pending_;
   bool live_posted_{false};

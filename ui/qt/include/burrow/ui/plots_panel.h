@@ -23,6 +23,8 @@ class QTabWidget;
 
 namespace burrow::ui {
 
+class GuiMailbox;
+
 /// CSV of a plot: one row per point, columns series, x, y.
 [[nodiscard]] QString plot_csv(const PlotData& plot);
 /// A self-contained SVG of a plot (axes, ticks, lines or bars, legend) `width`×`height`.
@@ -71,6 +73,7 @@ class PlotsPanel : public QWidget {
   std::int32_t live_frame_ = -1;
   // The worker: one computation at a time; the newest request waits in pending_.
   std::thread worker_;
+  GuiMailbox* mailbox_;  ///< the worker's plots, to the GUI thread
   bool computing_ = false;
   std::optional<PlotInputs> pending_;
   // What the plots that do not depend on the tunnels were last requested for.
