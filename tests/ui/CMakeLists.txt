@@ -36,7 +36,8 @@ set_tests_properties(app_screenshot PROPERTIES LABELS ui ENVIRONMENT "${BURROW_G
                                                RESOURCE_LOCK xvfb)
 
 # ThreadSanitizer (the tsan preset): the app's work off the GUI thread — the job runner,
-# the plots' worker and the live simulation snapshots (docs/development.md).
+# the plots' worker and the live simulation snapshots (docs/development.md). A child
+# process (QProcess) forks the multi-threaded app: die_after_fork=0 lets it run to exec.
 if(BURROW_TSAN)
   add_test(NAME tsan_ui_threads
     COMMAND ${BURROW_XVFB} $<TARGET_FILE:burrow_ui_tests> jobs_run_off_the_gui_thread_and_cancel_cleanly)
@@ -46,5 +47,5 @@ if(BURROW_TSAN)
             a_running_simulation_shows_live_snapshots_and_cancel_leaves_the_project)
   set_tests_properties(tsan_ui_threads tsan_ui_view_threads PROPERTIES LABELS threads TIMEOUT 3600
     RESOURCE_LOCK xvfb ENVIRONMENT
-    "${BURROW_GUI_ENV};TSAN_OPTIONS=halt_on_error=1:history_size=7:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
+    "${BURROW_GUI_ENV};TSAN_OPTIONS=halt_on_error=1:history_size=7:die_after_fork=0:suppressions=${CMAKE_SOURCE_DIR}/tests/tsan.supp")
 endif()
